@@ -17,7 +17,6 @@ from pathlib import Path
 #: Environment variables read by the preferences (os.pathsep-separated folders).
 ENV_SHADER_PATH = "RSL_BRIDGE_SHADER_PATH"
 ENV_INCLUDE_PATH = "RSL_BRIDGE_INCLUDE_PATH"
-MODES = ("exact", "physical")
 
 
 @dataclass

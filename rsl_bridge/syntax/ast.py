@@ -16,9 +16,10 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
+from ..kinds import DECLARED_KINDS
 from ..source import Span
 
-SHADER_KINDS = ("surface", "displacement", "light", "volume", "imager", "transformation")
+SHADER_KINDS = DECLARED_KINDS  # the keywords that declare a shader (the parser reads it)
 BASE_TYPES = ("float", "point", "vector", "normal", "color", "matrix", "string", "void", "shader")
 
 
