@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import pytest
 
+from rsl_bridge.kinds import CLASS_METHOD_KINDS, DECLARED_KINDS
 from rsl_bridge.sema import builtins as B
 from rsl_bridge.sema.types import (
     BY_NAME,
@@ -123,9 +124,10 @@ def test_every_signature_is_well_formed() -> None:
         assert _valid(s.ret), s
         assert s.variadic in B.VARIADIC_KINDS, s
         assert s.varying in B.VARYING_RULES, s
-        assert s.contexts is None or set(s.contexts) <= set(B.SHADER_KINDS), s
+        assert s.contexts is None or set(s.contexts) <= set(DECLARED_KINDS), s
         assert s.only_in in (None, B.ILLUMINANCE, B.ILLUMINATE), s
-        assert s.osl is None or s.osl.isidentifier(), s
+        assert s.reads <= set(B.GLOBALS["surface"]), s
+        assert not (s.resizes and s.pure), s
         assert s.doc and s.section, s
         assert len({p.name for p in s.params}) == len(s.params), s
         for p in s.params:
@@ -240,15 +242,16 @@ def test_properties_of_key_builtins() -> None:
     assert all(s.channel for s in B.overloads("texture") + B.overloads("shadow"))
     assert all(s.varying == "varying" for s in B.overloads("random"))
     assert all(s.only_in == B.ILLUMINANCE for s in B.overloads("lightsource"))
-    assert resolve("sin", [FLOAT]).osl == "sin"
-    assert resolve("atan", [FLOAT, FLOAT]).osl == "atan2"
-    assert resolve("ptlined", [POINT, POINT, POINT]).osl == "distance"
-    assert resolve("faceforward", [NORMAL, VECTOR]).osl is None  # RSL Ng, not Cycles'
+    assert resolve("faceforward", [NORMAL, VECTOR]).reads == {"Ng"}  # RSL Ng, implicitly
+    assert not resolve("faceforward", [NORMAL, VECTOR, VECTOR]).reads
+    assert {s.lowered for s in B.BUILTINS if s.name in ("diffuse", "specular", "phong")} == {True}
+    assert not any(s.pure for s in B.overloads("random") + B.overloads("printf"))
+    assert all(s.resizes for s in B.overloads("push"))
     assert resolve("specularbrdf", [VECTOR, NORMAL, VECTOR, FLOAT]).needs_lights is False
 
 
 def test_globals_follow_rispec_chapter_12() -> None:
-    assert set(B.SHADER_KINDS) <= set(B.GLOBALS)
+    assert set(CLASS_METHOD_KINDS) <= set(B.GLOBALS)
     for kind, table in B.GLOBALS.items():
         for name, g in table.items():
             assert _valid(g.type) and g.doc, (kind, name)

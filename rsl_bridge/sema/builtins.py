@@ -2,8 +2,11 @@
 
 Contract
 - input: nothing (import-time data). Read by the type checker (overload resolution,
-  uniform/varying, shader-kind checks), the OSL writer (``Signature.osl`` or an
-  ``rsl_<name>`` prelude helper) and the reference evaluator (one numpy kernel per name).
+  uniform/varying, shader-kind checks), lowering, and both back ends. The table holds
+  only what does not depend on a back end; HOW a built-in is done is each back end's
+  own registry (``osl/builtins.py``, ``reference/builtins_np.py``), and both are checked
+  against this table's names when they are imported (docs/design.md, "Adding a
+  built-in").
 - ``BUILTINS`` is a tuple of ``Signature`` in overload-priority order, as oslc's
   ``builtin_func_args[]``: when argument costs and the expected return type leave a tie,
   the earlier signature wins (so ``float`` variants come first: RSL's default for
@@ -31,10 +34,15 @@ Conventions
   shader the kind is that of the method being checked (``surface()``, ``displacement()``,
   ``light()``...; other methods count as ``surface``). ``only_in`` names the enclosing
   statement required: ``"illuminance"``, or ``"illuminate"`` (= inside illuminate or solar).
-- ``osl``: the OSL function when the call maps 1:1 (same arguments, same order, same
-  meaning under this project's space/global mapping); ``None``: the writer emits the
-  prelude's ``rsl_<name>`` helper (or inline code). For ``variadic="repeat"`` with a
-  two-argument OSL function (min, max) the writer nests the calls.
+- ``reads``: the RSL globals the built-in reads without being given them
+  (``faceforward(N, I)`` reads ``Ng``; ``ambient()`` and the lighting functions read
+  ``P``); functions that call it need those globals, so lowering counts them as read.
+- ``pure``: the value depends only on the arguments (and ``reads``), and the call has
+  no effect: a back end may compute it once when its arguments do not change.
+  ``random()``, ``printf()``, lighting and message passing are not pure.
+- ``resizes``: the call changes the length of its resizable-array argument.
+- ``lowered``: lowering replaces the call with the RSL definition of the built-in in
+  ``ir/stdlib.sl`` (``diffuse``, ``specular``, ``phong``): back ends never see it.
 """
 
 from __future__ import annotations
@@ -50,7 +58,6 @@ from .types import BY_NAME, COLOR, FLOAT, NORMAL, POINT, VECTOR, Type
 Varying = Literal["args", "varying", "uniform"]
 Variadic = Literal["repeat", "args", "pairs"] | None
 
-SHADER_KINDS = ("surface", "light", "displacement", "volume", "imager")
 ILLUMINANCE = "illuminance"
 ILLUMINATE = "illuminate"  # inside an illuminate or a solar statement
 VARYING_RULES = ("args", "varying", "uniform")
@@ -79,7 +86,10 @@ class Signature:
     contexts: tuple[str, ...] | None = None
     only_in: str | None = None
     channel: bool = False
-    osl: str | None = None
+    reads: frozenset[str] = frozenset()
+    pure: bool = True
+    resizes: bool = False
+    lowered: bool = False
     doc: str = ""
     section: str = ""  # RISpec 3.2 section ("15.1", ...) or "rsl2"
 
@@ -189,11 +199,12 @@ VALUES = ("float", "point", "vector", "normal", "color", "matrix", "string")
 ANY_VALUE = VALUES + tuple(f"{t}[]" for t in VALUES)  # "output type variable" parameters
 ARRAYABLE = (*VALUES, "shader")
 LIGHTING = ("surface", "volume")  # illuminance users (RISpec 15.6)
+_P, _NG, _UV = frozenset({"P"}), frozenset({"Ng"}), frozenset({"u", "v"})
 
 # --- 15.1 Mathematical functions ------------------------------------------------------------
 _m = _in("15.1")
-_m("float radians(float degrees)", "degrees to radians", osl="radians")
-_m("float degrees(float radians)", "radians to degrees", osl="degrees")
+_m("float radians(float degrees)", "degrees to radians")
+_m("float degrees(float radians)", "radians to degrees")
 for _f, _d in (
     ("sin", "sine"),
     ("asin", "arc sine in [-PI/2, PI/2]"),
@@ -201,48 +212,44 @@ for _f, _d in (
     ("acos", "arc cosine in [0, PI]"),
     ("tan", "tangent"),
 ):
-    _m(f"float {_f}(float a)", _d, osl=_f)
-_m("float atan(float yoverx)", "arc tangent in [-PI/2, PI/2]", osl="atan")
-_m("float atan(float y, x)", "arc tangent of y/x in [-PI, PI]", osl="atan2")
-_m("float pow(float x, y)", "x to the power y", osl="pow")
-_m("float exp(float x)", "e to the power x", osl="exp")
-_m("float sqrt(float x)", "positive square root", osl="sqrt")
-_m("float inversesqrt(float x)", "1/sqrt(x)", osl="inversesqrt")
-_m("float log(float x)", "natural logarithm", osl="log")
-_m("float log(float x, base)", "logarithm in the given base", osl="log")
-_m("float mod(float a, b)", "a - b*floor(a/b)", osl="mod")
-_m("float abs(float x)", "absolute value", osl="abs")
-_m("float sign(float x)", "-1, 0 or 1 by the sign of x", osl="sign")
+    _m(f"float {_f}(float a)", _d)
+_m("float atan(float yoverx)", "arc tangent in [-PI/2, PI/2]")
+_m("float atan(float y, x)", "arc tangent of y/x in [-PI, PI]")
+_m("float pow(float x, y)", "x to the power y")
+_m("float exp(float x)", "e to the power x")
+_m("float sqrt(float x)", "positive square root")
+_m("float inversesqrt(float x)", "1/sqrt(x)")
+_m("float log(float x)", "natural logarithm")
+_m("float log(float x, base)", "logarithm in the given base")
+_m("float mod(float a, b)", "a - b*floor(a/b)")
+_m("float abs(float x)", "absolute value")
+_m("float sign(float x)", "-1, 0 or 1 by the sign of x")
 _m(
     "{T} min({T} a, b, ...)",
     "smallest of two or more {T}s (per component)",
     types=FLOATISH,
-    osl="min",
 )
 _m(
     "{T} max({T} a, b, ...)",
     "largest of two or more {T}s (per component)",
     types=FLOATISH,
-    osl="max",
 )
 _m(
     "{T} clamp({T} a, min, max)",
     "a limited to [min, max] (per component)",
     types=FLOATISH,
-    osl="clamp",
 )
-_m("{T} mix({T} x, y; float alpha)", "x*(1-alpha) + y*alpha", types=FLOATISH, osl="mix")
-_m("float floor(float x)", "largest integer <= x", osl="floor")
-_m("float ceil(float x)", "smallest integer >= x", osl="ceil")
-_m("float round(float x)", "nearest integer", osl="round")
-_m("float step(float min, value)", "0 if value < min else 1", osl="step")
+_m("{T} mix({T} x, y; float alpha)", "x*(1-alpha) + y*alpha", types=FLOATISH)
+_m("float floor(float x)", "largest integer <= x")
+_m("float ceil(float x)", "smallest integer >= x")
+_m("float round(float x)", "nearest integer")
+_m("float step(float min, value)", "0 if value < min else 1")
 _m(
     "float smoothstep(float min, max, value)",
     "Hermite step from 0 at min to 1 at max",
-    osl="smoothstep",
 )
 # The seed: "smoothstep(color min, max, value)", applied component by component.
-_m("color smoothstep(color min, max, value)", "per-component smoothstep (seed)", osl="smoothstep")
+_m("color smoothstep(color min, max, value)", "per-component smoothstep (seed)")
 _m(
     "float filterstep(float edge, s1; ...pairs)",
     "step(edge, s1) box-filtered over the shading element",
@@ -264,17 +271,16 @@ _m(
     "{T} spline(string basis; float value; {T} f1, f2, f3, f4, ...)",
     "spline of {T} knots in a basis (catmull-rom, bezier, bspline, hermite, linear)",
     types=SPLINE_T,
-    osl="spline",
 )
 _m("{T} spline(float value; {T} fvals[])", "Catmull-Rom spline through a {T} array", types=SPLINE_T)
 _m(
     "{T} spline(string basis; float value; {T} fvals[])",
     "spline of a {T} array in a basis",
     types=SPLINE_T,
-    osl="spline",
 )
 for _f, _d in (("Du", "derivative along u"), ("Dv", "derivative along v")):
-    _m(f"{{T}} {_f}({{T}} p)", _d, types=FLOATISH, varying="varying", needs_derivs=True)
+    _m(f"{{T}} {_f}({{T}} p)", _d, types=FLOATISH, varying="varying", needs_derivs=True,
+       reads=_UV)
 _m(
     "{T} Deriv({T} num; float den)",
     "d num / d den by the chain rule over u and v",
@@ -287,20 +293,22 @@ _m(
     "uniform random {T} in [0, 1) per shading point",
     types=("float", "color", "point"),
     varying="varying",
+    reads=_P,
+    pure=False,  # a new value at each call (a call counter seeds it)
 )
 for _f, _d in (
     ("noise", "Perlin noise in [0, 1]"),
     ("cellnoise", "constant per integer lattice cell, in [0, 1)"),
 ):
     for _dom in ("float v", "float u, v", "point pt", "point pt; float t"):
-        _m(f"{{T}} {_f}({_dom})", f"{{T}} {_d}", types=NOISE_RET, osl=_f)
+        _m(f"{{T}} {_f}({_dom})", f"{{T}} {_d}", types=NOISE_RET)
 for _dom in (
     "float v; float period",
     "float u, v; float uperiod, vperiod",
     "point pt; point pperiod",
     "point pt; float t; point pperiod; float tperiod",
 ):
-    _m(f"{{T}} pnoise({_dom})", "{T} periodic noise in [0, 1]", types=NOISE_RET, osl="pnoise")
+    _m(f"{{T}} pnoise({_dom})", "{T} periodic noise in [0, 1]", types=NOISE_RET)
 
 # --- 15.2 Geometric functions ---------------------------------------------------------------
 _g = _in("15.2")
@@ -308,15 +316,14 @@ for _c in "xyz":
     _g(f"float {_c}comp({{T}} P)", f"{_c} component", types=POINTLIKE)
 for _c in "xyz":
     _g(f"void set{_c}comp(output {{T}} P; float {_c})", f"set the {_c} component", types=POINTLIKE)
-_g("float length(vector V)", "Euclidean length", osl="length")
-_g("vector normalize(vector V)", "V / length(V)", osl="normalize")
-_g("normal normalize(normal V)", "V / length(V), keeping the normal type", osl="normalize")
-_g("float distance(point P1, P2)", "distance between two points", osl="distance")
-_g("float ptlined(point P1, P2, Q)", "distance from Q to the segment P1-P2", osl="distance")
+_g("float length(vector V)", "Euclidean length")
+_g("vector normalize(vector V)", "V / length(V)")
+_g("normal normalize(normal V)", "V / length(V), keeping the normal type")
+_g("float distance(point P1, P2)", "distance between two points")
+_g("float ptlined(point P1, P2, Q)", "distance from Q to the segment P1-P2")
 _g(
     "point rotate(point Q; float angle; point P1, P2)",
     "Q rotated by angle (radians) about the axis P1-P2",
-    osl="rotate",
 )
 _g(
     "float area(point P)",
@@ -329,37 +336,34 @@ _g(
     "normal faceforward(normal N; vector I)",
     "N flipped to face against I (reference Ng)",
     varying="varying",
+    reads=_NG,
 )
 _g(
     "vector faceforward(vector N, I)",
     "N flipped to face against I (reference Ng)",
     varying="varying",
+    reads=_NG,
 )
 _g(
     "normal faceforward(normal N; vector I, Nref)",
     "N flipped so that it faces against I as seen from Nref",
-    osl="faceforward",
 )
 _g(
     "vector faceforward(vector N, I, Nref)",
     "N flipped so that it faces against I as seen from Nref",
-    osl="faceforward",
 )
-_g("vector reflect(vector I, N)", "I reflected about N", osl="reflect")
+_g("vector reflect(vector I, N)", "I reflected about N")
 _g(
     "vector refract(vector I, N; float eta)",
     "I refracted through N with index ratio eta (0 on total internal reflection)",
-    osl="refract",
 )
 _g(
     "void fresnel(vector I; normal N; float eta; output float Kr, Kt)",
     "Fresnel reflection and transmission coefficients",
-    osl="fresnel",
 )
 _g(
     "void fresnel(vector I; normal N; float eta; output float Kr, Kt; output vector R, T)",
     "Fresnel coefficients and the reflected and transmitted directions",
-    osl="fresnel",
 )
 for _f, _ty, _d in (
     ("transform", "point", "point"),
@@ -368,7 +372,7 @@ for _f, _ty, _d in (
 ):
     _g(f"{_ty} {_f}(string tospace; {_ty} p)", f"{_d} from current to tospace")
     _g(f"{_ty} {_f}(string fromspace, tospace; {_ty} p)", f"{_d} from fromspace to tospace")
-    _g(f"{_ty} {_f}(matrix m; {_ty} p)", f"{_d} through a matrix", osl="transform")
+    _g(f"{_ty} {_f}(matrix m; {_ty} p)", f"{_d} through a matrix")
     _g(f"{_ty} {_f}(string fromspace; matrix m; {_ty} p)", f"{_d} from fromspace through m")
 _g("float depth(point P)", "camera depth of P mapped to [0, 1] between the clipping planes")
 # RISpec types the result "point"; a normal is what it is (and converts to point).
@@ -377,6 +381,7 @@ _g(
     "surface normal of the surface P (Du(P) ^ Dv(P), oriented like N)",
     varying="varying",
     needs_derivs=True,
+    reads=_NG,
 )
 
 # --- 15.3 Color functions -------------------------------------------------------------------
@@ -393,27 +398,30 @@ _col("color ctransform(string fromspace, tospace; color C)", "colour from fromsp
 _x = _in("15.4")
 _x("float comp(matrix m; float row, column)", "element (row, column) of m")
 _x("void setcomp(output matrix m; float row, column, value)", "set element (row, column)")
-_x("float determinant(matrix m)", "determinant", osl="determinant")
+_x("float determinant(matrix m)", "determinant")
 _x("matrix translate(matrix m; vector t)", "m followed by a translation by t")
 _x("matrix rotate(matrix m; float angle; vector axis)", "m followed by a rotation (radians)")
 _x("matrix scale(matrix m; point s)", "m followed by a scale")
 
 # --- 15.5 String functions ------------------------------------------------------------------
 _s = _in("15.5")
-_s("void printf(string format; ...args)", "print with %f %p %c %m %s substitutions")
+_s("void printf(string format; ...args)", "print with %f %p %c %m %s substitutions",
+   pure=False)
 _s("string format(string pattern; ...args)", "printf into a string")
-_s("string concat(string a, b, ...)", "concatenation of two or more strings", osl="concat")
+_s("string concat(string a, b, ...)", "concatenation of two or more strings")
 _s("float match(string pattern, subject)", "1 if the regular expression matches subject")
 
 # --- 15.6 Shading and lighting functions ----------------------------------------------------
 _l = _in("15.6")
-_lit = {"varying": "varying", "needs_lights": True, "contexts": LIGHTING}
+_lit = {"varying": "varying", "needs_lights": True, "contexts": LIGHTING, "reads": _P,
+        "pure": False}
+_std = {**_lit, "lowered": True}  # lowered to their RISpec definitions (ir/stdlib.sl)
 _l("color ambient()", "sum of the ambient lights (lights without illuminate or solar)", **_lit)
-_l("color diffuse(normal N)", "Lambertian: sum of Cl * normalize(L).N over the lights", **_lit)
+_l("color diffuse(normal N)", "Lambertian: sum of Cl * normalize(L).N over the lights", **_std)
 _l(
     "color specular(normal N; vector V; float roughness)",
     "sum of Cl * specularbrdf(L, N, V, roughness) over the lights",
-    **_lit,
+    **_std,
 )
 _l(
     "color specularbrdf(vector L; normal N; vector V; float roughness)",
@@ -422,12 +430,13 @@ _l(
 _l(
     "color phong(normal N; vector V; float size)",
     "Phong highlight: sum of Cl * pow(max(0, R.normalize(L)), size)",
-    **_lit,
+    **_std,
 )
 _l(
     "color trace(point P; vector R)",
     "colour seen along the ray from P in direction R",
     varying="varying",
+    pure=False,  # depends on the scene
 )
 
 # --- 15.7 Texture mapping functions (15.7.2 texture, .3 environment, .4 shadow, .5 info) ----
@@ -497,6 +506,7 @@ for _f, _d in (
         f"read a parameter of {_d}; 1 if found",
         types=ANY_VALUE,
         varying="varying",
+        pure=False,
     )
 _i(
     "float lightsource(string paramname; output {T} variable)",
@@ -505,6 +515,7 @@ _i(
     varying="varying",
     contexts=LIGHTING,
     only_in=ILLUMINANCE,
+    pure=False,
 )
 for _f, _d in (
     ("attribute", "an attribute"),
@@ -531,16 +542,12 @@ _r(
     "number of elements",
     types=ARRAYABLE,
     varying="uniform",
-    osl="arraylength",
 )
-_r("void resize(output {T}[] a; float n)", "set a resizable array's length", types=ARRAYABLE)
-_r(
-    "void reserve(output {T}[] a; float n)",
-    "reserve capacity of a resizable array",
-    types=ARRAYABLE,
-)
-_r("void push(output {T}[] a; {T} value)", "append to a resizable array", types=ARRAYABLE)
-_r("{T} pop(output {T}[] a)", "remove and return the last element", types=ARRAYABLE)
+_rs = {"types": ARRAYABLE, "resizes": True, "pure": False}
+_r("void resize(output {T}[] a; float n)", "set a resizable array's length", **_rs)
+_r("void reserve(output {T}[] a; float n)", "reserve capacity of a resizable array", **_rs)
+_r("void push(output {T}[] a; {T} value)", "append to a resizable array", **_rs)
+_r("{T} pop(output {T}[] a)", "remove and return the last element", **_rs)
 _r("shader getshader(string handle)", "co-shader by handle (null if none)", varying="uniform")
 _r("shader[] getshaders(...pairs)", 'the co-shaders, optionally by "category"', varying="uniform")
 _r("shader[] getlights(...pairs)", 'the lights, optionally by "category"', varying="uniform")

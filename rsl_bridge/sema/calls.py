@@ -12,10 +12,6 @@ from . import builtins as B
 from .scopes import FunctionSym, suggest
 from .types import ERROR, FLOAT, STRING, Type, can_convert, conversion_cost
 
-TEXTURE_CALLS = frozenset(("texture", "environment", "shadow", "bump", "textureinfo"))
-# built-ins that change an array's length: their output ``T[]`` takes only a resizable array
-RESIZING = frozenset(("resize", "reserve", "push", "pop"))
-
 
 class CallsMixin:
     def expr_Call(self, e: A.Call, expected: Type | None) -> Type:
@@ -40,7 +36,7 @@ class CallsMixin:
         return self.apply_call(e, choice, arg_types)
 
     def check_arg(self, arg: A.Expr, fname: str, index: int) -> Type:
-        if index == 0 and fname in TEXTURE_CALLS and isinstance(arg, A.Index):
+        if index == 0 and isinstance(arg, A.Index) and _takes_channel(fname):
             # texture("name"[channel], ...): channel selection, RISpec 3.2 section 15.7;
             # on an array of names (`names[1]`) the brackets index the array
             bt = self.check_expr(arg.base, None)
@@ -60,7 +56,8 @@ class CallsMixin:
         best_cost: tuple[int, int, int, int] | None = None
         for order, cand in enumerate([*user, *sigs]):
             params, variadic, ret = _shape(cand)
-            any_length = isinstance(cand, FunctionSym) or cand.name not in RESIZING
+            # a built-in that changes an array's length takes only a resizable array
+            any_length = isinstance(cand, FunctionSym) or not cand.resizes
             cost = _match_cost(params, variadic, arg_types, any_length)
             if cost is None:
                 continue
@@ -150,6 +147,11 @@ class CallsMixin:
                 self.ctx.shader.uses_lights = True
 
 
+
+
+def _takes_channel(name: str) -> bool:
+    """Whether built-in ``name`` takes ``"file"[channel]`` as its first argument."""
+    return any(sig.channel for sig in B.overloads(name))
 
 
 def _shape(cand) -> tuple[list[tuple[Type, bool]], bool, Type]:

@@ -36,9 +36,11 @@ Rules implemented here (each with a test in tests/test_sema.py):
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass, field, fields
 
 from ..diagnostics import Reporter
+from ..kinds import CLASS_METHOD_KINDS
 from ..syntax import ast as A
 from . import builtins as B
 from .calls import CallsMixin
@@ -58,6 +60,7 @@ from .types import (
 
 POINT_SPACES = ("current", "object", "shader", "world", "camera", "screen", "raster", "NDC")
 COLOR_SPACES = ("rgb", "hsv", "hsl", "YIQ", "xyz", "XYZ", "xyY")
+_UIDS = itertools.count(1)
 LIGHT_LOOPS = {"illuminance": "an illuminance loop", "illuminate": "illuminate or solar"}
 
 
@@ -104,7 +107,6 @@ class Checker(CallsMixin):
         self.shaders: list[ShaderInfo] = []
         self.ctx = _Ctx("surface")
         self.scope = self.globals_scope
-        self._uid = 0
         self.node_fn: dict[int, FunctionSym] = {}
         self.file_kinds: set[str] = {"surface"}
         for name, value_type in B.CONSTANTS.items():
@@ -142,14 +144,15 @@ class Checker(CallsMixin):
         if isinstance(node, A.ShaderDef):
             return node.kind
         names = {m.name for m in node.methods}
-        for kind in ("surface", "displacement", "light", "volume", "imager"):
+        for kind in CLASS_METHOD_KINDS:
             if kind in names:
                 return kind
         return "surface"
 
     def new_symbol(self, name: str, kind: str, ty: Type, **kw: object) -> Symbol:
-        self._uid += 1
-        return Symbol(name, kind, ty, uid=self._uid, **kw)  # type: ignore[arg-type]
+        # unique in the process, not per check: lowering keys variables by uid, and one
+        # IR holds symbols of several checks (the user's file and ir/stdlib.sl)
+        return Symbol(name, kind, ty, uid=next(_UIDS), **kw)  # type: ignore[arg-type]
 
     def push(self, kind: str = "block") -> Scope:
         self.scope = Scope(self.scope, kind)
@@ -196,7 +199,7 @@ class Checker(CallsMixin):
         for method in node.methods:
             # a method named after a shader type runs as that type (builtins.py: "the
             # kind is that of the method being checked"); other methods as the class
-            mkind = method.name if method.name in B.SHADER_KINDS else kind
+            mkind = method.name if method.name in CLASS_METHOD_KINDS else kind
             self.ctx = _Ctx(mkind, shader=info)
             own_globals = mkind != kind
             if own_globals:
