@@ -31,7 +31,7 @@ sys.path.insert(0, str(ROOT))
 
 from rsl_bridge.api import translate_file  # noqa: E402
 from rsl_bridge.diagnostics import Reporter  # noqa: E402
-from rsl_bridge.ir.lights import light_shaders  # noqa: E402
+from rsl_bridge.pipeline import light_shaders  # noqa: E402
 from rsl_bridge.reference.images import flatten, scene_info  # noqa: E402
 from rsl_bridge.reference.machine import evaluate  # noqa: E402
 from rsl_bridge.rig import Light, Rig, default_rig  # noqa: E402

@@ -20,11 +20,19 @@ from pathlib import Path
 
 from .diagnostics import Diagnostic, Reporter
 from .ir import nodes as N
-from .ir.lights import light_shaders
-from .ir.lower import lower
 from .osl.assemble import write_osl
-from .pipeline import FrontEnd, Options, front_end, front_end_path, read_source
-from .rig import Rig, RigError, default_rig
+from .pipeline import (
+    FrontEnd,
+    Options,
+    choose_shader,
+    front_end,
+    front_end_path,
+    light_shaders,
+    load_rig,
+    lower_front,
+    read_source,
+)
+from .rig import Rig
 from .source import SourceFile, SourceMap
 
 __all__ = ["Options", "Translation", "check_file", "translate_file", "translate_text",
@@ -38,7 +46,6 @@ class Translation:
     shader: N.Shader | None = None
     shaders: list[N.Shader] = field(default_factory=list)
     rig: Rig | None = None
-    extra: list[Diagnostic] = field(default_factory=list)
 
     @property
     def diagnostics(self) -> list[Diagnostic]:
@@ -61,34 +68,20 @@ def check_file(path: str | Path, options: Options | None = None) -> FrontEnd:
     return front_end_path(path, options)
 
 
-def load_rig(lights: str | Path | Rig | None, reporter: Reporter) -> Rig | None:
-    if lights is None:
-        return default_rig()
-    if isinstance(lights, Rig):
-        return lights
-    try:
-        return Rig.from_toml(lights)
-    except OSError as exc:
-        reporter.report("E0005", path=str(lights), reason=exc.strerror or str(exc))
-    except RigError as exc:
-        reporter.report("E4005", where=(str(lights), exc.line or 1, 1), reason=exc.message)
-    return None
-
-
 def translate_front(fe: FrontEnd, options: Options, lights=None,
                     shader: str | None = None, generic: bool = False) -> Translation:
     tr = Translation(fe)
     if not fe.ok or fe.checked is None:
         return tr
     rep = fe.reporter
-    shaders = lower(fe.checked, rep, fe.smap)
+    shaders = lower_front(fe, rep)
     if rep.has_errors:
         return tr
     tr.shaders = shaders
     if not shaders:
         rep.report("E0004")
         return tr
-    chosen = _choose(shaders, shader)
+    chosen = choose_shader(shaders, shader)
     tr.shader = chosen
     rig = load_rig(lights, rep)
     if rig is None:
@@ -110,18 +103,6 @@ def translate_front(fe: FrontEnd, options: Options, lights=None,
     if not rep.has_errors:
         tr.osl = osl
     return tr
-
-
-def _choose(shaders: list[N.Shader], name: str | None) -> N.Shader:
-    if name is not None:
-        for sh in shaders:
-            if sh.name == name:
-                return sh
-    for kind in ("surface", "displacement", "volume", "light", "imager"):
-        for sh in shaders:
-            if sh.kind == kind:
-                return sh
-    return shaders[0]
 
 
 def translate_file(path: str | Path, options: Options | None = None, lights=None,

@@ -15,7 +15,7 @@ for a .blend file Cycles' own passes at 1 spp with a tiny filter
 the reference sees back-facing surfaces with N flipped toward the eye (RSL keeps the
 surface's own orientation): compare back-facing views on the built-in scenes.
 
-Tolerance (OSL's test suite, DESIGN.md): a comparison passes when at most 0.02% of the
+Tolerance (OSL's test suite, docs/design.md): a comparison passes when at most 0.02% of the
 pixel values differ by more than 0.004 and none by more than 0.01.
 """
 
@@ -75,7 +75,7 @@ def compare(path: str | Path, scene: str = "plane", mode: str = "exact", spp: in
     from .api import Options, translate_file
     from .blender.client import render_subprocess
     from .diagnostics import CompileError, Reporter
-    from .ir.lights import light_shaders
+    from .pipeline import light_shaders
     from .reference.images import evaluate_image, flatten, inputs_from_passes, scene_info
     from .scenes import get_scene, shade_scene
 

@@ -1,19 +1,31 @@
-"""The translation pipeline as a list of stages (DESIGN.md): each stage reads the previous
-stage's result; the driver stops before the next stage once one has reported an error.
+"""The front of the pipeline as a list of stages (docs/design.md): each stage reads the
+previous stage's result; the driver stops before the next stage once one has reported
+an error.
 
-    read -> preprocess -> lex -> parse -> check -> (lower -> OSL writer)
+    read -> preprocess -> lex -> parse -> check -> lower      (-> a back end)
 
-This module imports neither bpy nor OpenImageIO.
+Also what both back ends take from here, so neither depends on the other: the checked
+RSL definitions of built-ins (``ir/stdlib.sl``, given to lowering), the standard light
+shaders (``ir/stdlights.sl``), light shaders from files, a rig bound to its light
+shaders, the choice of a file's main shader and the loading of rig files.
+
+This module imports neither bpy nor OpenImageIO, nor any back end.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from functools import lru_cache
 from pathlib import Path
 
 from .diagnostics import Diagnostic, Reporter
+from .ir import lights as IL
+from .ir import nodes as N
+from .ir.lower import Definitions, lower
+from .kinds import DEFAULT_MODE, KIND_PRIORITY
 from .preprocess import PreprocessResult, preprocess
+from .rig import Light, Rig, RigError, default_rig
 from .sema.typecheck import Checked, check
 from .source import SourceFile, SourceMap
 from .syntax import ast as A
@@ -25,7 +37,7 @@ from .syntax.parser import parse
 class Options:
     include_dirs: Sequence[Path] = ()
     defines: Mapping[str, str] = field(default_factory=dict)
-    mode: str = "exact"  # "exact" | "physical"
+    mode: str = DEFAULT_MODE  # kinds.MODES
     # parameter values that replace the RSL defaults (socket defaults in the OSL)
     params: Mapping[str, object] = field(default_factory=dict)
 
@@ -90,3 +102,107 @@ def front_end_path(path: Path | str, options: Options | None = None) -> FrontEnd
 
 def front_end_text(text: str, name: str = "<string>", options: Options | None = None) -> FrontEnd:
     return front_end(SourceFile(name, text.replace("\r\n", "\n")), options)
+
+
+# ------------------------------------------------------------------ lowering
+
+DATA_DIR = Path(__file__).parent / "ir"  # stdlib.sl and stdlights.sl (package data)
+
+
+def _check_data_file(name: str) -> FrontEnd:
+    rep = Reporter()
+    fe = front_end(SourceFile.read(DATA_DIR / name, name), reporter=rep)
+    if not fe.ok or fe.checked is None or fe.smap is None:  # pragma: no cover - tested
+        raise RuntimeError(f"{name} does not check: " + "; ".join(d.message for d in rep.items))
+    return fe
+
+
+@lru_cache(maxsize=1)
+def definitions() -> Definitions:
+    """The RSL definitions of the ``lowered`` built-ins (``ir/stdlib.sl``), checked once."""
+    fe = _check_data_file("stdlib.sl")
+    assert fe.checked is not None
+    return Definitions({f.name: f for f in fe.checked.functions}, fe.smap)
+
+
+def lower_front(fe: FrontEnd, reporter: Reporter | None = None) -> list[N.Shader]:
+    """Lower a front end's checked program (reporting to its reporter by default)."""
+    assert fe.checked is not None
+    return lower(fe.checked, reporter or fe.reporter, fe.smap, definitions())
+
+
+def choose_shader(shaders: list[N.Shader], name: str | None = None) -> N.Shader:
+    """The shader called ``name``, else the first one by ``kinds.KIND_PRIORITY``."""
+    if name is not None:
+        for sh in shaders:
+            if sh.name == name:
+                return sh
+    for kind in KIND_PRIORITY:
+        for sh in shaders:
+            if sh.kind == kind:
+                return sh
+    return shaders[0]
+
+
+# ------------------------------------------------------------------ lights
+
+
+@lru_cache(maxsize=1)
+def standard_lights() -> dict[str, N.Shader]:
+    """The standard light shaders of RISpec 3.2 appendix A (``ir/stdlights.sl``)."""
+    fe = _check_data_file("stdlights.sl")
+    return {sh.name: sh for sh in lower_front(fe) if sh.kind == "light"}
+
+
+def light_file_shaders(path: Path, reporter: Reporter) -> dict[str, N.Shader]:
+    """The light shaders of an .sl file; its errors go to ``reporter``."""
+    fe = front_end_path(path)
+    reporter.extend([d for d in fe.diagnostics if d.is_error])
+    if not fe.ok or fe.checked is None:
+        return {}
+    return {sh.name: sh for sh in lower_front(fe, Reporter()) if sh.kind == "light"}
+
+
+def light_shaders(rig: Rig, reporter: Reporter,
+                  base_dir: Path | None = None) -> list[IL.LightShader]:
+    """The rig's lights bound to their shaders: a standard light by name, or an .sl file
+    (relative to ``base_dir``, the rig file's folder); E4004/E4002 when not found."""
+    std = standard_lights()
+
+    def resolve(light: Light) -> N.Shader | None:
+        shader = std.get(light.shader)
+        if shader is not None:
+            return shader
+        if not light.shader.endswith(".sl"):
+            reporter.report("E4004", name=light.shader, searched="the standard lights")
+            return None
+        path = Path(light.shader)
+        if not path.is_absolute() and base_dir is not None:
+            path = base_dir / path
+        if not path.exists():
+            reporter.report("E4004", name=light.shader, searched=str(path))
+            return None
+        found = light_file_shaders(path, reporter)
+        if not found:
+            reporter.report("E4002", shader=light.shader, reason="the file has no light "
+                            "shader that checks")
+            return None
+        return next(iter(found.values()))
+
+    return IL.bind(rig, reporter, resolve)
+
+
+def load_rig(lights: str | Path | Rig | None, reporter: Reporter) -> Rig | None:
+    """A rig from a TOML file (E0005 unreadable, E4005 invalid), the given Rig, or the
+    default rig for None."""
+    if lights is None:
+        return default_rig()
+    if isinstance(lights, Rig):
+        return lights
+    try:
+        return Rig.from_toml(lights)
+    except OSError as exc:
+        reporter.report("E0005", path=str(lights), reason=exc.strerror or str(exc))
+    except RigError as exc:
+        reporter.report("E4005", where=(str(lights), exc.line or 1, 1), reason=exc.message)
+    return None

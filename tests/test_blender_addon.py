@@ -471,7 +471,7 @@ def test_moved_light_picture_is_what_the_reference_predicts(session) -> None:
     from rsl_bridge.api import translate_text
     from rsl_bridge.compare import metrics
     from rsl_bridge.diagnostics import Reporter
-    from rsl_bridge.ir.lights import light_shaders
+    from rsl_bridge.pipeline import light_shaders
     from rsl_bridge.reference.images import evaluate_image, scene_info
     from rsl_bridge.rig import Rig
     from rsl_bridge.scenes import get_scene, shade_scene

@@ -119,7 +119,7 @@ def _render_and_reference(src: Path, blend: Path, scene, out: Path):
     from rsl_bridge.api import translate_file
     from rsl_bridge.blender.client import render_subprocess
     from rsl_bridge.diagnostics import Reporter
-    from rsl_bridge.ir.lights import light_shaders
+    from rsl_bridge.pipeline import light_shaders
     from rsl_bridge.reference.images import evaluate_image, scene_info
     from rsl_bridge.scenes import shade_scene
 

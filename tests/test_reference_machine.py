@@ -15,13 +15,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rsl_bridge.api import _choose
 from rsl_bridge.commands import main as rsl_bridge
 from rsl_bridge.diagnostics import Reporter
 from rsl_bridge.diagnostics.render import render_all_text
-from rsl_bridge.ir.lights import light_shaders
-from rsl_bridge.ir.lower import lower
-from rsl_bridge.pipeline import front_end_path, front_end_text
+from rsl_bridge.pipeline import (
+    choose_shader,
+    front_end_path,
+    front_end_text,
+    light_shaders,
+    lower_front,
+)
 from rsl_bridge.reference.images import (
     evaluate_image,
     evaluate_scene,
@@ -42,16 +45,16 @@ def ir(text: str, name: str = "t.sl"):
     fe = front_end_text(text, name)
     assert fe.ok, render_all_text(fe.diagnostics, fe.smap)
     rep = Reporter()
-    shaders = lower(fe.checked, rep, fe.smap)
+    shaders = lower_front(fe, rep)
     assert not rep.has_errors, rep.items
-    return _choose(shaders, None)
+    return choose_shader(shaders, None)
 
 
 def ir_file(path: Path):
     fe = front_end_path(path)
     assert fe.ok, render_all_text(fe.diagnostics, fe.smap)
     rep = Reporter()
-    return _choose(lower(fe.checked, rep, fe.smap), None)
+    return choose_shader(lower_front(fe, rep), None)
 
 
 def lights_of(rig: Rig, base: Path | None = None):

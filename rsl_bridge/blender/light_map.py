@@ -4,7 +4,7 @@ Exact mode bakes the rig into the shader as parameters ``<light>_<param>`` (one 
 socket each); in Blender those sockets are DRIVEN by the light objects, so moving or
 recolouring a light updates the picture without re-translating. Every driver here is a
 *simple expression* (Blender evaluates those without Python, so they work with auto-run
-scripts off). The conversions are rsl_bridge.rig's (CYCLES_OSL_FACTS.md "Light units"):
+scripts off). The conversions are rsl_bridge.rig's (docs/cycles.md "Light units"):
 
 ==================  =============================================================
 intensity           POINT, SPOT, AREA: energy / (4 pi^2); SUN: energy / pi; world:
@@ -177,14 +177,14 @@ def _file_params(shader: str, search: list[str]) -> tuple[list[tuple[str, str, o
     from ..api import check_file
     from ..diagnostics.render import render_text
     from ..ir.lights import coerce, fold, zero_value
-    from ..ir.lower import lower
+    from ..pipeline import lower_front
     from .settings import find_shader
 
     path = find_shader(shader, search)
     if path is None:
         return [], [f"cannot find the light shader {shader}"]
     fe = check_file(path)
-    shaders = lower(fe.checked, fe.reporter, fe.smap) if fe.ok and fe.checked else []
+    shaders = lower_front(fe) if fe.ok and fe.checked else []
     errors = [render_text(d, fe.smap).splitlines()[0] for d in fe.diagnostics if d.is_error]
     light = next((s for s in shaders if s.kind == "light"), None)
     if light is None:

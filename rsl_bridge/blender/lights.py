@@ -34,7 +34,8 @@ from typing import Any
 import bpy
 
 from ..diagnostics import Reporter
-from ..ir.lights import light_shaders, sanitize
+from ..ir.lights import sanitize
+from ..pipeline import light_shaders
 from ..rig import (
     STANDARD_LIGHTS,
     Light,

@@ -1,27 +1,26 @@
-"""Light shaders of a rig, lowered to IR once.
+"""Light shaders bound to a rig, and which lights a loop reaches: shared by both back ends.
 
-Input: a ``rig.Rig``. Output: for each rig light, a ``LightShader`` — the light's IR
-(``stdlights.sl`` for the standard lights, or the light's own .sl file) and its parameter
-values: the rig's, else the light shader's default folded to a constant (a light's
-"shader" space is the world here, so ``point "shader" (0,0,0)`` is the origin).
-Both back ends use these: the OSL writer writes one function per light shader, the
-reference evaluator runs the same IR per light.
+Input: a ``rig.Rig`` and a resolver from rig light to lowered light shader (the pipeline
+provides it: ``stdlights.sl`` for the standard lights, or the light's own .sl file).
+Output: for each rig light, a ``LightShader``: the light's IR and its parameter values,
+the rig's, else the light shader's default folded to a constant (a light's "shader"
+space is the world here, so ``point "shader" (0,0,0)`` is the origin).
+The OSL writer writes one function per light shader, the reference evaluator runs the
+same IR per light; both select lights with :func:`category_ok` / :func:`reaching`.
+This module never runs the front end.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
-from functools import lru_cache
-from pathlib import Path
 
 from ..diagnostics import Reporter
 from ..rig import Light, Rig
 from ..sema.types import Type
 from . import nodes as N
-from .lower import lower, walk_stmts
-
-STDLIGHTS_PATH = Path(__file__).with_name("stdlights.sl")
+from .walk import walk_stmts
 
 
 @dataclass
@@ -43,63 +42,50 @@ def sanitize(name: str) -> str:
     return out if out and not out[0].isdigit() else "l_" + out
 
 
-def _load(path: Path, reporter: Reporter, display: str) -> dict[str, N.Shader]:
-    from ..pipeline import front_end_path
-
-    fe = front_end_path(path)
-    reporter.extend([d for d in fe.diagnostics if d.is_error])
-    if not fe.ok or fe.checked is None:
-        return {}
-    return {sh.name: sh for sh in lower(fe.checked, Reporter(), fe.smap) if sh.kind == "light"}
-
-
-@lru_cache(maxsize=1)
-def standard_lights() -> dict[str, N.Shader]:
-    rep = Reporter()
-    got = _load(STDLIGHTS_PATH, rep, "<stdlights>")
-    if rep.has_errors:  # pragma: no cover - guarded by a test
-        raise RuntimeError("stdlights.sl does not check")
-    return got
-
-
-def light_shaders(rig: Rig, reporter: Reporter, base_dir: Path | None = None) -> list[LightShader]:
+def bind(rig: Rig, reporter: Reporter,
+         resolve: Callable[[Light], N.Shader | None]) -> list[LightShader]:
+    """One ``LightShader`` per rig light that ``resolve`` finds (it reports why not
+    otherwise), with every parameter's value: the rig's, else the folded default."""
     out: list[LightShader] = []
-    std = standard_lights()
     for i, light in enumerate(rig.lights):
-        shader = std.get(light.shader)
-        if shader is None and light.shader.endswith(".sl"):
-            path = Path(light.shader)
-            if not path.is_absolute() and base_dir is not None:
-                path = base_dir / path
-            if not path.exists():
-                reporter.report("E4004", name=light.shader, searched=str(path))
-                continue
-            found = _load(path, reporter, light.shader)
-            if not found:
-                reporter.report("E4002", shader=light.shader, reason="the file has no light "
-                                "shader that checks")
-                continue
-            shader = next(iter(found.values()))
+        shader = resolve(light)
         if shader is None:
-            reporter.report("E4004", name=light.shader, searched="the standard lights")
             continue
         values = {}
-        given = light.params
         for p in shader.params:
-            if p.var.name in given:
-                values[p.var.name] = coerce(given[p.var.name], p.var.ty)
-            else:
-                folded = fold(p.default) if p.default is not None else zero_value(p.var.ty)
-                if folded is None:
-                    reporter.report("E4002", shader=light.shader, reason=f"the default of "
-                                    f"'{p.var.name}' is not a constant; give it in the rig")
-                    folded = zero_value(p.var.ty)
-                values[p.var.name] = folded
+            if p.var.name in light.params:
+                values[p.var.name] = coerce(light.params[p.var.name], p.var.ty)
+                continue
+            folded = fold(p.default) if p.default is not None else zero_value(p.var.ty)
+            if folded is None:
+                reporter.report("E4002", shader=light.shader, reason=f"the default of "
+                                f"'{p.var.name}' is not a constant; give it in the rig")
+                folded = zero_value(p.var.ty)
+            values[p.var.name] = folded
         stmts = list(walk_stmts(shader.body))
         ambient = not any(isinstance(s, N.Illuminate | N.Solar) for s in stmts)
         solar = any(isinstance(s, N.Solar) for s in stmts)
         out.append(LightShader(light, i, shader, values, ambient, solar))
     return out
+
+
+def category_ok(cat: N.Expr | None, light: Light) -> bool:
+    """RSL category matching (RISpec 3.2 section 15.6): "name" selects the lights whose
+    ``__category`` lists name, "-name" the others; a non-constant category keeps all."""
+    if cat is None or not isinstance(cat, N.Const) or not isinstance(cat.value, str):
+        return True
+    cats = {c.strip() for c in (light.category or "").split(",") if c.strip()}
+    want = cat.value.strip()
+    if not want:
+        return True
+    if want.startswith("-"):
+        return want[1:] not in cats
+    return want in cats
+
+
+def reaching(loop: N.Illuminance, lights: list[LightShader]) -> list[LightShader]:
+    """The lights an illuminance loop iterates over: not ambient, category admitted."""
+    return [u for u in lights if not u.ambient and category_ok(loop.category, u.light)]
 
 
 def coerce(value: object, ty: Type) -> object:

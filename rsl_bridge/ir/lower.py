@@ -4,7 +4,12 @@ Input: a ``sema.typecheck.Checked`` program without errors. Output: one ``nodes.
 per shader definition (and the shared ``nodes.Function`` objects it reaches).
 What lowering makes explicit (see ``nodes`` for the contract): conversions, spaces,
 globals, compound assignments, ``for`` initialisers, and the RISpec definitions of the
-built-in lighting functions (``stdlib.sl``), which become user functions.
+built-in lighting functions (``stdlib.sl``: the built-ins the table marks ``lowered``),
+which become user functions, and the globals built-ins read implicitly (the table's
+``reads``: ``faceforward(N, I)`` reads ``Ng``), counted as read by the code that calls them.
+
+The definitions of those built-ins come checked from the caller (``pipeline.definitions``):
+lowering never runs the front end itself.
 
 Errors reported here (E4xxx) are constructs the IR cannot express, e.g. an assignment
 nested inside an expression, or recursion (OSL has no recursion).
@@ -12,8 +17,7 @@ nested inside an expression, or recursion (OSL has no recursion).
 
 from __future__ import annotations
 
-from functools import lru_cache
-from pathlib import Path
+from dataclasses import dataclass, field
 
 from ..diagnostics import Reporter
 from ..sema import builtins as B
@@ -23,28 +27,25 @@ from ..sema.types import ERROR, FLOAT, STRING, Type
 from ..source import SourceMap
 from ..syntax import ast as A
 from . import nodes as N
-
-STDLIB_PATH = Path(__file__).with_name("stdlib.sl")
-STDLIB_FUNCTIONS = frozenset(("diffuse", "specular", "phong"))
+from .walk import exprs_of, root_var, walk_expr, walk_stmts
 
 
-@lru_cache(maxsize=1)
-def stdlib() -> tuple[Checked, SourceMap]:
-    """The RISpec definitions of the lighting built-ins, checked by our own front end."""
-    from ..pipeline import front_end
-    from ..source import SourceFile
+@dataclass(frozen=True)
+class Definitions:
+    """The RSL definitions of the ``lowered`` built-ins (``ir/stdlib.sl``), checked:
+    the functions by name and the source map of their file."""
 
-    rep = Reporter()
-    fe = front_end(SourceFile.read(STDLIB_PATH, "stdlib.sl"), reporter=rep)
-    if not fe.ok or fe.checked is None or fe.smap is None:  # pragma: no cover - tested
-        raise RuntimeError("the lighting stdlib does not check: " + str(rep.items))
-    return fe.checked, fe.smap
+    functions: dict[str, FunctionSym] = field(default_factory=dict)
+    smap: SourceMap | None = None
 
 
 class Lowerer:
-    def __init__(self, reporter: Reporter, smap: SourceMap | None) -> None:
+    def __init__(self, reporter: Reporter, smap: SourceMap | None,
+                 definitions: Definitions | None = None) -> None:
         self.rep = reporter
         self.smap = smap
+        self.std = definitions or Definitions()
+        self.implicit: set[str] = set()  # globals the shader body's built-ins read
         self.vars: dict[int, N.Var] = {}  # Symbol.uid -> Var (globals: per shader)
         self.globals: dict[str, N.Var] = {}
         self.funcs: dict[int, N.Function] = {}  # id(FunctionSym) -> Function
@@ -52,7 +53,6 @@ class Lowerer:
         self.temp = 0
         self.current_fn: N.Function | None = None
         self.shader: N.Shader | None = None
-        self._std: dict[str, FunctionSym] | None = None
 
     # ----------------------------------------------------------------- helpers
     def where(self, node: A.Node) -> tuple[int, str]:
@@ -90,6 +90,7 @@ class Lowerer:
     # ----------------------------------------------------------------- shaders
     def lower_shader(self, info: ShaderInfo) -> N.Shader:
         self.globals = {}
+        self.implicit = set()
         node = info.node
         sh = N.Shader(info.kind, info.name, source=self.where(node)[1])
         self.shader = sh
@@ -144,7 +145,7 @@ class Lowerer:
 
     def close_globals(self, sh: N.Shader, info: ShaderInfo) -> None:
         """Globals read/written by the shader body and, transitively, by its functions."""
-        sh.globals_read = set(info.globals_read)
+        sh.globals_read = set(info.globals_read) | self.implicit
         sh.globals_written = set(info.globals_written)
         sh.builtins = set(info.calls)
         sh.uses_lights = info.uses_lights
@@ -157,9 +158,9 @@ class Lowerer:
             sh.globals_written |= fn.globals_written
             sh.uses_lights |= fn.uses_lights
         for fn in sh.functions:
-            for st in _walk_stmts(fn.body):
-                for e in _exprs_of(st):
-                    for sub in _walk_expr(e):
+            for st in walk_stmts(fn.body):
+                for e in exprs_of(st):
+                    for sub in walk_expr(e):
                         if isinstance(sub, N.Call):
                             sh.builtins.add(sub.name)
 
@@ -174,10 +175,10 @@ class Lowerer:
             return None
         self.building.add(key)
         node: A.FunctionDef = fsym.node
-        is_std = fsym in self.std_syms()
+        is_std = self.std.functions.get(fsym.name) is fsym
         saved_smap = self.smap
         if is_std:
-            self.smap = stdlib()[1]
+            self.smap = self.std.smap
         line, file = self.where(node)
         fn = N.Function(fsym.name, fsym.ret, line=line, file=file, stdlib=is_std)
         fn.uses_lights = fsym.uses_lights
@@ -187,14 +188,14 @@ class Lowerer:
         saved = self.current_fn
         self.current_fn = fn
         fn.body = self.block(node.body) if node.body is not None else N.Block(0, "")
-        for st in _walk_stmts(fn.body):
+        for st in walk_stmts(fn.body):
             if isinstance(st, N.Assign):
-                root = _root_var(st.target)
+                root = root_var(st.target)
                 if root is not None and root.kind == "global":
                     fn.globals_written.add(root.name)
             if isinstance(st, N.Eval) and isinstance(st.expr, N.Call | N.CallUser):
                 for arg in st.expr.args:
-                    root = _root_var(arg)
+                    root = root_var(arg)
                     if root is not None and root.kind == "global":
                         fn.globals_written.add(root.name)
         self.current_fn = saved
@@ -327,7 +328,8 @@ class Lowerer:
                               self.block(s.body), L, Cl)]
 
     def global_var(self, name: str, ty: Type) -> N.Var:
-        var = N.Var(name, ty, "global", True)
+        glob = B.global_var(self.shader.kind if self.shader is not None else "surface", name)
+        var = N.Var(name, ty, "global", glob.varying if glob is not None else True)
         self.globals[name] = var
         return var
 
@@ -454,10 +456,14 @@ class Lowerer:
         if isinstance(target, FunctionSym):
             return self.call_user(e, target)
         sig = target
-        if e.name in STDLIB_FUNCTIONS:
-            std = self.std_function(e.name, sig)
-            if std is not None:
-                return self.call_user(e, std)
+        if sig.lowered:
+            std = self.std.functions.get(e.name)
+            if std is None or len(std.params) != len(sig.params):
+                self.rep.report("E4001", e.name_span or e.span, construct=f"{e.name}()",
+                                mode="this", hint="its RSL definition is missing")
+                return N.Const(ERROR, False, 0.0)
+            return self.call_user(e, std)
+        self.note_reads(sig.reads)
         args: list[N.Expr] = []
         channel = None
         params = list(sig.params)
@@ -473,18 +479,19 @@ class Lowerer:
                             self.expr(arg, None))
         return N.Call(e.ty, e.varying, e.name, args, sig, channel)
 
-    def std_syms(self) -> list[FunctionSym]:
-        if self._std is None:
-            self._std = {f.name: f for f in stdlib()[0].functions}
-        return list(self._std.values())
-
-    def std_function(self, name: str, sig) -> FunctionSym | None:
-        self.std_syms()
-        assert self._std is not None
-        fn = self._std.get(name)
-        if fn is None or len(fn.params) != len(sig.params):
-            return None
-        return fn
+    def note_reads(self, names: frozenset[str]) -> None:
+        """A built-in that reads globals implicitly: the code calling it reads them."""
+        if not names:
+            return
+        kind = self.shader.kind if self.shader is not None else "surface"
+        for name in names:
+            glob = B.global_var(kind, name)
+            if glob is not None and name not in self.globals:
+                self.global_var(name, glob.type)
+        if self.current_fn is not None:
+            self.current_fn.globals_read |= names
+        else:
+            self.implicit |= names
 
     def call_user(self, e: A.Call, fsym: FunctionSym) -> N.Expr:
         fn = self.function(fsym, e)
@@ -513,130 +520,12 @@ def _binary_type(op: str, a: Type, b: Type) -> Type:
     return res if res is not None else a
 
 
-def _root_var(e: N.Expr) -> N.Var | None:
-    while isinstance(e, N.Index):
-        e = e.base
-    return e.var if isinstance(e, N.Ref) else None
-
-
-def _walk_stmts(b: N.Stmt | None):
-    if b is None:
-        return
-    stack: list[N.Stmt] = [b]
-    while stack:
-        s = stack.pop()
-        yield s
-        if isinstance(s, N.Block):
-            stack.extend(reversed(s.stmts))
-        elif isinstance(s, N.If):
-            stack.append(s.then)
-            if s.other is not None:
-                stack.append(s.other)
-        elif isinstance(s, N.Loop | N.Illuminance | N.Illuminate | N.Solar):
-            stack.append(s.body)
-            sb = s.step_block if isinstance(s, N.Loop) else None
-            if sb is not None:
-                stack.append(sb)
-
-
-def _exprs_of(s: N.Stmt) -> list[N.Expr]:
-    out: list[N.Expr | None] = []
-    if isinstance(s, N.Declare):
-        out = [s.init]
-    elif isinstance(s, N.Assign):
-        out = [s.target, s.value]
-    elif isinstance(s, N.Eval):
-        out = [s.expr]
-    elif isinstance(s, N.If):
-        out = [s.cond]
-    elif isinstance(s, N.Loop):
-        out = [s.cond, s.step]
-    elif isinstance(s, N.Return):
-        out = [s.value]
-    elif isinstance(s, N.Illuminance):
-        out = [s.category, s.position, s.axis, s.angle]
-    elif isinstance(s, N.Illuminate):
-        out = [s.position, s.axis, s.angle]
-    elif isinstance(s, N.Solar):
-        out = [s.axis, s.angle]
-    return [e for e in out if e is not None]
-
-
-def children(e: N.Expr) -> list[N.Expr]:
-    """The sub-expressions of an IR expression, in field order."""
-    out: list[N.Expr] = []
-    for name in ("value", "left", "right", "cond", "then", "other", "space", "base",
-                 "index", "channel"):
-        sub = getattr(e, name, None)
-        if isinstance(sub, N.Expr):
-            out.append(sub)
-    for name in ("items", "args"):
-        subs = getattr(e, name, None)
-        if isinstance(subs, list):
-            out.extend(s for s in subs if isinstance(s, N.Expr))
-    return out
-
-
-def _walk_expr(e: N.Expr):
-    stack = [e]
-    while stack:
-        x = stack.pop()
-        yield x
-        stack.extend(children(x))
-
-
-def assigned_vars(body: N.Block) -> set[int]:
-    """ids of the Vars a block assigns: targets of assignments and call arguments (which
-    may be outputs)."""
-    out: set[int] = set()
-    for st in _walk_stmts(body):
-        targets: list[N.Expr] = []
-        if isinstance(st, N.Assign):
-            targets.append(st.target)
-        elif isinstance(st, N.Eval) and isinstance(st.expr, N.Call | N.CallUser):
-            targets.extend(st.expr.args)
-        for t in targets:
-            root = _root_var(t)
-            if root is not None:
-                out.add(id(root))
-    return out
-
-
-def captured_vars(fn: N.Function, _seen: frozenset[int] = frozenset()
-                  ) -> list[tuple[N.Var, bool]]:
-    """The variables a function reads or writes without declaring them: class parameters
-    and members read by a method, an enclosing function's variables reached through
-    ``extern``, and those of the functions it calls. OSL functions see none of them, so
-    the writer passes each one in (``written`` ones as outputs). Globals are not counted
-    (they travel in RslGlobals)."""
-    own = {id(p) for p in fn.params}
-    own |= {id(st.var) for st in _walk_stmts(fn.body) if isinstance(st, N.Declare)}
-    written = assigned_vars(fn.body)
-    found: dict[int, tuple[N.Var, bool]] = {}
-    for st in _walk_stmts(fn.body):
-        for e in _exprs_of(st):
-            for x in _walk_expr(e):
-                if isinstance(x, N.Ref) and x.var.kind != "global" and id(x.var) not in own:
-                    old = found.get(id(x.var), (x.var, False))[1]
-                    found[id(x.var)] = (x.var, old or id(x.var) in written)
-    for callee in fn.callees:
-        if id(callee) in _seen:
-            continue
-        for var, w in captured_vars(callee, _seen | {id(fn)}):
-            if id(var) not in own:
-                old = found.get(id(var), (var, False))[1]
-                found[id(var)] = (var, old or w)
-    return sorted(found.values(), key=lambda vw: (vw[0].name, vw[0].uid))
-
-
-walk_stmts = _walk_stmts
-walk_expr = _walk_expr
-exprs_of = _exprs_of
-
-
-def lower(checked: Checked, reporter: Reporter, smap: SourceMap | None) -> list[N.Shader]:
-    """Lower every shader of a checked program (see the module docstring)."""
-    lw = Lowerer(reporter, smap)
+def lower(checked: Checked, reporter: Reporter, smap: SourceMap | None,
+          definitions: Definitions | None = None) -> list[N.Shader]:
+    """Lower every shader of a checked program (see the module docstring).
+    ``definitions``: the checked ``ir/stdlib.sl`` (``pipeline.definitions()``); a call of
+    a ``lowered`` built-in without them is E4001."""
+    lw = Lowerer(reporter, smap, definitions)
     shaders = []
     for info in checked.shaders:
         lw.funcs = {}

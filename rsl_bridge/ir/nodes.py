@@ -8,7 +8,7 @@ Contract
   ``SpaceTo`` (from that space to ``current``); colour spaces likewise (``ColorFrom``).
 - Variables are ``Var`` objects shared by reference: the same object everywhere it is
   used. Globals (``P``, ``N``, ``I``, ``Cs``, ``Ci``, ``L``, ``Cl``, ...) are Vars of
-  kind ``global`` with their RSL names; back ends map them (DESIGN.md "Globals").
+  kind ``global`` with their RSL names; back ends map them (docs/design.md "Globals").
 - Built-in lighting functions (``diffuse``, ``specular``, ``phong``) are lowered to their
   RISpec definitions (``ir/stdlib.sl``): user functions holding ``Illuminance`` loops.
   ``ambient()`` stays a ``Call``: the back ends sum the ambient lights of the rig.

@@ -19,11 +19,11 @@ from __future__ import annotations
 from collections.abc import Iterator
 
 from ..ir import nodes as N
-from ..ir.lower import assigned_vars, children, exprs_of, walk_expr, walk_stmts
+from ..ir.walk import assigned_vars, children, exprs_of, walk_expr, walk_stmts
 from . import builtins_np as K
 
-IMPURE = frozenset(("random", "lightsource", "printf", "ambient"))
-KINDS = ("surface", "displacement", "light")
+#: The shader kinds the evaluator runs on their own (light shaders run inside a rig).
+EVALUATED_KINDS = ("surface", "displacement")
 
 
 def bodies(sh: N.Shader) -> Iterator[N.Block]:
@@ -88,9 +88,12 @@ def _static(e: N.Expr, changed: set[int], visit) -> bool:
     subs = children(e)
     ok = all([visit(s) for s in subs])  # visit every child (they may be static alone)
     if isinstance(e, N.Call):
-        if e.name in IMPURE or e.channel is not None:
+        # the table's facts: impure calls, implicit reads of globals and outputs all
+        # change during a run
+        sig = e.sig
+        if not sig.pure or sig.reads or e.channel is not None:
             return False
-        if any(p.output for p in e.sig.params) or (e.name == "faceforward" and len(e.args) == 2):
+        if any(p.output for p in sig.params):
             return False
     return ok
 
@@ -98,7 +101,7 @@ def _static(e: N.Expr, changed: set[int], visit) -> bool:
 def unsupported_constructs(sh: N.Shader, top: bool = True) -> list[tuple[str, int, str]]:
     """(construct, line, file) for each thing the evaluator cannot run in ``sh``."""
     out: list[tuple[str, int, str]] = []
-    if top and sh.kind not in ("surface", "displacement"):
+    if top and sh.kind not in EVALUATED_KINDS:
         out.append((f"a {sh.kind} shader on its own", 0, sh.source))
     for st, root in expressions(sh):
         for e in walk_expr(root):

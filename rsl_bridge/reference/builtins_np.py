@@ -1,12 +1,18 @@
 """The reference evaluator's built-in functions: one numpy kernel per RSL built-in name.
 
 Contract
-- ``KERNELS[name](m, e, args)``: ``m`` is the running machine (``machine.Machine``: its
+- A kernel ``fn(m, e, args)`` (``REFERENCE[name].kernel``): ``m`` is the running machine (``machine.Machine``: its
   lane count ``n``, ``dtype``, active ``mask``, globals, spaces, warnings), ``e`` the IR
   ``Call`` (its ``sig`` is the overload the type checker chose, from
   ``sema.builtins``), ``args`` the evaluated arguments (values as in ``values.py``).
   A kernel returns the call's value (None for void); output arguments are written with
   ``m.store(e.args[i], value)``. The machine casts results to its dtype.
+- ``REFERENCE`` is the reference evaluator's ONE registry: every name of the builtin
+  table (``sema/builtins.py``) maps to a :class:`RefImpl`, a kernel (with ``limit``
+  naming the forms of the call it cannot run) or the reason it is not evaluated; the
+  built-ins lowering replaces (``lowered`` in the table) map to ``LOWERED``. The check
+  at the end of this module raises when a table name is missing or an entry is not in
+  the table (docs/design.md, "Adding a built-in").
 - :func:`unsupported` tells, before anything runs, why a call cannot be evaluated (the
   machine reports E5002 then): derivatives (``Du``, ``Dv``, ``Deriv``, ``area``,
   ``calculatenormal``, two-value ``filterstep``), texture and shadow maps, ``trace``,
@@ -26,59 +32,67 @@ from __future__ import annotations
 import math
 import re
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
+from ..sema import builtins as B
 from . import mathlib as ml
 from . import noise as nz
 from .spaces import UnknownSpace
 from .values import fl, to_triple
 
 Kernel = Callable[[Any, Any, list], Any]
-KERNELS: dict[str, Kernel] = {}
 
-DERIVATIVES = frozenset(("Du", "Dv", "Deriv", "area", "calculatenormal"))
-NOT_HERE = {
-    "trace": "ray-traced colour lookups", "texture": "texture maps",
-    "environment": "environment maps", "shadow": "shadow maps (use the rig's shadows)",
-    "bump": "bump maps", "textureinfo": "texture maps",
-    "attribute": "attribute queries", "option": "option queries",
-    "rendererinfo": "renderer queries", "isshadingcontext": "shading contexts",
-    "resize": "resizable arrays", "reserve": "resizable arrays", "push": "resizable arrays",
-    "pop": "resizable arrays", "getshader": "co-shaders", "getshaders": "co-shaders",
-    "getlights": "co-shaders", "getvar": "co-shaders", "hasvar": "co-shaders",
-    "hasmethod": "co-shaders", "isoutput": "output queries",
-}
-for _name in ("atmosphere", "displacement", "surface", "incident", "opposite"):
-    NOT_HERE[_name] = "message passing between shaders"
+
+@dataclass(frozen=True)
+class RefImpl:
+    """How the reference does one built-in: ``kernel``, or None with ``reason`` (E5002);
+    ``limit(call)`` names a form of the call the kernel cannot run (else None)."""
+
+    kernel: Kernel | None = None
+    reason: str = ""
+    limit: Callable[[Any], str | None] | None = None
+
+
+LOWERED = RefImpl(reason="lowered to its RSL definition (ir/stdlib.sl) before evaluation")
+REFERENCE: dict[str, RefImpl] = {}
+
+
+def kernel(*names: str, limit: Callable[[Any], str | None] | None = None
+           ) -> Callable[[Kernel], Kernel]:
+    def add(fn: Kernel) -> Kernel:
+        for n in names:
+            REFERENCE[n] = RefImpl(fn, limit=limit)
+        return fn
+
+    return add
+
+
+def not_here(reason: str, *names: str) -> None:
+    for n in names:
+        REFERENCE[n] = RefImpl(reason=reason)
 
 
 def unsupported(e: Any) -> str | None:
     """Why the built-in call ``e`` cannot be evaluated, or None when it can."""
-    name = e.name
-    if name in DERIVATIVES:
-        return f"{name}() (derivatives are not evaluated yet)"
+    impl = REFERENCE[e.name]
+    if impl.kernel is None:
+        return f"{e.name}() ({impl.reason})"
+    return impl.limit(e) if impl.limit is not None else None
+
+
+def _filterstep_limit(e: Any) -> str | None:
     # by the arguments, not e.sig: the type checker may resolve a three-value call to the
     # two-value overload (whose "...pairs" then swallow s2), as the OSL writer also does
-    if name == "filterstep" and (len(e.args) < 3 or e.args[2].ty.base == "string"):
+    if len(e.args) < 3 or e.args[2].ty.base == "string":
         return "filterstep(edge, s) (it needs the derivative of s; the three-value form works)"
-    if name == "shadername" and e.args:
-        return "shadername(shadertype)"
-    if name in NOT_HERE:
-        return f"{name}() ({NOT_HERE[name]})"
-    if name not in KERNELS:
-        return f"the built-in {name}()"
     return None
 
 
-def kernel(*names: str) -> Callable[[Kernel], Kernel]:
-    def add(fn: Kernel) -> Kernel:
-        for n in names:
-            KERNELS[n] = fn
-        return fn
-
-    return add
+def _shadername_limit(e: Any) -> str | None:
+    return "shadername(shadertype)" if e.args else None
 
 
 def _arr(x: Any) -> np.ndarray:
@@ -197,7 +211,7 @@ def _np1(fn: Callable) -> Kernel:
 for _n, _f in (("sin", np.sin), ("cos", np.cos), ("tan", np.tan), ("floor", np.floor),
                ("ceil", np.ceil), ("abs", np.abs), ("exp", ml.exp), ("sign", ml.sign),
                ("round", ml.round)):
-    KERNELS[_n] = _np1(_f)
+    REFERENCE[_n] = RefImpl(_np1(_f))
 
 
 @kernel("asin", "acos")
@@ -281,7 +295,7 @@ def _smoothstep(m, e, a):
     return ml.smoothstep(a[0], a[1], a[2])
 
 
-@kernel("filterstep")
+@kernel("filterstep", limit=_filterstep_limit)
 def _filterstep(m, e, a):
     """The three-value form, box filter (the prelude's rsl_filterstep[_width])."""
     edge, s1, s2 = a[0], a[1], a[2]
@@ -614,7 +628,7 @@ def _lightsource(m, e, a):
     return m.lightsource(a[0], e.args[1])
 
 
-@kernel("shadername")
+@kernel("shadername", limit=_shadername_limit)
 def _shadername(m, e, a):
     return m.shader_name
 
@@ -622,3 +636,35 @@ def _shadername(m, e, a):
 @kernel("arraylength")
 def _arraylength(m, e, a):
     return float(len(a[0]))
+
+
+# -- not evaluated here (E5002 with the reason) ---------------------------------------------
+
+not_here("derivatives are not evaluated yet", "Du", "Dv", "Deriv", "area", "calculatenormal")
+not_here("ray-traced colour lookups", "trace")
+not_here("texture maps", "texture", "bump", "textureinfo")
+not_here("environment maps", "environment")
+not_here("shadow maps (use the rig's shadows)", "shadow")
+not_here("attribute queries", "attribute")
+not_here("option queries", "option")
+not_here("renderer queries", "rendererinfo")
+not_here("shading contexts", "isshadingcontext")
+not_here("output queries", "isoutput")
+not_here("resizable arrays", "resize", "reserve", "push", "pop")
+not_here("co-shaders", "getshader", "getshaders", "getlights", "getvar", "hasvar", "hasmethod")
+not_here("message passing between shaders", "atmosphere", "displacement", "surface",
+         "incident", "opposite")
+for _name in B.all_names():
+    if B.overloads(_name)[0].lowered:
+        REFERENCE[_name] = LOWERED
+
+
+def _check_registry() -> None:
+    names = set(B.all_names())
+    missing, extra = sorted(names - set(REFERENCE)), sorted(set(REFERENCE) - names)
+    if missing or extra:
+        raise RuntimeError(f"the reference registry and sema/builtins.py disagree: missing "
+                           f"{missing or 'none'}, not in the table {extra or 'none'}")
+
+
+_check_registry()

@@ -70,11 +70,9 @@ def _usage(message: str) -> int:
 def run(args: argparse.Namespace) -> int:
     import numpy as np
 
-    from ..api import _choose
     from ..cli import _parse_defines, _UsageError, emit_diagnostics
     from ..diagnostics import Reporter
-    from ..ir.lower import lower
-    from ..pipeline import Options, front_end, read_source
+    from ..pipeline import Options, choose_shader, front_end, lower_front, read_source
     from .images import evaluate_scene, write_image
     from .machine import EvalError
 
@@ -95,14 +93,14 @@ def run(args: argparse.Namespace) -> int:
         emit_diagnostics(rep.items, None, "text")
         return EXIT_USAGE
     fe = front_end(src, options, rep)
-    shaders = lower(fe.checked, rep, fe.smap) if fe.ok and fe.checked is not None else []
+    shaders = lower_front(fe, rep) if fe.ok and fe.checked is not None else []
     if not rep.has_errors and not shaders:
         rep.report("E0004")
     if rep.has_errors:
         emit_diagnostics(rep.items, fe.smap, "text")
         return EXIT_INPUT
     try:
-        images = evaluate_scene(_choose(shaders, args.shader), args.scene, args.size,
+        images = evaluate_scene(choose_shader(shaders, args.shader), args.scene, args.size,
                                 lights=args.lights, params=params, reporter=rep,
                                 dtype=np.float32 if args.float32 else np.float64)
     except EvalError:

@@ -18,7 +18,7 @@ Contract
   are not in the passes and are 0.
 - :func:`write_image`: EXR (float32, linear) or PNG (8-bit sRGB of the values clamped to
   [0, 1], like the renders' PNGs) through PyPI OpenImageIO.
-  Never call this in a process that imports bpy (CYCLES_OSL_FACTS.md).
+  Never call this in a process that imports bpy (docs/cycles.md).
 """
 
 from __future__ import annotations
@@ -30,7 +30,8 @@ import numpy as np
 
 from ..diagnostics import Reporter
 from ..ir import nodes as N
-from ..ir.lights import LightShader, light_shaders
+from ..ir.lights import LightShader
+from ..pipeline import choose_shader, front_end, light_shaders, load_rig, lower_front, read_source
 from ..rig import Rig
 from ..scenes import Camera, Scene, get_scene, shade_scene
 from .machine import EvalError, Machine, Options, evaluate
@@ -100,8 +101,6 @@ def evaluate_scene(translation_or_path: Any, scene_name: str, width: int = 64,
     rep = reporter if reporter is not None else Reporter()
     sh, rig = load_shader(translation_or_path, rep, options, shader)
     if lights is not None:
-        from ..api import load_rig
-
         rig = load_rig(lights, rep)
     if rig is None:
         rig = scene.rig
@@ -126,23 +125,19 @@ def load_shader(source: Any, rep: Reporter, options: Any = None,
                 rep.report("E0004")
             raise EvalError(rep.errors)
         return source.shader, source.rig
-    from ..api import _choose
-    from ..ir.lower import lower
-    from ..pipeline import front_end, read_source
-
     src = read_source(source, rep)
     if src is None:
         raise EvalError(rep.errors)
     fe = front_end(src, options, rep)
     if not fe.ok or fe.checked is None:
         raise EvalError(rep.errors)
-    shaders = lower(fe.checked, rep, fe.smap)
+    shaders = lower_front(fe, rep)
     if rep.has_errors:
         raise EvalError(rep.errors)
     if not shaders:
         rep.report("E0004")
         raise EvalError(rep.errors)
-    return _choose(shaders, name), None
+    return choose_shader(shaders, name), None
 
 
 def inputs_from_passes(passes: dict[str, np.ndarray], camera: Camera) -> dict[str, np.ndarray]:
@@ -182,7 +177,7 @@ def write_image(path: str | Path, image: np.ndarray) -> None:
     suffix = path.suffix.lower()
     img = np.ascontiguousarray(np.asarray(image, np.float32))
     if suffix == ".png":  # 8-bit sRGB, as Cycles' Standard view transform writes it
-        from ..blender.exr import to_srgb8
+        from ..imageio import to_srgb8
 
         data, fmt = to_srgb8(img), oiio.UINT8
     elif suffix == ".exr":

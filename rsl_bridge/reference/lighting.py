@@ -3,7 +3,7 @@
 Contract (what ``osl/writer.py`` emits in exact mode, step for step)
 - ``illuminance([category,] position [, axis, angle]) body`` is a loop over the rig's
   lights that are not ambient (a light shader without ``illuminate``/``solar``) and whose
-  ``__category`` matches (``writer.category_ok``). For each light: its IR runs with
+  ``__category`` matches (``ir.lights.reaching``). For each light: its IR runs with
   ``Ps`` = ``position``, ``L = 0``, ``Cl = 0``, its parameters = the rig's values and
   every other global 0 (``E`` = the eye); ``illuminate(pos[, axis, angle])`` sets
   ``L = Ps - pos`` and, where ``rsl_incone(L, axis, angle)`` holds, runs its body and
@@ -13,7 +13,7 @@ Contract (what ``osl/writer.py`` emits in exact mode, step for step)
   it (up to ``length(L)``, unbounded for solar lights) cast against the scene geometry
   (``SceneInfo.mesh``; the ray skips the triangle it starts on, as Cycles' ``trace``
   skips its own primitive); then the illuminance cone test ``rsl_incone(L, axis,
-  angle)`` (writer ``EXTRA_HELPERS``), then the body, with ``L``, ``Cl`` (and ``Ol`` =
+  angle)`` (the prelude's ``rsl_incone``), then the body, with ``L``, ``Cl`` (and ``Ol`` =
   1) set. ``break``/``continue`` in the body act on this light loop.
 - ``lightsource("name", var)`` sets ``var`` to the current light's parameter when its
   shader has one (and returns 1; else 0 and ``var`` is unchanged).
@@ -32,8 +32,7 @@ from typing import Any
 import numpy as np
 
 from ..ir import nodes as N
-from ..ir.lights import LightShader
-from ..osl.writer import category_ok
+from ..ir.lights import LightShader, reaching
 from ..sema.types import Type
 from . import analysis
 from .builtins_np import dot, length, normalize
@@ -170,7 +169,7 @@ class LightingMixin:
     # ----------------------------------------------------------------- illuminance
     def s_Illuminance(self, s: N.Illuminance, act: Mask) -> None:
         self.mask, self.stmt = act, s
-        reach = [u for u in self.lights if not u.ambient and category_ok(s.category, u.light)]
+        reach = reaching(s, self.lights)
         if not reach:
             return
         pos = self.eval(s.position)

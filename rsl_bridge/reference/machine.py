@@ -2,7 +2,7 @@
 
 Contract
 - Input: an IR ``nodes.Shader`` (surface or displacement), the rig's ``LightShader``
-  list (``ir.lights.light_shaders``), the RSL globals per point (``inputs``: ``P``,
+  list (``pipeline.light_shaders``), the RSL globals per point (``inputs``: ``P``,
   ``N``, ``Ng``, ``I``, ``E``, ``s``, ``t``, ``u``, ``v``, ``du``, ``dv``, ``dPdu``,
   ``dPdv``, ``Cs``, ``Os``, ``time``, and ``triangle`` for shadow rays; ``(N,)`` /
   ``(N, 3)`` arrays, uniform ones may be scalars / ``(3,)``), parameter overrides.
@@ -13,7 +13,7 @@ Contract
   object colour (white), ``Os = 1``, ``Ci = 0``, ``Oi = 1``, ``time = 0.5`` as Cycles
   sets it for a still, uninitialised locals = 0), ``ambient()`` = the sum of the rig's
   ambient lights run once with ``Ps = P`` at the start, ``illuminance`` = a loop over
-  the rig's non-ambient lights whose category matches (``writer.category_ok``), each
+  the rig's non-ambient lights whose category matches (``ir.lights.reaching``), each
   light's IR run with ``Ps`` = the loop's position (``lighting.py``).
 - Varying control flow runs with execution masks (``values.py``): ``if``, loops,
   ``break``/``continue`` (with levels), ``return`` and ``?:`` assign only the active
@@ -47,7 +47,7 @@ from ..ir.lights import LightShader
 from ..sema.types import Type
 from . import analysis
 from . import mathlib as ml
-from .builtins_np import KERNELS, apply_space, color_to_rgb, dot, sdiv
+from .builtins_np import REFERENCE, apply_space, color_to_rgb, dot, sdiv
 from .lighting import LightingMixin
 from .spaces import SceneInfo
 from .state import MISSING, Frame, LoopState
@@ -417,7 +417,9 @@ class Machine(LightingMixin):
 
     def e_Call(self, e: N.Call) -> Value:
         args = [self.eval(a) for a in e.args]
-        return self.cast(KERNELS[e.name](self, e, args))
+        fn = REFERENCE[e.name].kernel
+        assert fn is not None, e.name  # check() rejected the call before anything ran
+        return self.cast(fn(self, e, args))
 
     def e_CallUser(self, e: N.CallUser) -> Value:
         fn = e.func
@@ -697,18 +699,3 @@ def _lane_count(inputs: dict[str, Any]) -> int:
                 raise ValueError(f"input '{name}' must have shape (N, 3), not {v.shape}")
             return int(v.shape[0])
     return 1
-
-
-def evaluate_scene(translation_or_path: Any, scene_name: str, width: int = 64,
-                   height: int | None = None, **kwargs: Any) -> dict[str, np.ndarray]:
-    """Images of a shader on a built-in scene (``images.evaluate_scene``)."""
-    from .images import evaluate_scene as run
-
-    return run(translation_or_path, scene_name, width, height, **kwargs)
-
-
-def inputs_from_passes(passes: dict[str, np.ndarray], camera: Any) -> dict[str, np.ndarray]:
-    """RSL globals from Cycles' Position/Normal/UV passes (``images.inputs_from_passes``)."""
-    from .images import inputs_from_passes as run
-
-    return run(passes, camera)

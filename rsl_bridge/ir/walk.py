@@ -1,0 +1,150 @@
+"""Walks over the IR: statements, expressions, and the facts read off them.
+
+The one place that knows the shape of every ``ir.nodes`` class; lowering, both back ends
+and the analyses iterate the IR only through these functions, so a new node class is
+added here once (docs/design.md).
+
+- :func:`walk_stmts`: a statement and every statement nested in it, in source order.
+- :func:`exprs_of`: the root expressions a statement holds (not those of nested ones).
+- :func:`children`, :func:`walk_expr`: sub-expressions, and an expression with all of
+  its sub-expressions.
+- :func:`calls_in`: every built-in ``Call`` of a block (not of the functions it calls).
+- :func:`assigned_vars`, :func:`captured_vars`, :func:`root_var`,
+  :func:`has_return`: facts the writer and the evaluator need.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+
+from . import nodes as N
+
+
+def root_var(e: N.Expr) -> N.Var | None:
+    while isinstance(e, N.Index):
+        e = e.base
+    return e.var if isinstance(e, N.Ref) else None
+
+
+def walk_stmts(b: N.Stmt | None):
+    if b is None:
+        return
+    stack: list[N.Stmt] = [b]
+    while stack:
+        s = stack.pop()
+        yield s
+        if isinstance(s, N.Block):
+            stack.extend(reversed(s.stmts))
+        elif isinstance(s, N.If):
+            stack.append(s.then)
+            if s.other is not None:
+                stack.append(s.other)
+        elif isinstance(s, N.Loop | N.Illuminance | N.Illuminate | N.Solar):
+            stack.append(s.body)
+            sb = s.step_block if isinstance(s, N.Loop) else None
+            if sb is not None:
+                stack.append(sb)
+
+
+def exprs_of(s: N.Stmt) -> list[N.Expr]:
+    out: list[N.Expr | None] = []
+    if isinstance(s, N.Declare):
+        out = [s.init]
+    elif isinstance(s, N.Assign):
+        out = [s.target, s.value]
+    elif isinstance(s, N.Eval):
+        out = [s.expr]
+    elif isinstance(s, N.If):
+        out = [s.cond]
+    elif isinstance(s, N.Loop):
+        out = [s.cond, s.step]
+    elif isinstance(s, N.Return):
+        out = [s.value]
+    elif isinstance(s, N.Illuminance):
+        out = [s.category, s.position, s.axis, s.angle]
+    elif isinstance(s, N.Illuminate):
+        out = [s.position, s.axis, s.angle]
+    elif isinstance(s, N.Solar):
+        out = [s.axis, s.angle]
+    return [e for e in out if e is not None]
+
+
+def children(e: N.Expr) -> list[N.Expr]:
+    """The sub-expressions of an IR expression, in field order."""
+    out: list[N.Expr] = []
+    for name in ("value", "left", "right", "cond", "then", "other", "space", "base",
+                 "index", "channel"):
+        sub = getattr(e, name, None)
+        if isinstance(sub, N.Expr):
+            out.append(sub)
+    for name in ("items", "args"):
+        subs = getattr(e, name, None)
+        if isinstance(subs, list):
+            out.extend(s for s in subs if isinstance(s, N.Expr))
+    return out
+
+
+def walk_expr(e: N.Expr):
+    stack = [e]
+    while stack:
+        x = stack.pop()
+        yield x
+        stack.extend(children(x))
+
+
+def assigned_vars(body: N.Block) -> set[int]:
+    """ids of the Vars a block assigns: targets of assignments and call arguments (which
+    may be outputs)."""
+    out: set[int] = set()
+    for st in walk_stmts(body):
+        targets: list[N.Expr] = []
+        if isinstance(st, N.Assign):
+            targets.append(st.target)
+        elif isinstance(st, N.Eval) and isinstance(st.expr, N.Call | N.CallUser):
+            targets.extend(st.expr.args)
+        for t in targets:
+            root = root_var(t)
+            if root is not None:
+                out.add(id(root))
+    return out
+
+
+def captured_vars(fn: N.Function, _seen: frozenset[int] = frozenset()
+                  ) -> list[tuple[N.Var, bool]]:
+    """The variables a function reads or writes without declaring them: class parameters
+    and members read by a method, an enclosing function's variables reached through
+    ``extern``, and those of the functions it calls. OSL functions see none of them, so
+    the writer passes each one in (``written`` ones as outputs). Globals are not counted
+    (they travel in RslGlobals)."""
+    own = {id(p) for p in fn.params}
+    own |= {id(st.var) for st in walk_stmts(fn.body) if isinstance(st, N.Declare)}
+    written = assigned_vars(fn.body)
+    found: dict[int, tuple[N.Var, bool]] = {}
+    for st in walk_stmts(fn.body):
+        for e in exprs_of(st):
+            for x in walk_expr(e):
+                if isinstance(x, N.Ref) and x.var.kind != "global" and id(x.var) not in own:
+                    old = found.get(id(x.var), (x.var, False))[1]
+                    found[id(x.var)] = (x.var, old or id(x.var) in written)
+    for callee in fn.callees:
+        if id(callee) in _seen:
+            continue
+        for var, w in captured_vars(callee, _seen | {id(fn)}):
+            if id(var) not in own:
+                old = found.get(id(var), (var, False))[1]
+                found[id(var)] = (var, old or w)
+    return sorted(found.values(), key=lambda vw: (vw[0].name, vw[0].uid))
+
+
+def calls_in(body: N.Block | None) -> Iterator[N.Call]:
+    """The built-in calls of ``body`` (its own statements, not its callees')."""
+    for st in walk_stmts(body):
+        for e in exprs_of(st):
+            for x in walk_expr(e):
+                if isinstance(x, N.Call):
+                    yield x
+
+
+def has_return(body: N.Block) -> bool:
+    """Whether ``body`` holds a ``return`` statement (at any depth)."""
+    return any(isinstance(s, N.Return) for s in walk_stmts(body))
