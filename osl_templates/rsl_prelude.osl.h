@@ -3,6 +3,8 @@
 // (checked against bpy 5.0.1).
 //
 // FORMAT (read by rsl_bridge/osl/prelude.py; do not include this file whole).
+// Which helper each RSL built-in uses is rsl_bridge/osl/builtins.py (the OSL
+// registry); tests/test_registries.py checks that every helper here is used.
 // Each helper is a block that starts with a marker line
 //     // @helper NAME requires: OTHER1 OTHER2
 // ("requires:" and its list are optional; square brackets around it are
@@ -40,12 +42,11 @@
 // | sign(x)                     | sign(x)               | sign(0) == 0 in both (checked)|
 // | round(x)                    | round(x)              | half away from zero in Cycles |
 // |                             |                       | (0.5->1, -0.5->-1, 2.5->3)    |
-// | mod(a,b)                    | mod(a,b)              | same a-b*floor(a/b); helper   |
-// |                             |                       | rsl_mod kept for explicitness |
+// | mod(a,b)                    | mod(a,b)              | same a-b*floor(a/b) (checked) |
 // | atan(y, x)                  | atan2(y, x)           | rename only                   |
-// | xcomp/ycomp/zcomp(p)        | p[0] / p[1] / p[2]    | indexing                      |
-// | ptlined(a,b,q)              | distance(a,b,q)       | segment distance (stdosl.h);  |
-// |                             |                       | rsl_ptlined is the same code  |
+// | xcomp/ycomp/zcomp(p)        | p[0] / p[1] / p[2]    | indexing (rsl_comp for an     |
+// |                             |                       | expression: OSL cannot index) |
+// | ptlined(a,b,q)              | distance(a,b,q)       | segment distance (checked)    |
 // | determinant, transpose      | same                  |                               |
 // | m1 / m2                     | m1 / m2               | = m1 * inverse(m2) (checked)  |
 // | match(pattern, subject)     | regex_search(subject, pattern) | argument order swapped |
@@ -53,7 +54,7 @@
 // | reflect, refract, fresnel   | same                  | same formulas (stdosl.h)      |
 // | area(P)                     | area(P)               | rsl_area is the same formula  |
 // | random()                    | (none)                | see rsl_random_*              |
-// | Du, Dv                      | (none)                | not expressible: use rsl_Deriv|
+// | Du, Dv                      | (none)                | rsl_Du / rsl_Dv (lighting file)|
 // | transformc("rgb","hsv"|"hsl"|"YIQ"|"XYZ"|"xyY") works in Cycles, but "xyz"  |
 // |   is "Unknown color space" and XYZ follows the OCIO working space: use     |
 // |   rsl_ctransform instead (fixed Rec.709/D65 primaries, all RSL names).      |
@@ -82,19 +83,6 @@ vector rsl_faceforward(vector N, vector I, vector Nref)
 normal rsl_faceforward(normal N, vector I, vector Nref)
 {
     return sign(-dot(I, Nref)) * N;
-}
-
-// @helper rsl_ptlined
-// Distance from q to the SEGMENT p1-p2 (RSL ptlined); p1 == p2 gives |q - p1|.
-// Same result as OSL's 3-argument distance().
-float rsl_ptlined(point p1, point p2, point q)
-{
-    vector d = p2 - p1;
-    float dd = dot(d, d);
-    if (dd == 0.0)
-        return distance(q, p1);
-    float tt = clamp(dot(q - p1, d) / dd, 0.0, 1.0);
-    return distance(q, p1 + tt * d);
 }
 
 // @helper rsl_specularbrdf
@@ -216,14 +204,6 @@ float rsl_spline(float x, float knots[]) { return spline("catmull-rom", x, knots
 color rsl_spline(float x, color knots[]) { return spline("catmull-rom", x, knots); }
 point rsl_spline(float x, point knots[]) { return spline("catmull-rom", x, knots); }
 vector rsl_spline(float x, vector knots[]) { return spline("catmull-rom", x, knots); }
-
-// @helper rsl_mod
-// RSL mod(a, b) = a - b*floor(a/b): in [0, b) for b > 0, also for negative a
-// (mod(-0.25, 1) == 0.75). b == 0 returns a (OSL's x/0 == 0).
-float rsl_mod(float a, float b)
-{
-    return a - b * floor(a / b);
-}
 
 // @helper rsl_rgb_to_hsv
 // rgb -> hsv (hue in [0,1)), the Foley-van Dam formulas OSL's transformc uses.
@@ -421,21 +401,6 @@ color rsl_ctransform(string fromspace, string tospace, color c)
 color rsl_ctransform(string tospace, color c)
 {
     return rsl_color_from_rgb(tospace, c);
-}
-
-// @helper rsl_matdiv
-// RSL m1 / m2 = m1 * inverse(m2) (OSL's matrix division is the same: checked
-// (m1 / m2) * m2 == m1 in Cycles).
-matrix rsl_matdiv(matrix m1, matrix m2)
-{
-    return m1 / m2;
-}
-
-// @helper rsl_matrix_from_float
-// RSL float -> matrix promotion: f on the diagonal, 0 elsewhere.
-matrix rsl_matrix_from_float(float f)
-{
-    return matrix(f);
 }
 
 // @helper rsl_calculatenormal

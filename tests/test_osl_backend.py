@@ -14,11 +14,11 @@ import pytest
 
 from rsl_bridge.api import Options, translate_file, translate_text
 from rsl_bridge.ir.dump import dump_shader
+from rsl_bridge.kinds import MODES
 
 TESTS = Path(__file__).parent
 SEED = sorted((TESTS / "seed").glob("*.sl"))
 SNAP = TESTS / "snapshots"
-MODES = ("exact", "physical")
 UPDATE = os.environ.get("UPDATE_SNAPSHOTS") == "1"
 
 
@@ -71,9 +71,9 @@ def test_model_only_what_the_scene_requires() -> None:
     tr = translate_text("surface s() { Ci = color(s, t, 0); }", "s.sl")
     osl = tr.osl or ""
     assert "RslLights" not in osl and "rsl_light_" not in osl
-    assert "@helper" not in osl and "rsl_ptlined" not in osl
+    assert "@helper" not in osl
     lit = translate_file(TESTS / "seed" / "userlines.sl").osl or ""
-    assert "rsl_ptlined" not in lit  # ptlined maps to OSL's distance()
+    # ptlined maps to OSL's 3-argument distance() (osl/builtins.py)
     assert "distance(P1_local, P2_local, Here)" in lit
 
 

@@ -29,11 +29,24 @@ from rsl_bridge.osl.prelude import Prelude, PreludeError, UnknownHelperError
 # declares `float acc`, `color cacc` and `float rsl_rand_seq`. Every overload is
 # called, so that oslc type-checks all of them. Each snippet is its own scope.
 CALLERS: dict[str, str] = {
+    "rsl_incone": "acc += rsl_incone(I, N, 0.5) + rsl_incone(vector(0), N, M_PI);",
+    "rsl_dPduv": """
+        vector a = rsl_dPduv(P, point(u, v, 0), 0);
+        vector b = rsl_dPduv(P, point(u, v, 0), 1);
+        acc += a[0] + b[1];""",
+    "rsl_Du": """
+        float a = rsl_Du(u, u, v); color b = rsl_Du(color(u), u, v);
+        point c = rsl_Du(P, u, v); vector d = rsl_Du(I, u, v);
+        acc += a + b[0] + c[0] + d[0];""",
+    "rsl_Dv": """
+        float a = rsl_Dv(v, u, v); color b = rsl_Dv(color(v), u, v);
+        point c = rsl_Dv(P, u, v); vector d = rsl_Dv(I, u, v);
+        acc += a + b[0] + c[0] + d[0];""",
+    "rsl_unshadowed": "acc += rsl_unshadowed(P, N, 0) + rsl_unshadowed(P, N, 2);",
     "rsl_faceforward": """
         vector a = rsl_faceforward(vector(0, 0, 1), I, Ng);
         normal b = rsl_faceforward(N, I, Ng);
         acc += a[2] + b[2];""",
-    "rsl_ptlined": "acc += rsl_ptlined(point(0), point(1, 0, 0), P);",
     "rsl_specularbrdf": "cacc += rsl_specularbrdf(vector(0, 0, 1), N, -I, 0.2);",
     "rsl_setxcomp": """
         point p = P; vector w = I; normal n = N;
@@ -73,7 +86,6 @@ CALLERS: dict[str, str] = {
         vector c = rsl_spline("linear", u, kv);
         vector d = rsl_spline(u, kv);
         acc += a[0] + b[0] + c[0] + d[0];""",
-    "rsl_mod": "acc += rsl_mod(u - 0.5, 0.25);",
     "rsl_rgb_to_hsv": "cacc += rsl_rgb_to_hsv(color(u, 0.5, 0.2));",
     "rsl_hsv_to_rgb": "cacc += rsl_hsv_to_rgb(color(u, 0.5, 0.2));",
     "rsl_rgb_to_hsl": "cacc += rsl_rgb_to_hsl(color(u, 0.5, 0.2));",
@@ -89,12 +101,6 @@ CALLERS: dict[str, str] = {
     "rsl_ctransform": """
         cacc += rsl_ctransform("hsv", "YIQ", color(u, 0.5, 0.5))
               + rsl_ctransform("xyz", color(u, 0.5, 0.5));""",
-    "rsl_matdiv": """
-        matrix m = rsl_matdiv(matrix(2), matrix("object", "world"));
-        acc += m[0][0];""",
-    "rsl_matrix_from_float": """
-        matrix m = rsl_matrix_from_float(u);
-        acc += m[1][1];""",
     "rsl_calculatenormal": """
         normal a = rsl_calculatenormal(P + 0.1 * u * N, Ng);
         normal b = rsl_calculatenormal(P);
@@ -152,9 +158,10 @@ def make_shader(names: list[str]) -> str:
 # Loader contracts (no bpy)
 
 EXPECTED_PUBLIC = {
-    "rsl_faceforward", "rsl_ptlined", "rsl_specularbrdf", "rsl_setxcomp", "rsl_setycomp",
+    "rsl_faceforward", "rsl_specularbrdf", "rsl_setxcomp", "rsl_setycomp",
     "rsl_setzcomp", "rsl_setcomp", "rsl_comp", "rsl_filterstep", "rsl_filterstep_width",
-    "rsl_spline", "rsl_mod", "rsl_ctransform", "rsl_matdiv", "rsl_matrix_from_float",
+    "rsl_spline", "rsl_ctransform", "rsl_incone", "rsl_dPduv", "rsl_Du", "rsl_Dv",
+    "rsl_unshadowed",
     "rsl_calculatenormal", "rsl_area", "rsl_Deriv", "rsl_depth", "rsl_random_float",
     "rsl_random_color", "rsl_random_point", "rsl_transform_point", "rsl_transform_vector",
     "rsl_transform_normal", "rsl_space_shader", "rsl_space", "rsl_space_matrix",
@@ -184,11 +191,11 @@ def test_emit_order_and_uniqueness() -> None:
 
 
 def test_emit_is_deterministic_and_minimal() -> None:
-    a = prelude.emit(["rsl_transform_point", "rsl_mod", "rsl_mod"])
-    b = prelude.emit(iter(["rsl_mod", "rsl_transform_point"]))
+    a = prelude.emit(["rsl_transform_point", "rsl_area", "rsl_area"])
+    b = prelude.emit(iter(["rsl_area", "rsl_transform_point"]))
     assert a == b
     assert set(re.findall(r"^// @helper (\w+)", a, re.M)) == {
-        "rsl_mod", "rsl_transform_point", "rsl_space", "rsl_space_shader", "rsl_raster_height",
+        "rsl_area", "rsl_transform_point", "rsl_space", "rsl_space_shader", "rsl_raster_height",
     }  # fmt: skip
     assert "rsl_ctransform" not in a
     assert prelude.emit([]) == ""
@@ -203,7 +210,7 @@ def test_header_is_not_emitted() -> None:
 
 def test_unknown_helper() -> None:
     with pytest.raises(UnknownHelperError, match="rsl_nope") as info:
-        prelude.emit(["rsl_mod", "rsl_nope"])
+        prelude.emit(["rsl_area", "rsl_nope"])
     assert isinstance(info.value, KeyError)
 
 
@@ -268,7 +275,7 @@ needs_bpy = pytest.mark.skipif(not HAVE_BPY, reason="bpy (Cycles) not installed"
 COMPILE_SCRIPT = r"""
 import json, os, sys
 import bpy  # must come before _cycles
-# The wheel's own oslquery/OpenImageIO folder (CYCLES_OSL_FACTS.md); not needed
+# The wheel's own oslquery/OpenImageIO folder (docs/cycles.md); not needed
 # to compile, but any later use of cycles.osl in this process relies on it.
 sys.path.insert(0, bpy.utils.resource_path("LOCAL") + "/python/lib/python3.11/site-packages")
 import _cycles
@@ -385,11 +392,13 @@ def _xyY(c: tuple[float, ...]) -> tuple[float, ...]:
 # case index -> (OSL colour expression, or a "{...}" block that sets `val`;
 #                expected colour, or None where a separate test checks it)
 CASES: list[tuple[str, tuple[float, float, float] | None]] = [
-    ("color(rsl_mod(-0.25, 1), rsl_mod(-3.5, 2), rsl_mod(5.5, 2))", (0.75, 0.5, 1.5)),
+    # OSL's native mod, 3-argument distance and matrix division are RSL's mod, ptlined
+    # and m1 / m2 (osl/builtins.py maps them natively): checked here
+    ("color(mod(-0.25, 1), mod(-3.5, 2), mod(5.5, 2))", (0.75, 0.5, 1.5)),
     (
-        "color(rsl_ptlined(point(0), point(1,0,0), point(2,1,0)),"
-        " rsl_ptlined(point(0), point(1,0,0), point(0.5,2,0)),"
-        " rsl_ptlined(point(1), point(1), point(1,4,5)))",
+        "color(distance(point(0), point(1,0,0), point(2,1,0)),"
+        " distance(point(0), point(1,0,0), point(0.5,2,0)),"
+        " distance(point(1), point(1), point(1,4,5)))",
         (math.sqrt(2.0), 2.0, 5.0),
     ),
     ('rsl_ctransform("hsv", color(0.2, 0.4, 0.8))', colorsys.rgb_to_hsv(*C)),
@@ -422,7 +431,7 @@ CASES: list[tuple[str, tuple[float, float, float] | None]] = [
         (0.0, 1.0, -1.0),
     ),
     ("color(rsl_random_float(P, seq), rsl_random_float(P, seq), seq)", None),
-    ("{ matrix e = rsl_matdiv(m1, m2) * m2; val = color(e[0][1], e[1][2], e[3][0]); }", (2.0, 3.0, 1.0)),
+    ("{ matrix e = (m1 / m2) * m2; val = color(e[0][1], e[1][2], e[3][0]); }", (2.0, 3.0, 1.0)),
     ("color(rsl_comp(cc, 0), rsl_comp(cc, 1), rsl_comp(m1, 3, 2))", (1.0, 7.0, 3.0)),
     ("color(rsl_calculatenormal(P))", (0.0, 0.0, 1.0)),
     ("color(rsl_Deriv(3 * P[0] + 1, P[0]), rsl_Deriv(P[0] * P[0], P[0]) - 2 * P[0], rsl_Deriv(P[0], P[2]))", (3.0, 0.0, 0.0)),

@@ -1,4 +1,4 @@
-"""Physical mode: RSL lighting calls as Cycles closures (DESIGN.md "physical").
+"""Physical mode: RSL lighting calls as Cycles closures (docs/design.md, "Lighting modes").
 
 Input: an IR shader. Output: a ``Plan`` telling the writer which top-level statements of
 the shader body produce closure terms, and the closures, so that Cycles lights the surface
@@ -15,7 +15,7 @@ read cannot alter it. Anything else (a lighting call inside a branch, a loop, a 
 function, or used non-linearly) stays in exact mode with warning W4001.
 
 Mappings (closure weight chosen so that a Blender light of the converted power gives the
-RSL picture; units from CYCLES_OSL_FACTS.md):
+RSL picture; units: docs/cycles.md, "Light units"):
 | RSL                          | Cycles closure                                 | weight  |
 |------------------------------|------------------------------------------------|---------|
 | diffuse(N)                   | diffuse(N)                                     | 1       |
@@ -31,13 +31,13 @@ comparison harness measures; they are not exact.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from ..ir import nodes as N
-from ..ir.lower import walk_expr
+from ..ir.walk import exprs_of, walk_expr, walk_stmts
 from ..sema.types import COLOR, FLOAT
-
-LIGHTING_STD = {"diffuse", "specular", "phong"}
+from .builtins import OSL
 
 
 @dataclass
@@ -70,10 +70,14 @@ class Plan:
 
 
 def lighting_kind(e: N.Expr) -> str | None:
+    """The closure kind of a lighting call: an RSL definition of a built-in whose OSL
+    registry entry names a closure (``lowered("diffuse")``), or the seed's Oren-Nayar and
+    Ward functions recognised by name."""
     if isinstance(e, N.CallUser):
         fn = e.func
-        if fn.stdlib and fn.name in LIGHTING_STD:
-            return fn.name
+        impl = OSL.get(fn.name) if fn.stdlib else None
+        if impl is not None and impl.closure:
+            return impl.closure
         low = fn.name.lower()
         if "orennayar" in low.replace("_", "") and len(e.args) >= 3:
             return "oren_nayar"
@@ -132,8 +136,6 @@ def _assignment(st: N.Stmt) -> tuple[N.Var | None, N.Expr | None]:
 
 
 def _nested_lighting(st: N.Stmt, p: Plan) -> None:
-    from ..ir.lower import exprs_of, walk_stmts
-
     for sub in walk_stmts(st):
         for e in exprs_of(sub):
             for x in walk_expr(e):
@@ -152,7 +154,6 @@ def _describe(e: N.Expr) -> str:
 
 def _nonlinear_uses(sh: N.Shader, p: Plan, env: dict[int, Lin]) -> set[int]:
     """Variables holding closure terms must only be read inside planned statements."""
-    from ..ir.lower import exprs_of, walk_stmts
 
     holders = {id(t) for t, _, terms in p.statements.values() if terms}
     holders.discard(next((id(v) for v in sh.globals.values() if v.name == "Ci"), -1))
@@ -238,3 +239,24 @@ def _mul(base: N.Expr | None, op: str, other: N.Expr, e: N.Binary, left: bool = 
 def _scale(t: Term, factor: N.Expr) -> Term:
     w = factor if t.weight is None else N.Binary(COLOR, True, "*", t.weight, factor)
     return Term(w, t.kind, t.args, t.name)
+
+
+def _microfacet(kind: str, a: list[str]) -> str:
+    n = f"1.0 / max({a[2]}, 1e-6)" if kind == "specular" else f"max({a[2]}, 0.0)"
+    alpha = f"sqrt(2.0 / ({n} + 2.0))"
+    return f"(4.0 * (2.0 / ({n} + 2.0))) * microfacet(\"ggx\", {a[0]}, {alpha}, 0.0, 0)"
+
+
+CLOSURES: dict[str, Callable[[list[str]], str]] = {
+    "diffuse": lambda a: f"diffuse({a[0]})",
+    "oren_nayar": lambda a: f"oren_nayar({a[0]}, {a[2]})",
+    "specular": lambda a: _microfacet("specular", a),
+    "phong": lambda a: _microfacet("phong", a),
+    "ward": lambda a: f"microfacet(\"ggx\", {a[0]}, {a[2]}, {a[3]}, {a[4]}, 0.0, 0)",
+}
+
+
+def closure_call(t: Term, args: list[str]) -> str:
+    """The OSL closure of a term (unweighted), from its arguments' OSL text (the table
+    in the module docstring)."""
+    return CLOSURES[t.kind](args)

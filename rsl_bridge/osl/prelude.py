@@ -1,6 +1,7 @@
 """The OSL prelude: OSL implementations of RSL built-ins, emitted on demand.
 
-The helpers live in ``osl_templates/rsl_prelude*.osl.h`` at the repository root.
+The helpers live in ``osl_templates/rsl_prelude*.osl.h`` at the repository root
+(installed as ``rsl_bridge/osl_templates``: :data:`PRELUDE_DIR` finds either).
 Each helper is a block that starts with a marker line::
 
     // @helper rsl_NAME requires: rsl_OTHER1 rsl_OTHER2
@@ -44,10 +45,23 @@ __all__ = [
     "emit",
 ]
 
-#: Folder that holds the prelude files (``osl_templates/`` beside ``rsl_bridge/``).
-PRELUDE_DIR: Path = Path(__file__).resolve().parents[2] / "osl_templates"
-#: Which files in :data:`PRELUDE_DIR` are prelude files (read in sorted order).
+#: Which files of the prelude folder are prelude files (read in sorted order).
 PRELUDE_GLOB = "rsl_prelude*.osl.h"
+
+
+def _prelude_dir() -> Path:
+    """``osl_templates/``: inside the installed package (a wheel installs it as
+    ``rsl_bridge/osl_templates``), else beside the package (a checkout, an editable
+    install, the Blender extension zip)."""
+    package = Path(__file__).resolve().parents[1]
+    for folder in (package / "osl_templates", package.parent / "osl_templates"):
+        if any(folder.glob(PRELUDE_GLOB)):
+            return folder
+    return package.parent / "osl_templates"
+
+
+#: Folder that holds the prelude files.
+PRELUDE_DIR: Path = _prelude_dir()
 
 _MARKER_START = re.compile(r"^\s*//\s*@helper\b")
 _MARKER = re.compile(

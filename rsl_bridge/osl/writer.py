@@ -1,105 +1,54 @@
-"""OSL writer: IR shader + light rig -> OSL source for Cycles.
+"""OSL writer: IR expressions and statements -> OSL text, one section at a time.
 
-Input: a ``nodes.Shader`` (surface or displacement; a light shader is written as a preview
-of its light), the ``rig.Rig`` and the mode. Output: OSL text that Cycles' compiler
-accepts, or E4xxx diagnostics (and then no text).
+Input: a ``nodes.Shader``, the rig's lights that reach it (``ir.lights.LightShader``),
+the mode and a Reporter. ``assemble.py`` asks the writer for the sections of a file
+(:meth:`Writer.function_section`, :meth:`Writer.light_section`, :meth:`Writer.body_section`)
+and arranges them; it never touches the writer's state. What a section needs besides
+its own lines is collected on the writer as it writes: the prelude helpers used
+(:meth:`use`), helpers written for this shader only (:meth:`own_helper`), the user
+functions called, and the constructs that cannot be translated (E4001, reported by
+``assemble.write_osl``).
 
-Shape of the output (exact mode; DESIGN.md "The semantic gap")
-- the prelude helpers this shader uses, and nothing else;
-- ``struct RslGlobals``: the RSL globals the code reads or writes, with RSL meaning
-  (``I = P - eye``, ``N``/``Ng`` with the surface's own orientation, ``s,t,u,v`` from the
-  UV map, an ``st`` attribute overriding ``s,t``); user functions that touch globals take
-  it as their first argument (``output RslGlobals g``);
-- one OSL function per light shader of the rig (``rsl_light_<name>``) and
-  ``struct RslLights`` holding each rig light's parameters, which are also shader
-  parameters (one socket group per light, named ``<light>_<param>``);
-- ``illuminance`` becomes a loop over the rig's lights that can reach it (ambient lights
-  and lights excluded by category never appear); ``ambient()`` is the sum of the ambient
-  lights, computed once;
-- the shader's parameters in RSL order with their defaults and ``[[ label, help ]]``
-  metadata; a comment naming the RSL line of each statement;
-- ``Ci``/``Oi`` leave through ``emission()`` and ``transparent()``.
+Built-in calls go through the OSL registry (``osl/builtins.py``): native calls, prelude
+helpers, emitted code (``osl/calls.py``), or unsupported. Light loops (``illuminance``,
+``illuminate``, ``solar``) are in ``osl/lightloop.py``.
+
+Names: RSL globals are fields of ``struct RslGlobals g`` (``g.N``) in the shader and its
+functions, locals ``g_N`` inside a light function (``light_section``); ``L``, ``Cl``,
+``Ol`` are the light loop's locals. A shader parameter the body assigns is copied to a
+local ``<name>_local``. Every RSL statement is preceded by a ``// file.sl:LINE``
+comment, which ``api.compiler_messages`` uses to map OSL errors back to RSL lines.
 """
 
 from __future__ import annotations
 
 import os
-import re
-from dataclasses import dataclass
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass, field
 
 from ..diagnostics import Reporter
 from ..ir import nodes as N
 from ..ir.lights import LightShader
-from ..ir.lower import captured_vars, walk_expr, walk_stmts
-from ..rig import Light, Rig
+from ..ir.walk import assigned_vars, captured_vars, has_return
 from ..sema.types import Type
-from . import physical, prelude
+from . import physical
+from .builtins import OSL
+from .lightloop import LightLoopMixin, light_function_name
 from .names import safe
 
-VERSION = "0.1.0"
 OSL_TYPE = {"float": "float", "point": "point", "vector": "vector", "normal": "normal",
             "color": "color", "matrix": "matrix", "string": "string", "void": "void"}
 PREC = {"||": 1, "&&": 2, "==": 3, "!=": 3, "<": 4, ">": 4, "<=": 4, ">=": 4, "+": 5,
         "-": 5, "*": 6, "/": 6}
 SPACE_HELPER = {"point": "rsl_transform_point", "vector": "rsl_transform_vector",
                 "normal": "rsl_transform_normal", "matrix": "rsl_space_matrix"}
-RETURN_POLY = frozenset(("noise", "pnoise", "cellnoise", "texture", "environment", "spline"))
-UNSUPPORTED = {
-    "shadow": "shadow maps do not exist in Cycles; set `shadows = true` on the rig light",
-    "trace": "RSL trace() returns the colour seen along a ray; Cycles' OSL can only test "
-             "hits (use the physical mode for reflections)",
-    "bump": "bump() is obsolete (RISpec 3.1); use calculatenormal()",
-    "atmosphere": "message passing between shaders is not available in Cycles",
-    "displacement": "message passing between shaders is not available in Cycles",
-    "incident": "message passing between shaders is not available in Cycles",
-    "opposite": "message passing between shaders is not available in Cycles",
-    "surface": "message passing between shaders is not available in Cycles",
-    "getshader": "co-shaders are not translated yet", "getshaders": "co-shaders are not "
-    "translated yet", "getvar": "co-shaders are not translated yet",
-    "getlights": "co-shaders are not translated yet", "hasvar": "co-shaders are not "
-    "translated yet", "hasmethod": "co-shaders are not translated yet",
-    "resize": "OSL arrays have a fixed length", "push": "OSL arrays have a fixed length",
-    "pop": "OSL arrays have a fixed length", "reserve": "OSL arrays have a fixed length",
-    "textureinfo": "not available in Cycles' OSL", "rendererinfo": "not available",
-    "option": "not available in Cycles' OSL", "attribute": "not available in Cycles' OSL",
-    "isoutput": "not available in Cycles' OSL", "isshadingcontext": "not available",
-}
-
-# writer-owned helpers (light loops), emitted like prelude helpers
-EXTRA_HELPERS = {
-    "rsl_incone": "int rsl_incone(vector L, vector axis, float angle)\n{\n"
-                  "    if (angle >= M_PI) return 1;\n"
-                  "    float len = length(L) * length(axis);\n"
-                  "    if (len <= 0) return 0;\n"
-                  "    return dot(L, axis) >= cos(angle) * len - 1e-6 * len;\n}\n",
-    "rsl_dPduv": "vector rsl_dPduv(point p, point uv, int which)\n{\n"
-                 "    // dP/du (which 0) or dP/dv (1): solves [Dx(P) Dy(P)] = [dPdu dPdv] J,\n"
-                 "    // J the screen derivatives of the UV map (exact on a triangle)\n"
-                 "    float dxu = Dx(uv[0]), dyu = Dy(uv[0]), dxv = Dx(uv[1]), dyv = Dy(uv[1]);\n"
-                 "    float det = dxu * dyv - dyu * dxv;\n"
-                 "    if (det == 0) return vector(0);\n"
-                 "    if (which == 0) return (Dx(p) * dyv - Dy(p) * dxv) / det;\n"
-                 "    return (Dy(p) * dxu - Dx(p) * dyu) / det;\n}\n",
-    "rsl_Du": "".join(
-        f"{t} rsl_Du({t} x, float u, float v)\n{{\n"
-        "    float dxu = Dx(u), dyu = Dy(u), dxv = Dx(v), dyv = Dy(v);\n"
-        "    float det = dxu * dyv - dyu * dxv;\n"
-        f"    return det != 0 ? (Dx(x) * dyv - Dy(x) * dxv) / det : {t}(0);\n}}\n"
-        for t in ("float", "color", "point", "vector")),
-    "rsl_Dv": "".join(
-        f"{t} rsl_Dv({t} x, float u, float v)\n{{\n"
-        "    float dxu = Dx(u), dyu = Dy(u), dxv = Dx(v), dyv = Dy(v);\n"
-        "    float det = dxu * dyv - dyu * dxv;\n"
-        f"    return det != 0 ? (Dy(x) * dxu - Dx(x) * dyu) / det : {t}(0);\n}}\n"
-        for t in ("float", "color", "point", "vector")),
-    "rsl_unshadowed": "float rsl_unshadowed(point Ps, vector L, float dist)\n{\n"
-                      "    // 1 when nothing blocks the way from Ps toward the light; mindist\n"
-                      "    // keeps the ray from hitting the surface it starts on\n"
-                      "    float eps = 1e-4 * (1 + length(Ps));\n"
-                      "    if (dist > 0) return trace(Ps, normalize(L), \"mindist\", eps,\n"
-                      "                               \"maxdist\", dist - eps) ? 0 : 1;\n"
-                      "    return trace(Ps, normalize(L), \"mindist\", eps) ? 0 : 1;\n}\n",
-}
+LIGHT_LOCALS = ("Ps", "L", "Cl", "Ol")  # a light function's own variables
+#: Prelude helpers the writer uses itself (the registry names those of the built-ins):
+#: spaces and colour spaces of constructors, components of expressions, the light
+#: loops' cone test and shadow rays (lightloop.py), dPdu/dPdv (assemble.py).
+WRITER_HELPERS = (*SPACE_HELPER.values(), "rsl_ctransform", "rsl_comp", "rsl_incone",
+                  "rsl_unshadowed", "rsl_dPduv")
 
 
 class WriteError(Exception):
@@ -107,62 +56,191 @@ class WriteError(Exception):
 
 
 @dataclass
-class GenericRig:
-    """The all-lights-as-arrays baseline: ``size`` slots, light type codes per shader."""
+class _Section:
+    """Where the writer is: the lines of the section, the function or light being
+    written, the indentation and the last RSL line commented."""
 
-    size: int
-    kinds: dict[int, N.Shader]  # type code -> standard light shader IR
-    slots: list[tuple[int, dict[str, object]]]  # (type code, values) per rig light
+    lines: list[str] = field(default_factory=list)
+    indent: int = 0
+    fn: N.Function | None = None
+    light: N.Shader | None = None
+    last_line: int = -1
 
 
-class Writer:
-    def __init__(self, shader: N.Shader, rig: Rig, lights: list[LightShader], mode: str,
-                 reporter: Reporter, source_name: str) -> None:
-        self.overrides: dict[str, object] = {}
+class Writer(LightLoopMixin):
+    def __init__(self, shader: N.Shader, lights: list[LightShader], mode: str,
+                 reporter: Reporter, source_name: str,
+                 plan: physical.Plan | None = None) -> None:
         self.sh = shader
-        self.rig = rig
         self.lights = lights
         self.mode = mode
         self.rep = reporter
         self.source_name = source_name
+        self.plan = plan
         self.helpers: set[str] = set()
-        self.extra: set[str] = set()
-        self.lines: list[str] = []
-        self.indent = 0
-        self.fn: N.Function | None = None
-        self.light_mode: N.Shader | None = None  # writing a light function
-        self.loop_id = 0
-        self.last_line = -1
-        self.current_loop: str | None = None
+        self.own_helpers: dict[str, str] = {}  # helpers written for this shader only
         self.unsupported: list[tuple[str, str]] = []
         self.used_fns: set[int] = set()
-        self.own_helpers: dict[str, str] = {}  # helpers written for this shader only
-        self.plan: physical.Plan | None = None
+        self.local_params: set[int] = set()  # shader params the body changes: a local copy
         self.closures: dict[str, str] = {}  # physical: captured term key -> closure local
         self.closure_of: dict[int, list[str]] = {}  # var id -> its closure locals
+        self.at = _Section()
+        self.init_light_loops()
 
-    # ----------------------------------------------------------------- output
-    def emit(self, text: str) -> None:
-        self.lines.append("    " * self.indent + text if text else "")
+    # ----------------------------------------------------------------- for emitters
+    @property
+    def shader_name(self) -> str:
+        return self.sh.name
 
-    def comment_line(self, s: N.Stmt) -> None:
-        if s.line and s.line != self.last_line:
-            self.emit(f"// {os.path.basename(s.file) or self.source_name}:{s.line}")
-            self.last_line = s.line
+    @property
+    def in_light(self) -> bool:
+        """Writing a light shader's function (its globals are locals ``g_NAME``)."""
+        return self.at.light is not None
+
+    def use(self, helper: str) -> None:
+        """The prelude helper ``helper`` is needed (emitted once, with its requirements)."""
+        self.helpers.add(helper)
+
+    def own_helper(self, name: str, text: str) -> None:
+        self.own_helpers[name] = text
+
+    def own_helper_name(self, prefix: str) -> str:
+        return f"{prefix}{len(self.own_helpers)}"
+
+    def reject(self, construct: str, hint: str) -> None:
+        """``construct`` cannot be translated: E4001 with ``hint`` (the text goes on)."""
+        self.unsupported.append((construct, hint))
+
+    def glob(self, name: str) -> str:
+        """The OSL spelling of RSL global ``name`` where the writer is."""
+        if self.in_light:
+            return name if name in LIGHT_LOCALS else "g_" + name
+        return name if name in ("L", "Cl", "Ol") else "g." + name
+
+    def line(self, text: str) -> None:
+        self.at.lines.append("    " * self.at.indent + text if text else "")
+
+    def literal(self, value: object, ty: Type) -> str:
+        return const_text(value, ty)
+
+    # ----------------------------------------------------------------- sections
+    @contextmanager
+    def section(self, indent: int = 0, fn: N.Function | None = None,
+                light: N.Shader | None = None) -> Iterator[list[str]]:
+        saved = self.at
+        self.at = _Section(indent=indent, fn=fn, light=light)
+        try:
+            yield self.at.lines
+        finally:
+            self.at = saved
+
+    @contextmanager
+    def indented(self) -> Iterator[None]:
+        self.at.indent += 1
+        try:
+            yield
+        finally:
+            self.at.indent -= 1
+
+    def function_section(self, fn: N.Function) -> list[str]:
+        """A user function (or an RSL definition of a built-in) as an OSL function."""
+        with self.section(fn=fn) as lines:
+            assigned = assigned_vars(fn.body)
+            params: list[str] = []
+            copies: list[str] = []
+            if needs_globals(fn):
+                params.append("output RslGlobals g")
+            if fn.uses_lights:
+                params.append("RslLights lights")
+            for p in fn.params:
+                name = safe(p.name)
+                if p.output:
+                    params.append("output " + self.decl(p.ty, name))
+                elif id(p) in assigned:
+                    params.append(self.decl(p.ty, name + "_in"))
+                    copies.append(f"{self.decl(p.ty, name)} = {name}_in;")
+                else:
+                    params.append(self.decl(p.ty, name))
+            for var, written in captured_vars(fn):  # class members, extern of a scope
+                params.append(("output " if written else "") + self.decl(var.ty,
+                                                                        self.var_name(var)))
+            where = f"{os.path.basename(fn.file) or self.source_name}:{fn.line}"
+            self.line(f"// RISpec 3.2 definition of the built-in {fn.name}()" if fn.stdlib
+                      else f"// RSL function {fn.name} ({where})")
+            self.line(f"{self.type_name(fn.ret)} {function_name(fn)}({', '.join(params)})")
+            self.line("{")
+            with self.indented():
+                for c in copies:
+                    self.line(c)
+                self.block(fn.body)
+            self.line("}")
+        return lines
+
+    def light_section(self, sh: N.Shader) -> list[str]:
+        """A light shader as ``int rsl_light_<name>(Ps, params..., L, Cl)``: 1 when it lit
+        ``Ps`` (its illuminate or solar ran)."""
+        with self.section(light=sh) as lines:
+            params = [self.decl(p.var.ty, safe(p.var.name)) for p in sh.params]
+            sig = ", ".join(["point Ps", *params, "output vector L", "output color Cl"])
+            self.line(f"// light shader '{sh.name}' "
+                      f"({os.path.basename(sh.source) or 'stdlights.sl'})")
+            self.line(f"int {light_function_name(sh)}({sig})")
+            self.line("{")
+            with self.indented():
+                self.line("int rsl_lit = 0;")
+                for name, var in sorted(sh.globals.items()):
+                    if name not in LIGHT_LOCALS:
+                        init = ('transform("camera", "common", point(0, 0, 0))'
+                                if name == "E" else zero(var.ty))
+                        self.line(f"{self.decl(var.ty, 'g_' + name)} = {init};")
+                assigned = assigned_vars(sh.body)
+                for p in sh.params:
+                    if id(p.var) in assigned:
+                        self.reject(f"assigning the light parameter '{p.var.name}'",
+                                    "copy it into a local variable first")
+                self.block(sh.body)
+                self.line("return rsl_lit;")
+            self.line("}")
+        return lines
+
+    def body_section(self, prologue: list[str], kind: str) -> list[str]:
+        """The shader body: the rig's parameters into ``lights``, ``ambient()``, the
+        ``prologue`` (parameter fix-ups), the RSL body, then the outputs."""
+        with self.section(indent=1) as lines:
+            self.light_setup()
+            for text in prologue:
+                self.line(text)
+            wrap = has_return(self.sh.body)
+            if wrap:
+                self.line("int rsl_returned = 0;")
+                self.line("for (int rsl_once = 0; rsl_once < 1; rsl_once++) {  "
+                          "// RSL return -> break")
+                self.at.indent += 1
+            if kind == "light":
+                self.light_preview()
+            else:
+                self.block(self.sh.body)
+            if wrap:
+                self.at.indent -= 1
+                self.line("}")
+            self.outputs(kind)
+        return lines
+
+    def outputs(self, kind: str) -> None:
+        if kind == "displacement":
+            self.line("Dout = g.P - P;")
+            self.line("Nout = g.N;")
+            return
+        ci = next((v for v in self.sh.globals.values() if v.name == "Ci"), None)
+        terms = "".join(f" + {c}" for c in self.closure_of.get(id(ci), [])) if ci else ""
+        self.line(f"Cout = g.Ci * emission(){terms} + (color(1) - g.Oi) * transparent();")
 
     # ----------------------------------------------------------------- names
-    local_params: set[int] = set()  # shader params the body changes: a local copy
-
     def var_name(self, v: N.Var) -> str:
-        if id(v) in self.local_params and self.light_mode is None:
+        if id(v) in self.local_params and not self.in_light:
             return safe(v.name) + "_local"  # (a light function has its own parameters)
         if v.kind == "global":
-            if self.light_mode is not None:
-                return {"Ps": "Ps", "L": "L", "Cl": "Cl", "Ol": "Ol"}.get(v.name,
-                                                                         "g_" + v.name)
-            if v.name in ("L", "Cl", "Ol"):
-                return v.name
-            return "g." + v.name
+            return self.glob(v.name)
         return safe(v.name)
 
     def type_name(self, t: Type) -> str:
@@ -180,8 +258,7 @@ class Writer:
 
     # ----------------------------------------------------------------- expressions
     def expr(self, e: N.Expr, parent: int = 0) -> str:
-        method = getattr(self, "x_" + type(e).__name__)
-        text, prec = method(e)
+        text, prec = getattr(self, "x_" + type(e).__name__)(e)
         return f"({text})" if prec < parent else text
 
     def x_Const(self, e: N.Const):
@@ -191,11 +268,10 @@ class Writer:
         return self.var_name(e.var), 9
 
     def x_Convert(self, e: N.Convert):
-        src = e.value.ty
         inner = self.expr(e.value)
         if e.ty.is_array:  # T[n] passed to a T[] parameter: the array itself
             return inner, 9
-        if e.ty.base == "matrix" and src.is_float:
+        if e.ty.base == "matrix" and e.value.ty.is_float:
             return f"matrix({inner})", 9
         return f"{self.type_name(e.ty)}({inner})", 9
 
@@ -211,10 +287,9 @@ class Writer:
         if e.op == "/" and b.ty.base == "matrix" and a.ty.is_float:
             # RSL 1/m is the inverse; OSL's matrix division is m1 * inverse(m2) (checked)
             return f"matrix({self.expr(_unpromote(a))}) / {self.expr(b, 7)}", 6
-        if e.op in ("&&", "||"):
-            p = PREC[e.op]
-            return f"{self.truth(a, p)} {e.op} {self.truth(b, p + 1)}", p
         p = PREC[e.op]
+        if e.op in ("&&", "||"):
+            return f"{self.truth(a, p)} {e.op} {self.truth(b, p + 1)}", p
         if p >= 5:  # OSL mixes float and triple operands itself: drop the promotion
             a, b = _unpromote(a), _unpromote(b)
         return f"{self.expr(a, p)} {e.op} {self.expr(b, p + 1)}", p
@@ -233,28 +308,23 @@ class Writer:
 
     def x_SpaceTo(self, e: N.SpaceTo):
         helper = SPACE_HELPER[e.ty.base]
-        self.helpers.add(helper)
+        self.use(helper)
         if e.ty.base == "matrix":  # the space-to-current matrix times the value
             return f"{helper}({self.expr(e.space)}, \"current\") * {self.expr(e.value, 6)}", 6
         return f"{helper}({self.expr(e.space)}, \"current\", {self.expr(e.value)})", 9
 
     def x_ColorFrom(self, e: N.ColorFrom):
-        self.helpers.add("rsl_ctransform")
+        self.use("rsl_ctransform")
         return f"rsl_ctransform({self.expr(e.space)}, \"rgb\", {self.expr(e.value)})", 9
 
     def x_Index(self, e: N.Index):
-        idx = e.index
-        base = e.base
+        idx, base = e.index, e.base
         if not isinstance(base, N.Ref | N.Index) and base.ty.is_triple:
             # OSL cannot index a call or an expression: rsl_comp takes its value
-            self.helpers.add("rsl_comp")
+            self.use("rsl_comp")
             return f"rsl_comp({self.expr(base)}, {self.expr(idx)})", 9
-        text = self.expr(idx)
-        if not (isinstance(idx, N.Const)):
-            text = f"(int)({text})"
-        else:
-            text = str(int(idx.value))
-        return f"{self.expr(e.base, 9)}[{text}]", 9
+        text = str(int(idx.value)) if isinstance(idx, N.Const) else f"(int)({self.expr(idx)})"
+        return f"{self.expr(base, 9)}[{text}]", 9
 
     def x_ArrayLit(self, e: N.ArrayLit):
         return "{" + ", ".join(self.expr(i) for i in e.items) + "}", 9
@@ -263,8 +333,8 @@ class Writer:
         fn = e.func
         self.used_fns.add(id(fn))
         args = []
-        if fn_needs_globals(fn):
-            args.append("g" if self.light_mode is None else "g")
+        if needs_globals(fn):
+            args.append("g")
         if fn.uses_lights:
             args.append("lights")
         args.extend(self.expr(a) for a in e.args)
@@ -272,176 +342,26 @@ class Writer:
         return f"{function_name(fn)}({', '.join(args)})", 9
 
     def x_Call(self, e: N.Call):
-        name = e.name
-        if name in UNSUPPORTED:
-            self.unsupported.append((name, UNSUPPORTED[name]))
+        """A built-in call, as the OSL registry says."""
+        impl = OSL[e.name]
+        if impl.how == "emit":
+            assert impl.emit is not None
+            return impl.emit(self, e)
+        if impl.how in ("unsupported", "lowered"):
+            self.reject(e.name, impl.reason or "it should have been lowered (a bug)")
             return "0", 9
-        special = getattr(self, "call_" + name, None)
-        if special is not None:
-            return special(e)
+        if impl.how == "helper":
+            self.use(impl.osl)
         args = [self.expr(a) for a in e.args]
-        sig = e.sig
-        osl = sig.osl if sig is not None else None
-        if osl is None:
-            helper = "rsl_" + name
-            if helper not in prelude.available():
-                self.unsupported.append((name, "no OSL translation of this built-in yet"))
-                return "0", 9
-            self.helpers.add(helper)
-            osl = helper
-        if name in ("min", "max") and len(args) > 2:
+        if impl.nest and len(args) > 2:
             text = args[0]
             for a in args[1:]:
-                text = f"{osl}({text}, {a})"
+                text = f"{impl.osl}({text}, {a})"
             return text, 9
-        call = f"{osl}({', '.join(args)})"
-        if name in RETURN_POLY and not e.ty.is_float:
+        call = f"{impl.osl}({', '.join(args)})"
+        if impl.cast and not e.ty.is_float:
             return f"({self.type_name(e.ty)}){call}", 8
         return call, 9
-
-    def call_Du(self, e: N.Call):
-        self.extra.add("rsl_Du")
-        return f"rsl_Du({self.expr(e.args[0])}, g.u, g.v)", 9
-
-    def call_Dv(self, e: N.Call):
-        self.extra.add("rsl_Dv")
-        return f"rsl_Dv({self.expr(e.args[0])}, g.u, g.v)", 9
-
-    def call_printf(self, e: N.Call):
-        return f"printf({self.format_args(e)})", 9
-
-    def call_format(self, e: N.Call):
-        return f"format({self.format_args(e)})", 9
-
-    def format_args(self, e: N.Call) -> str:
-        """RSL's %c/%p/%v/%n/%m (colour, point, vector, normal, matrix) are OSL's %g,
-        which prints every component (RISpec 3.2 section 15.9)."""
-        fmt, *rest = e.args
-        if isinstance(fmt, N.Const) and isinstance(fmt.value, str):
-            text = const_text(re.sub(r"%([-+ #0-9.]*)[cpvnm]", r"%\1g", fmt.value), fmt.ty)
-        else:
-            text = self.expr(fmt)
-        return ", ".join([text, *(self.expr(a) for a in rest)])
-
-    def call_ambient(self, e: N.Call):
-        return ("g.rsl_ambient" if self.light_mode is None else "color(0)"), 9
-
-    def call_faceforward(self, e: N.Call):
-        self.helpers.add("rsl_faceforward")
-        args = [self.expr(a) for a in e.args]
-        if len(args) == 2:
-            args.append("g.Ng")
-        return f"rsl_faceforward({', '.join(args)})", 9
-
-    def call_xcomp(self, e):
-        return f"{self.expr(e.args[0], 9)}[0]", 9
-
-    def call_ycomp(self, e):
-        return f"{self.expr(e.args[0], 9)}[1]", 9
-
-    def call_zcomp(self, e):
-        return f"{self.expr(e.args[0], 9)}[2]", 9
-
-    def call_match(self, e):
-        return f"regex_search({self.expr(e.args[1])}, {self.expr(e.args[0])})", 9
-
-    def call_spline(self, e: N.Call):
-        """RSL spline([basis,] value, knots[]) -> the prelude's rsl_spline, which maps RSL's
-        basis names (OSL's spline() takes "b-spline" for "linear"). OSL has no variadic
-        spline(): RSL's variadic form calls a writer helper that packs its n knots (promoted
-        to the result type) into an array for rsl_spline."""
-        has_basis = e.sig.params[0].type.base == "string"
-        basis = self.expr(e.args[0]) if has_basis else '"catmull-rom"'
-        value, *knots = e.args[1:] if has_basis else e.args
-        self.helpers.add("rsl_spline")
-        if e.sig.params[-1].type.is_array:
-            return f"rsl_spline({basis}, {self.expr(value)}, {self.expr(knots[0])})", 9
-        ty, n = self.type_name(e.ty), len(knots)
-        name = f"rsl_spline_{ty}{n}"
-        ks = [f"k{i}" for i in range(n)]
-        self.own_helpers[name] = (
-            f"{ty} {name}(string basis, float x, {', '.join(f'{ty} {k}' for k in ks)})\n{{\n"
-            f"    {ty} knots[{n}] = {{{', '.join(ks)}}};\n"
-            "    return rsl_spline(basis, x, knots);\n}\n")
-        texts = [f"{ty}({self.expr(k)})" if k.ty != e.ty else self.expr(k) for k in knots]
-        return f"{name}({basis}, {self.expr(value)}, {', '.join(texts)})", 9
-
-    def call_random(self, e: N.Call):
-        kind = {"float": "float", "color": "color", "point": "point"}[e.ty.base]
-        self.helpers.add(f"rsl_random_{kind}")
-        return f"rsl_random_{kind}(g.P, g.rsl_seq)", 9
-
-    def call_calculatenormal(self, e: N.Call):
-        self.helpers.add("rsl_calculatenormal")
-        return f"rsl_calculatenormal({self.expr(e.args[0])}, g.Ng)", 9
-
-    def call_transform(self, e: N.Call):
-        return self.space_call(e, "rsl_transform_point")
-
-    def call_vtransform(self, e: N.Call):
-        return self.space_call(e, "rsl_transform_vector")
-
-    def call_ntransform(self, e: N.Call):
-        return self.space_call(e, "rsl_transform_normal")
-
-    def space_call(self, e: N.Call, helper: str):
-        args = [self.expr(a) for a in e.args]
-        if any(a.ty.base == "matrix" for a in e.args):
-            if e.args[0].ty.base == "string":  # transform("space", m, p): space, then m
-                conv = {"point": "rsl_transform_point", "vector": "rsl_transform_vector",
-                        "normal": "rsl_transform_normal"}[e.ty.base]
-                self.helpers.add(conv)
-                return f"transform({args[1]}, {conv}({args[0]}, \"current\", {args[2]}))", 9
-            return f"transform({', '.join(args)})", 9
-        if e.ty.base == "matrix":
-            self.unsupported.append((e.name, "transforming a matrix by space names"))
-            return "matrix(1)", 9
-        helper = {"point": "rsl_transform_point", "vector": "rsl_transform_vector",
-                  "normal": "rsl_transform_normal"}[e.ty.base]
-        self.helpers.add(helper)
-        return f"{helper}({', '.join(args)})", 9
-
-    def call_lightsource(self, e: N.Call):
-        """``lightsource("name", var)`` in an expression: a helper written for this call
-        site's lights returns 1 and sets var when the current light has the parameter."""
-        name_arg, out = e.args[0], e.args[1]
-        if self.generic is not None:
-            return "0", 9
-        if self.current_loop is None or not isinstance(name_arg, N.Const):
-            self.unsupported.append(("lightsource", "needs a constant name inside an "
-                                     "illuminance loop"))
-            return "0", 9
-        pname, ty = name_arg.value, self.decl(out.ty, "v")
-        name = f"rsl_lightsource{len(self.own_helpers)}"
-        body = [f"int {name}(int li, RslLights lights, output {ty})", "{"]
-        for k, u in enumerate(self.current_reach):
-            param = next((p for p in u.shader.params if p.var.name == pname), None)
-            if param is not None and param.var.ty == out.ty:
-                body.append(f"    if (li == {k}) {{ v = lights.{u.prefix}{safe(pname)}; "
-                            "return 1; }")
-        body += ["    return 0;", "}"]
-        self.own_helpers[name] = "\n".join(body) + "\n"
-        return f"{name}({self.current_loop}, lights, {self.expr(out)})", 9
-
-    def call_shadername(self, e: N.Call):
-        return f"\"{self.sh.name}\"", 9
-
-    def call_filterstep(self, e: N.Call):
-        args = [self.expr(a) for a in e.args]
-        fixed = [a for a in args[:3]]
-        rest = e.args[3:] if len(e.args) > 3 else []
-        if len(e.args) >= 3 and e.args[2].ty.base == "string":
-            fixed, rest = args[:2], e.args[2:]
-        width = None
-        for i in range(0, len(rest) - 1, 2):
-            key = rest[i]
-            if isinstance(key, N.Const) and key.value == "width":
-                width = self.expr(rest[i + 1])
-        if width is not None:
-            self.helpers.add("rsl_filterstep_width")
-            return f"rsl_filterstep_width({', '.join(fixed)}, {width})", 9
-        self.helpers.add("rsl_filterstep")
-        return f"rsl_filterstep({', '.join(fixed)})", 9
 
     # ----------------------------------------------------------------- statements
     def block(self, b: N.Block) -> None:
@@ -449,7 +369,9 @@ class Writer:
             self.stmt(s)
 
     def stmt(self, s: N.Stmt) -> None:
-        self.comment_line(s)
+        if s.line and s.line != self.at.last_line:
+            self.line(f"// {os.path.basename(s.file) or self.source_name}:{s.line}")
+            self.at.last_line = s.line
         if self.plan is not None and id(s) in self.plan.statements:
             self.closure_statement(s)
             return
@@ -463,72 +385,57 @@ class Writer:
         for i, term in enumerate(terms):
             name = f"rsl_closure{len(self.closures)}"
             self.closures[f"{id(s)}:{i}"] = name
-            self.emit(f"closure color {name} = {self.closure_text(term)};")
+            self.line(f"closure color {name} = {self.closure_text(term)};")
             names.append(name)
         self.closure_of[id(target)] = names
         value = self.expr(base) if base is not None else "color(0)"
         if isinstance(s, N.Declare):
-            self.emit(f"{self.decl(target.ty, self.var_name(target))} = {value};")
+            self.line(f"{self.decl(target.ty, self.var_name(target))} = {value};")
         else:
-            self.emit(f"{self.var_name(target)} = {value};")
+            self.line(f"{self.var_name(target)} = {value};")
 
     def closure_text(self, t: physical.Term) -> str:
-        weight = "" if t.weight is None else f"{self.expr(t.weight, 6)} * "
-        a = t.args
         if t.kind == "var":
-            return weight + self.closures[t.name]
-        if t.kind == "diffuse":
-            return f"{weight}diffuse({self.expr(a[0])})"
-        if t.kind == "oren_nayar":
-            return f"{weight}oren_nayar({self.expr(a[0])}, {self.expr(a[2])})"
-        if t.kind in ("specular", "phong"):
-            n = f"1.0 / max({self.expr(a[2])}, 1e-6)" if t.kind == "specular" else \
-                f"max({self.expr(a[2])}, 0.0)"
-            alpha = f"sqrt(2.0 / ({n} + 2.0))"
-            return (f"{weight}(4.0 * (2.0 / ({n} + 2.0))) * "
-                    f"microfacet(\"ggx\", {self.expr(a[0])}, {alpha}, 0.0, 0)")
-        if t.kind == "ward":
-            return (f"{weight}microfacet(\"ggx\", {self.expr(a[0])}, {self.expr(a[2])}, "
-                    f"{self.expr(a[3])}, {self.expr(a[4])}, 0.0, 0)")
-        raise WriteError(f"closure {t.kind}")
+            body = self.closures[t.name]
+        else:
+            body = physical.closure_call(t, [self.expr(a) for a in t.args])
+        return body if t.weight is None else f"{self.expr(t.weight, 6)} * {body}"
 
     def s_Block(self, s: N.Block) -> None:
-        self.emit("{")
-        self.indent += 1
-        self.block(s)
-        self.indent -= 1
-        self.emit("}")
+        self.line("{")
+        with self.indented():
+            self.block(s)
+        self.line("}")
 
     def s_Declare(self, s: N.Declare) -> None:
         name = self.var_name(s.var)
         if s.init is not None:
-            self.emit(f"{self.decl(s.var.ty, name)} = {self.expr(s.init)};")
+            self.line(f"{self.decl(s.var.ty, name)} = {self.expr(s.init)};")
         elif s.var.ty.is_array:
-            self.emit(f"{self.decl(s.var.ty, name)};")
+            self.line(f"{self.decl(s.var.ty, name)};")
         else:
-            self.emit(f"{self.decl(s.var.ty, name)} = {zero(s.var.ty)};")
+            self.line(f"{self.decl(s.var.ty, name)} = {zero(s.var.ty)};")
 
     def s_Assign(self, s: N.Assign) -> None:
-        self.emit(f"{self.expr(s.target)} = {self.expr(s.value)};")
+        self.line(f"{self.expr(s.target)} = {self.expr(s.value)};")
 
     def s_Eval(self, s: N.Eval) -> None:
         e = s.expr
-        if isinstance(e, N.Call) and e.name == "lightsource":
-            self.lightsource_statement(e)
-            return
-        self.emit(f"{self.expr(e)};")
+        if isinstance(e, N.Call):
+            statement = OSL[e.name].statement
+            if statement is not None and statement(self, e):
+                return
+        self.line(f"{self.expr(e)};")
 
     def s_If(self, s: N.If) -> None:
-        self.emit(f"if ({self.expr(s.cond)}) {{")
-        self.indent += 1
-        self.block(s.then)
-        self.indent -= 1
+        self.line(f"if ({self.expr(s.cond)}) {{")
+        with self.indented():
+            self.block(s.then)
         if s.other is not None:
-            self.emit("} else {")
-            self.indent += 1
-            self.block(s.other)
-            self.indent -= 1
-        self.emit("}")
+            self.line("} else {")
+            with self.indented():
+                self.block(s.other)
+        self.line("}")
 
     def s_Loop(self, s: N.Loop) -> None:
         cond = self.expr(s.cond) if s.cond is not None else "1"
@@ -543,165 +450,35 @@ class Writer:
             step = ", ".join(parts)
         elif s.step is not None:
             step = self.expr(s.step)
-        self.emit(f"for (; {cond}; {step}) {{" if step else f"while ({cond}) {{")
-        self.indent += 1
-        self.block(s.body)
-        self.indent -= 1
-        self.emit("}")
+        self.line(f"for (; {cond}; {step}) {{" if step else f"while ({cond}) {{")
+        with self.indented():
+            self.block(s.body)
+        self.line("}")
         self.propagate_return(s)
 
     def propagate_return(self, loop: N.Stmt) -> None:
         """After a loop in the shader body that holds a return: leave the enclosing ones."""
-        if self.fn is None and self.light_mode is None and has_bare_return(loop.body):
-            self.emit("if (rsl_returned) break;")
+        if self.at.fn is None and not self.in_light and has_return(loop.body):
+            self.line("if (rsl_returned) break;")
 
     def s_Break(self, s: N.Break) -> None:
         if s.level != 1:
-            self.unsupported.append(("break " + str(s.level), "OSL breaks one loop only"))
-        self.emit("break;")
+            self.reject("break " + str(s.level), "OSL breaks one loop only")
+        self.line("break;")
 
     def s_Continue(self, s: N.Continue) -> None:
         if s.level != 1:
-            self.unsupported.append(("continue " + str(s.level), "OSL continues one loop"))
-        self.emit("continue;")
+            self.reject("continue " + str(s.level), "OSL continues one loop")
+        self.line("continue;")
 
     def s_Return(self, s: N.Return) -> None:
-        if self.fn is None and self.light_mode is None:
-            self.emit("rsl_returned = 1;")
-            self.emit("break;  // RSL return from the shader body: leave every loop")
-            return
-        if self.light_mode is not None and self.fn is None:
-            self.emit("return rsl_lit;")
-            return
-        self.emit("return;" if s.value is None else f"return {self.expr(s.value)};")
-
-    generic: GenericRig | None = None
-
-    def s_Illuminance(self, s: N.Illuminance) -> None:
-        if self.generic is not None:
-            self.generic_illuminance(s)
-            return
-        reach = [u for u in self.lights if not u.ambient and category_ok(s.category, u.light)]
-        if not reach:
-            self.emit("// illuminance: no light of the rig reaches this loop")
-            return
-        self.loop_id += 1
-        li = f"rsl_li{self.loop_id}" if self.loop_id > 1 else "rsl_li"
-        names = ", ".join(u.light.name for u in reach)
-        self.emit(f"// illuminance over {len(reach)} light(s): {names}")
-        self.emit(f"for (int {li} = 0; {li} < {len(reach)}; {li}++) {{")
-        self.indent += 1
-        self.emit("vector L = 0;")
-        self.emit("color Cl = 0;")
-        self.emit("int rsl_lit = 0;")
-        self.emit(f"point rsl_Ps = {self.expr(s.position)};")
-        for k, u in enumerate(reach):
-            kw = "if" if k == 0 else "else if"
-            args = ", ".join(["rsl_Ps", *[f"lights.{u.prefix}{safe(p.var.name)}"
-                                          for p in u.shader.params], "L", "Cl"])
-            self.emit(f"{kw} ({li} == {k}) rsl_lit = {light_function(u.shader)}({args});")
-        self.emit("if (rsl_lit) {")
-        self.indent += 1
-        self.emit("L = -L;  // RSL: inside illuminance, L points from the surface to the light")
-        for k, u in enumerate(reach):
-            if u.light.casts_shadows:
-                self.extra.add("rsl_unshadowed")
-                dist = "0" if u.solar else "length(L)"
-                self.emit(f"if ({li} == {k}) Cl *= rsl_unshadowed(rsl_Ps, L, {dist});")
-        self.cone_and_body(s, li, reach)
-
-    def cone_and_body(self, s: N.Illuminance, li: str | None, reach: list) -> None:
-        """The end of an unrolled light loop: the illuminance cone test, the body, and
-        the closing of the ``if (rsl_lit)`` and ``for`` blocks the caller opened."""
-        if s.axis is not None:
-            self.extra.add("rsl_incone")
-            angle = self.expr(s.angle) if s.angle is not None else "M_PI"
-            self.emit(f"if (rsl_incone(L, {self.expr(s.axis)}, {angle})) {{")
+        if self.at.fn is None and not self.in_light:
+            self.line("rsl_returned = 1;")
+            self.line("break;  // RSL return from the shader body: leave every loop")
+        elif self.at.fn is None:
+            self.line("return rsl_lit;")
         else:
-            self.emit("{")
-        saved = self.current_loop, self.current_reach
-        self.current_loop, self.current_reach = li, reach
-        self.indent += 1
-        self.block(s.body)
-        self.indent -= 1
-        self.current_loop, self.current_reach = saved
-        self.emit("}")
-        self.indent -= 1
-        self.emit("}")
-        self.indent -= 1
-        self.emit("}")
-        self.propagate_return(s)
-
-    current_reach: list[LightShader] = []
-
-    def generic_illuminance(self, s: N.Illuminance) -> None:
-        """The baseline that models nothing: every light slot, every light type, at run
-        time (bench/model_only.py measures what specialisation saves against this)."""
-        gen = self.generic
-        assert gen is not None
-        self.loop_id += 1
-        li = f"rsl_li{self.loop_id}"
-        self.emit(f"for (int {li} = 0; {li} < {gen.size}; {li}++) {{")
-        self.indent += 1
-        self.emit("vector L = 0;")
-        self.emit("color Cl = 0;")
-        self.emit("int rsl_lit = 0;")
-        self.emit(f"point rsl_Ps = {self.expr(s.position)};")
-        self.emit(f"int rsl_type = (int)lights.type[{li}];")
-        for code, sh in gen.kinds.items():
-            if code == 1:
-                continue  # ambient lights never reach illuminance
-            args = ", ".join(["rsl_Ps", *[f"lights.{safe(p.var.name)}[{li}]"
-                                          for p in sh.params], "L", "Cl"])
-            self.emit(f"if (rsl_type == {code}) rsl_lit = {light_function(sh)}({args});")
-        self.emit("if (rsl_lit) {")
-        self.indent += 1
-        self.emit("L = -L;")
-        self.cone_and_body(s, None, [])
-
-    def lightsource_statement(self, e: N.Call) -> None:
-        """``lightsource("name", var)`` inside an unrolled illuminance loop."""
-        name_arg, out = e.args[0], e.args[1]
-        if self.generic is not None:
-            return
-        if self.current_loop is None or not isinstance(name_arg, N.Const):
-            self.unsupported.append(("lightsource", "needs a constant name inside an "
-                                     "illuminance loop"))
-            return
-        pname = name_arg.value
-        if self.generic is not None:
-            return  # the generic baseline carries only the standard parameters
-        for k, u in enumerate(self.current_reach):
-            if pname in u.values:
-                self.emit(f"if ({self.current_loop} == {k}) {self.expr(out)} = "
-                          f"lights.{u.prefix}{safe(pname)};")
-
-    def s_Illuminate(self, s: N.Illuminate) -> None:
-        self.emit(f"L = Ps - {self.expr(s.position, 6)};")
-        cond = "1"
-        if s.axis is not None:
-            self.extra.add("rsl_incone")
-            angle = self.expr(s.angle) if s.angle is not None else "M_PI"
-            cond = f"rsl_incone(L, {self.expr(s.axis)}, {angle})"
-        self.emit(f"if ({cond}) {{")
-        self.indent += 1
-        self.block(s.body)
-        self.emit("rsl_lit = 1;")
-        self.indent -= 1
-        self.emit("}")
-
-    def s_Solar(self, s: N.Solar) -> None:
-        if s.axis is None:
-            self.unsupported.append(("solar() without an axis",
-                                     "environment lights are not translated yet"))
-            return
-        self.emit(f"L = {self.expr(s.axis)};")
-        self.emit("{")
-        self.indent += 1
-        self.block(s.body)
-        self.emit("rsl_lit = 1;")
-        self.indent -= 1
-        self.emit("}")
+            self.line("return;" if s.value is None else f"return {self.expr(s.value)};")
 
 
 # ------------------------------------------------------------------ helpers
@@ -742,74 +519,14 @@ def zero(t: Type) -> str:
     return {"string": '""', "matrix": "matrix(0)"}.get(t.base, "0")
 
 
-def category_ok(cat: N.Expr | None, light: Light) -> bool:
-    """RSL category matching (RISpec 3.2 section 15.6): "name" selects the lights whose
-    ``__category`` lists name, "-name" the others; a non-constant category keeps all."""
-    if cat is None or not isinstance(cat, N.Const) or not isinstance(cat.value, str):
-        return True
-    cats = {c.strip() for c in (light.category or "").split(",") if c.strip()}
-    want = cat.value.strip()
-    if not want:
-        return True
-    if want.startswith("-"):
-        return want[1:] not in cats
-    return want in cats
-
-
-def reachable_lights(sh: N.Shader, lights: list) -> list:
-    """The rig lights some code of the shader can see: ambient lights when ambient() is
-    called, others when an illuminance loop's category admits them."""
-    loops = [st for st in walk_stmts(sh.body) if isinstance(st, N.Illuminance)]
-    for fn in sh.functions:
-        loops += [st for st in walk_stmts(fn.body) if isinstance(st, N.Illuminance)]
-    out = []
-    for u in lights:
-        if u.ambient:
-            if "ambient" in sh.builtins:
-                out.append(u)
-        elif any(category_ok(loop.category, u.light) for loop in loops):
-            out.append(u)
-    return out
-
-
-def fn_needs_globals(fn: N.Function) -> bool:
-    return bool(fn.globals_read - {"L", "Cl", "Ol"} or fn.globals_written - {"L", "Cl", "Ol"}
-                or fn_uses(fn, {"ambient", "random", "faceforward", "calculatenormal", "Du",
-                                "Dv"}))
-
-
-def fn_uses(fn: N.Function, names: set[str]) -> bool:
-    stack = [fn]
-    seen: set[int] = set()
-    while stack:
-        f = stack.pop()
-        if id(f) in seen:
-            continue
-        seen.add(id(f))
-        for st in walk_stmts(f.body):
-            for e in _stmt_exprs(st):
-                for sub in walk_expr(e):
-                    if isinstance(sub, N.Call) and sub.name in names:
-                        return True
-        stack.extend(f.callees)
-    return False
-
-
-def _stmt_exprs(st: N.Stmt) -> list[N.Expr]:
-    from ..ir.lower import exprs_of
-
-    return exprs_of(st)
+def needs_globals(fn: N.Function) -> bool:
+    """Whether a function takes ``RslGlobals g``: it (or a callee) reads or writes an RSL
+    global other than the light loop's, or calls a built-in that reads one (lowering
+    counts those in ``globals_read``)."""
+    return bool((fn.globals_read | fn.globals_written) - {"L", "Cl", "Ol"})
 
 
 def function_name(fn: N.Function) -> str:
     if fn.stdlib:
         return "rsl_std_" + fn.name
     return safe(fn.name)
-
-
-def light_function(sh: N.Shader) -> str:
-    return "rsl_light_" + sh.name
-
-
-def has_bare_return(body: N.Block) -> bool:
-    return any(isinstance(s, N.Return) for s in walk_stmts(body))

@@ -1,0 +1,169 @@
+"""The OSL back end's built-in registry: how each RSL built-in is done in Cycles' OSL.
+
+One entry per name of the builtin table (``sema/builtins.py``), no more and no less:
+:func:`check` runs when this module is imported and raises :class:`RegistryError` when a
+table name is missing here or an entry names something the table does not have
+(``tests/test_registries.py`` checks it too, with the prelude helpers each entry names).
+This is the only place that says how a built-in becomes OSL; docs/design.md, "Adding a
+built-in", lists the other places a new built-in touches.
+
+An entry (:class:`Impl`) is one of
+- ``native(osl)``: the OSL function of that name takes the same arguments in the same
+  order and means the same under this project's mapping of globals and spaces;
+  ``cast=True`` names the result type (OSL picks ``noise``'s return type by a cast);
+  ``nest=True`` nests a variadic call into two-argument calls (``min(a, b, c)``);
+- ``helper(name)``: the prelude helper ``name`` (``osl_templates/``), same arguments;
+- ``emit(fn, helpers=...)``: code written by ``fn(writer, call) -> (text, precedence)``
+  (``osl/calls.py``); ``helpers`` are the prelude helpers it may use;
+- ``lowered(closure)``: lowering replaced the call by its RSL definition
+  (``ir/stdlib.sl``); the writer never sees it. ``closure`` is the Cycles closure that
+  physical mode maps the definition's calls to (``osl/physical.py``);
+- ``unsupported(reason)``: E4001 with ``reason`` as the hint.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any, Literal
+
+from ..sema import builtins as B
+from . import calls as C
+
+How = Literal["native", "helper", "emit", "lowered", "unsupported"]
+Emitter = Callable[[Any, Any], tuple[str, int]]
+
+
+class RegistryError(RuntimeError):
+    """The registry and the builtin table disagree."""
+
+
+@dataclass(frozen=True)
+class Impl:
+    how: How
+    osl: str = ""
+    emit: Emitter | None = None
+    statement: Callable[[Any, Any], bool] | None = None
+    helpers: tuple[str, ...] = ()
+    cast: bool = False
+    nest: bool = False
+    closure: str = ""
+    reason: str = ""
+
+
+def native(osl: str, *, cast: bool = False, nest: bool = False) -> Impl:
+    return Impl("native", osl=osl, cast=cast, nest=nest)
+
+
+def helper(name: str) -> Impl:
+    return Impl("helper", osl=name, helpers=(name,))
+
+
+def emit(fn: Emitter, *helpers: str, statement: Callable[[Any, Any], bool] | None = None
+         ) -> Impl:
+    return Impl("emit", emit=fn, helpers=helpers, statement=statement)
+
+
+def lowered(closure: str = "") -> Impl:
+    return Impl("lowered", closure=closure)
+
+
+def unsupported(reason: str) -> Impl:
+    return Impl("unsupported", reason=reason)
+
+
+_MESSAGE = "message passing between shaders is not available in Cycles"
+_COSHADER = "co-shaders are not translated yet"
+_RESIZE = "OSL arrays have a fixed length"
+_TEXTURE = "texture, environment and shadow maps are not translated yet"
+_QUERY = "not available in Cycles' OSL"
+
+OSL: dict[str, Impl] = {
+    # 15.1 mathematics
+    "radians": native("radians"), "degrees": native("degrees"),
+    "sin": native("sin"), "asin": native("asin"), "cos": native("cos"),
+    "acos": native("acos"), "tan": native("tan"), "atan": emit(C.atan),
+    "pow": native("pow"), "exp": native("exp"), "sqrt": native("sqrt"),
+    "inversesqrt": native("inversesqrt"), "log": native("log"), "mod": native("mod"),
+    "abs": native("abs"), "sign": native("sign"),
+    "min": native("min", nest=True), "max": native("max", nest=True),
+    "clamp": native("clamp"), "mix": native("mix"), "floor": native("floor"),
+    "ceil": native("ceil"), "round": native("round"), "step": native("step"),
+    "smoothstep": native("smoothstep"),
+    "filterstep": emit(C.filterstep, "rsl_filterstep", "rsl_filterstep_width"),
+    "spline": emit(C.spline, "rsl_spline"),
+    "Du": emit(C.du, "rsl_Du"), "Dv": emit(C.dv, "rsl_Dv"), "Deriv": helper("rsl_Deriv"),
+    "random": emit(C.random, "rsl_random_float", "rsl_random_color", "rsl_random_point"),
+    "noise": native("noise", cast=True), "cellnoise": native("cellnoise", cast=True),
+    "pnoise": native("pnoise", cast=True),
+    # 15.2 geometry
+    "xcomp": emit(C.xcomp, "rsl_comp"), "ycomp": emit(C.ycomp, "rsl_comp"),
+    "zcomp": emit(C.zcomp, "rsl_comp"),
+    "setxcomp": helper("rsl_setxcomp"), "setycomp": helper("rsl_setycomp"),
+    "setzcomp": helper("rsl_setzcomp"),
+    "length": native("length"), "normalize": native("normalize"),
+    "distance": native("distance"), "ptlined": native("distance"),
+    "rotate": emit(C.rotate), "area": helper("rsl_area"),
+    "faceforward": emit(C.faceforward, "rsl_faceforward"),
+    "reflect": native("reflect"), "refract": native("refract"), "fresnel": native("fresnel"),
+    "transform": emit(C.transform, *C.SPACE_HELPERS),
+    "vtransform": emit(C.transform, *C.SPACE_HELPERS),
+    "ntransform": emit(C.transform, *C.SPACE_HELPERS),
+    "depth": helper("rsl_depth"),
+    "calculatenormal": emit(C.calculatenormal, "rsl_calculatenormal"),
+    # 15.3 colours, 15.4 matrices
+    "comp": helper("rsl_comp"), "setcomp": helper("rsl_setcomp"),
+    "ctransform": helper("rsl_ctransform"), "determinant": native("determinant"),
+    "translate": unsupported("matrix translate() has no OSL translation yet"),
+    "scale": unsupported("matrix scale() has no OSL translation yet"),
+    # 15.5 strings
+    "printf": emit(C.printf), "format": emit(C.format_), "concat": native("concat"),
+    "match": emit(C.match),
+    # 15.6 shading and lighting
+    "ambient": emit(C.ambient),
+    "diffuse": lowered("diffuse"), "specular": lowered("specular"), "phong": lowered("phong"),
+    "specularbrdf": helper("rsl_specularbrdf"),
+    "trace": unsupported("RSL trace() returns the colour seen along a ray; Cycles' OSL can "
+                         "only test hits (use the physical mode for reflections)"),
+    # 15.7 textures
+    "texture": unsupported(_TEXTURE), "environment": unsupported(_TEXTURE),
+    "shadow": unsupported("shadow maps do not exist in Cycles; set `shadows = true` on the "
+                          "rig light"),
+    "bump": unsupported("bump() is obsolete (RISpec 3.1); use calculatenormal()"),
+    "textureinfo": unsupported(_QUERY),
+    # 15.8 message passing and information
+    "atmosphere": unsupported(_MESSAGE), "displacement": unsupported(_MESSAGE),
+    "surface": unsupported(_MESSAGE), "incident": unsupported(_MESSAGE),
+    "opposite": unsupported(_MESSAGE),
+    "lightsource": emit(C.lightsource, statement=C.lightsource_statement),
+    "attribute": unsupported(_QUERY), "option": unsupported(_QUERY),
+    "rendererinfo": unsupported(_QUERY), "shadername": emit(C.shadername),
+    # RSL 2.0
+    "arraylength": native("arraylength"),
+    "resize": unsupported(_RESIZE), "reserve": unsupported(_RESIZE),
+    "push": unsupported(_RESIZE), "pop": unsupported(_RESIZE),
+    "getshader": unsupported(_COSHADER), "getshaders": unsupported(_COSHADER),
+    "getlights": unsupported(_COSHADER), "getvar": unsupported(_COSHADER),
+    "hasvar": unsupported(_COSHADER), "hasmethod": unsupported(_COSHADER),
+    "isoutput": unsupported(_QUERY), "isshadingcontext": unsupported(_QUERY),
+}
+
+
+def check(registry: dict[str, Impl], names: list[str], side: str) -> None:
+    """Raise RegistryError unless ``registry`` has exactly the table's ``names``."""
+    missing = sorted(set(names) - set(registry))
+    extra = sorted(set(registry) - set(names))
+    if missing or extra:
+        raise RegistryError(f"the {side} registry and sema/builtins.py disagree: missing "
+                            f"{missing or 'none'}, not in the table {extra or 'none'}")
+    for name in names:
+        if B.overloads(name)[0].lowered != (registry[name].how == "lowered"):
+            raise RegistryError(f"{side}: '{name}' is lowered in one and not the other")
+
+
+def helpers_named() -> set[str]:
+    """Every prelude helper some entry names (the registry test checks they exist)."""
+    return {h for impl in OSL.values() for h in impl.helpers}
+
+
+check(OSL, B.all_names(), "OSL")

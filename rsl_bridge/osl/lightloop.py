@@ -1,0 +1,164 @@
+"""Light loops in the OSL writer (exact mode): ``illuminance`` unrolled over the rig.
+
+A mixin of ``writer.Writer``. What it writes (docs/design.md, "Lighting modes"):
+- ``illuminance(...) body`` becomes a ``for`` loop over the rig lights that can reach
+  it (``ir.lights.reaching``: not ambient, category admitted); each iteration calls
+  that light's function (``rsl_light_<shader>``, written by ``Writer.light_section``)
+  with ``Ps`` = the loop's position and the light's parameters from ``lights``, turns
+  ``L`` around (RSL: from the surface to the light), traces a shadow ray for lights
+  with ``casts_shadows`` (prelude ``rsl_unshadowed``), tests the illuminance cone
+  (``rsl_incone``) and runs the body. ``lightsource()`` reads the current light's
+  parameter (``calls.lightsource``, with :attr:`loop`).
+- ``illuminate``/``solar`` inside a light function set ``L`` and mark the point lit.
+- ``ambient()``: the rig's ambient lights are run once at the start of the body into
+  ``g.rsl_ambient`` (:meth:`light_setup`).
+- The generic baseline (``osl/generic.py``) loops over every slot and light type.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from ..ir import nodes as N
+from ..ir.lights import LightShader, reaching
+from .names import safe
+
+
+@dataclass
+class Loop:
+    """The illuminance loop being written: its index variable and the lights it visits."""
+
+    index: str
+    reach: list[LightShader]
+
+
+class LightLoopMixin:
+    generic: Any = None  # generic.GenericRig when writing the generic baseline
+
+    def init_light_loops(self) -> None:
+        self.loop: Loop | None = None
+        self.loop_count = 0
+
+    # ----------------------------------------------------------------- body set-up
+    def light_setup(self) -> None:
+        """``RslLights lights`` from the light sockets, and ``g.rsl_ambient``."""
+        if self.generic is not None:
+            self.generic.write_setup(self)
+        if not self.lights:
+            return
+        self.line("RslLights lights;")
+        for u in self.lights:
+            for p in u.shader.params:
+                name = u.prefix + safe(p.var.name)
+                self.line(f"lights.{name} = {name};")
+        ambient = [u for u in self.lights if u.ambient]
+        if "ambient" not in self.sh.builtins or not ambient:
+            return
+        self.line("{  // ambient(): the sum of the rig's ambient lights")
+        with self.indented():
+            self.line("vector L = 0;")
+            self.line("color Cl = 0;")
+            for u in ambient:
+                self.line(f"{self.light_call(u, 'g.P')};")
+                self.line("g.rsl_ambient += Cl;")
+        self.line("}")
+
+    def light_call(self, u: LightShader, ps: str) -> str:
+        args = [ps, *[f"lights.{u.prefix}{safe(p.var.name)}" for p in u.shader.params],
+                "L", "Cl"]
+        return f"{light_function_name(u.shader)}({', '.join(args)})"
+
+    def light_preview(self) -> None:
+        """A light shader on its own: the surface shows the light that arrives at each of
+        its points (Cl with Ps = P); its parameters are the shader's sockets."""
+        sh = self.sh
+        args = ", ".join(["P", *[self.var_name(p.var) for p in sh.params], "L", "Cl"])
+        self.line("// a light shader on its own: show the light it casts on this surface")
+        self.line("vector L = 0;")
+        self.line("color Cl = 0;")
+        self.line(f"{light_function_name(sh)}({args});")
+        self.line("g.Ci = Cl;")
+        self.line("g.Oi = color(1);")
+
+    # ----------------------------------------------------------------- statements
+    def s_Illuminance(self, s: N.Illuminance) -> None:
+        if self.generic is not None:
+            self.generic.write_loop(self, s)
+            return
+        reach = reaching(s, self.lights)
+        if not reach:
+            self.line("// illuminance: no light of the rig reaches this loop")
+            return
+        self.loop_count += 1
+        li = f"rsl_li{self.loop_count}" if self.loop_count > 1 else "rsl_li"
+        self.line(f"// illuminance over {len(reach)} light(s): "
+                  f"{', '.join(u.light.name for u in reach)}")
+        self.open_light_loop(li, len(reach), s)
+        for k, u in enumerate(reach):
+            kw = "if" if k == 0 else "else if"
+            self.line(f"{kw} ({li} == {k}) rsl_lit = {self.light_call(u, 'rsl_Ps')};")
+        self.line("if (rsl_lit) {")
+        self.at.indent += 1
+        self.line("L = -L;  // RSL: inside illuminance, L points from the surface to the light")
+        for k, u in enumerate(reach):
+            if u.light.casts_shadows:
+                self.use("rsl_unshadowed")
+                dist = "0" if u.solar else "length(L)"
+                self.line(f"if ({li} == {k}) Cl *= rsl_unshadowed(rsl_Ps, L, {dist});")
+        self.cone_and_body(s, Loop(li, reach))
+
+    def open_light_loop(self, li: str, count: int, s: N.Illuminance) -> None:
+        self.line(f"for (int {li} = 0; {li} < {count}; {li}++) {{")
+        self.at.indent += 1
+        self.line("vector L = 0;")
+        self.line("color Cl = 0;")
+        self.line("int rsl_lit = 0;")
+        self.line(f"point rsl_Ps = {self.expr(s.position)};")
+
+    def cone_and_body(self, s: N.Illuminance, loop: Loop | None) -> None:
+        """The end of an unrolled light loop: the illuminance cone test, the body, and
+        the closing of the ``if (rsl_lit)`` and ``for`` blocks that were opened."""
+        if s.axis is not None:
+            self.use("rsl_incone")
+            angle = self.expr(s.angle) if s.angle is not None else "M_PI"
+            self.line(f"if (rsl_incone(L, {self.expr(s.axis)}, {angle})) {{")
+        else:
+            self.line("{")
+        saved, self.loop = self.loop, loop
+        with self.indented():
+            self.block(s.body)
+        self.loop = saved
+        for _ in range(2):
+            self.line("}")
+            self.at.indent -= 1
+        self.line("}")
+        self.propagate_return(s)
+
+    def s_Illuminate(self, s: N.Illuminate) -> None:
+        self.line(f"L = Ps - {self.expr(s.position, 6)};")
+        cond = "1"
+        if s.axis is not None:
+            self.use("rsl_incone")
+            angle = self.expr(s.angle) if s.angle is not None else "M_PI"
+            cond = f"rsl_incone(L, {self.expr(s.axis)}, {angle})"
+        self.line(f"if ({cond}) {{")
+        with self.indented():
+            self.block(s.body)
+            self.line("rsl_lit = 1;")
+        self.line("}")
+
+    def s_Solar(self, s: N.Solar) -> None:
+        if s.axis is None:
+            self.reject("solar() without an axis", "environment lights are not translated yet")
+            return
+        self.line(f"L = {self.expr(s.axis)};")
+        self.line("{")
+        with self.indented():
+            self.block(s.body)
+            self.line("rsl_lit = 1;")
+        self.line("}")
+
+
+def light_function_name(sh: N.Shader) -> str:
+    return "rsl_light_" + sh.name
