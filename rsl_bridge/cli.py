@@ -1,6 +1,6 @@
 """Command-line tools: ``rsl2osl`` (translation only, no Blender) and ``rsl-bridge``.
 
-Contract (DESIGN.md)::
+Contract (docs/design.md)::
 
     rsl2osl [-I DIR]... [-D NAME[=VAL]]... [-o OUT|-] [--mode exact|physical]
             [--lights RIG.toml] [--check] [--compile] [--diagnostics text|json] FILE.sl
@@ -22,6 +22,7 @@ from pathlib import Path
 
 from .diagnostics import Diagnostic, Reporter
 from .diagnostics.render import render_all_text, render_json
+from .kinds import DEFAULT_MODE, MODES
 from .source import SourceMap
 
 EXIT_OK, EXIT_INPUT, EXIT_USAGE, EXIT_INTERNAL = 0, 1, 2, 3
@@ -46,7 +47,7 @@ def _rsl2osl_parser() -> argparse.ArgumentParser:
                    help="define a preprocessor macro")
     p.add_argument("-o", dest="output", metavar="OUT|-",
                    help="output file ('-' for stdout; default: <shader name>.osl)")
-    p.add_argument("--mode", choices=("exact", "physical"), default="exact",
+    p.add_argument("--mode", choices=MODES, default=DEFAULT_MODE,
                    help="lighting mode (default: exact)")
     p.add_argument("--lights", metavar="RIG.toml", help="the light rig (default: built-in)")
     p.add_argument("--check", action="store_true",
@@ -140,7 +141,7 @@ def _write_output(result, output: str | None) -> int:
     return EXIT_OK
 
 
-def _guarded(fn, argv: list[str] | None, prog: str) -> int:
+def guarded(fn, argv: list[str] | None, prog: str) -> int:
     try:
         return fn(sys.argv[1:] if argv is None else argv)
     except KeyboardInterrupt:
@@ -155,17 +156,7 @@ def _guarded(fn, argv: list[str] | None, prog: str) -> int:
 
 
 def rsl2osl_main(argv: list[str] | None = None) -> int:
-    return _guarded(run_rsl2osl, argv, "rsl2osl")
-
-
-def run_rsl_bridge(argv: list[str]) -> int:
-    from . import commands
-
-    return commands.main(argv)
-
-
-def rsl_bridge_main(argv: list[str] | None = None) -> int:
-    return _guarded(run_rsl_bridge, argv, "rsl-bridge")
+    return guarded(run_rsl2osl, argv, "rsl2osl")
 
 
 def console_rsl2osl() -> None:  # pragma: no cover - entry point

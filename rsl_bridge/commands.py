@@ -55,6 +55,13 @@ def _load(module: str):
         raise
 
 
+def rsl_bridge_main(argv: list[str] | None = None) -> int:
+    """The ``rsl-bridge`` entry point: ``main`` without tracebacks (exit 3 on a bug)."""
+    from .cli import guarded
+
+    return guarded(main, argv, "rsl-bridge")
+
+
 def main(argv: list[str]) -> int:
     if argv[:1] == ["translate"]:
         from .cli import run_rsl2osl

@@ -64,7 +64,7 @@ def save_png(path: Path, rgb: np.ndarray) -> None:
     OpenImageIO: this process imports no bpy."""
     import OpenImageIO as oiio
 
-    from .blender.exr import write_png
+    from .imageio import write_png
 
     path.parent.mkdir(parents=True, exist_ok=True)
     write_png(path, rgb, oiio)

@@ -1,5 +1,6 @@
 """Image helpers that import neither bpy nor any OpenImageIO themselves (the caller passes
-the OpenImageIO module: the bundled one inside a bpy process, the PyPI wheel elsewhere).
+the OpenImageIO module: the bundled one inside a bpy process, the PyPI wheel elsewhere),
+so the add-on, the render harness and the reference evaluator share them.
 
 - :func:`read_passes`: a Cycles multilayer EXR as {pass name: (H, W, C) float32}, row 0 =
   the top row, channels in R G B A / X Y Z / U V order (Combined is RGBA).

@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 
 from rsl_bridge.api import Options, translate_file
-from rsl_bridge.blender.exr import to_srgb8
+from rsl_bridge.imageio import to_srgb8
 
 ROOT = Path(__file__).resolve().parents[1]
 SEED = ROOT / "tests" / "seed"

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rsl_bridge.cli import rsl_bridge_main
+from rsl_bridge.commands import rsl_bridge_main
 
 SEED = Path(__file__).parent / "seed"
 

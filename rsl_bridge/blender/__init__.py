@@ -1,13 +1,12 @@
 """rsl_bridge inside Blender: the ONLY part of the package that imports bpy.
 
 Importing this package imports nothing from Blender, so bpy-free processes can use
-``rsl_bridge.blender.client`` (render in a child process) and ``rsl_bridge.blender.exr``.
+``rsl_bridge.blender.client`` (render in a child process).
 :func:`register` / :func:`unregister` load the add-on (``addon.py``: operators, panels,
 properties, menus, the FileHandler, preferences) on first use.
 
 Modules (bpy unless marked): render.py (Script node + exact renders), render_worker.py
-(the child-process renderer), client.py (its caller; no bpy), exr.py (EXR/PNG helpers; no
-bpy), scenes.py (built-in scenes), lights.py (the light rig from the scene, drivers),
+(the child-process renderer), client.py (its caller; no bpy), scenes.py (built-in scenes), lights.py (the light rig from the scene, drivers),
 light_map.py (driver recipes; no bpy), shader_node.py (text block + Script node, reload),
 importer.py (the import flow), addon.py / operators.py / ui.py / properties.py /
 preferences.py (the add-on), settings.py (plain settings; no bpy).

@@ -86,7 +86,7 @@ def read_exr(path: str | Path) -> dict[str, Any]:
     """The passes of a Cycles multilayer EXR, read with the PyPI OpenImageIO."""
     import OpenImageIO
 
-    from .exr import read_passes
+    from ..imageio import read_passes
 
     return read_passes(path, OpenImageIO)
 

@@ -3,7 +3,7 @@
 Contract
 --------
 - :func:`setup_osl_path` puts the folder bundled with bpy that holds ``oslquery`` and its
-  OpenImageIO FIRST on ``sys.path`` (CYCLES_OSL_FACTS.md "Installing"): without it
+  OpenImageIO FIRST on ``sys.path`` (docs/cycles.md "Installing"): without it
   ``cycles.osl.update_script_node`` creates no sockets in bpy-module mode. Every entry
   point here calls it; it refuses to run when the PyPI OpenImageIO is already loaded.
 - :func:`compile_script_node` compiles an INTERNAL script node with Cycles' own
@@ -41,12 +41,9 @@ from typing import Any
 import bpy
 
 from .. import scenes as data
+from ..kinds import DISPLACEMENT_SOCKET, MATERIAL_INPUT, OUTPUT_SOCKETS
 from ..rig import Rig
 
-#: Shader kinds and the Script-node output that carries the result.
-OUTPUT_SOCKET = {"surface": "Cout", "light": "Cout", "displacement": "Dout"}
-#: Material Output input each output goes to.
-MATERIAL_INPUT = {"Cout": "Surface", "Dout": "Displacement"}
 _PASS_NAMES = ("Position", "Normal", "UV", "Depth")
 
 
@@ -68,7 +65,7 @@ def setup_osl_path() -> str:
     """Put :func:`bundled_site_packages` first on ``sys.path`` (idempotent); returns it.
 
     Raises RuntimeError when an OpenImageIO other than the bundled one is already imported
-    (oslquery then fails to convert parameter types: CYCLES_OSL_FACTS.md)."""
+    (oslquery then fails to convert parameter types: docs/cycles.md)."""
     site = bundled_site_packages()
     if sys.path[:1] != [site]:
         with contextlib.suppress(ValueError):
@@ -150,14 +147,14 @@ def compile_script_node(node: bpy.types.Node) -> list[tuple[str, str]]:
 def output_socket_name(shader_kind: str) -> str:
     """``Cout`` or ``Dout`` for a shader kind (surface, displacement, light)."""
     try:
-        return OUTPUT_SOCKET[shader_kind]
+        return OUTPUT_SOCKETS[shader_kind][0]
     except KeyError:
         raise ValueError(f"no Blender output for a {shader_kind!r} shader") from None
 
 
 def shader_kind_of(osl_text: str) -> str:
     """The kind of a generated shader from its output parameter."""
-    return "displacement" if re.search(r"\boutput\s+vector\s+Dout\b", osl_text) else "surface"
+    return "displacement" if re.search(rf"\boutput\s+vector\s+{DISPLACEMENT_SOCKET}\b", osl_text) else "surface"
 
 
 def material_output(tree: bpy.types.NodeTree) -> bpy.types.Node:
@@ -171,7 +168,7 @@ def material_output(tree: bpy.types.NodeTree) -> bpy.types.Node:
 
 def link_to_output(material: bpy.types.Material, node: bpy.types.Node, shader_kind: str) -> str:
     """Wire ``node``'s output to the Material Output by kind; returns the input's name.
-    Displacement also sets ``displacement_method = 'DISPLACEMENT'`` (FACTS: 'BUMP' shows
+    Displacement also sets ``displacement_method = 'DISPLACEMENT'`` (docs/cycles.md: 'BUMP' shows
     no effect from an OSL displacement output)."""
     tree = material.node_tree
     socket = output_socket_name(shader_kind)
@@ -396,7 +393,7 @@ def camera_data(scene: bpy.types.Scene) -> dict[str, Any] | None:
 def save_png(path: str | Path, rgba: Any) -> Path:
     """Write a linear (H, W, 3|4) float image as an 8-bit sRGB PNG with the OpenImageIO
     bundled with bpy (the 'Standard' view transform does the same encoding)."""
-    from .exr import write_png
+    from ..imageio import write_png
 
     setup_osl_path()
     import OpenImageIO

@@ -22,7 +22,7 @@ the RSL parameters Blender cannot hold: a spot's beamdistribution, shadowspot's 
 settings, all parameters of a shader file); the object's transform and light settings stay
 the live values.
 
-:func:`configure_exact_render` applies CYCLES_OSL_FACTS.md "Exact comparisons": Cycles on
+:func:`configure_exact_render` applies docs/cycles.md "Exact comparisons": Cycles on
 CPU with the OSL shading system, 1 sample, filter width 0.01, no denoising or adaptive
 sampling, fixed seed, Standard view transform, transparent film (background = 0), 32-bit
 float multilayer OpenEXR with the Position, Normal, UV and Depth passes.
@@ -259,7 +259,7 @@ def read_passes(path: str | Path) -> dict[str, np.ndarray]:
     """The passes of a multilayer EXR as (H, W, C) float32 arrays, row 0 = top, keyed by
     pass name (Combined: RGBA, Position/Normal: XYZ, UV: U, V, A, Depth: Z), read with
     the OpenImageIO bundled with bpy."""
-    from .exr import read_passes as read_with
+    from ..imageio import read_passes as read_with
 
     return read_with(path, _oiio())
 
