@@ -34,7 +34,7 @@ known, the 1-based line of the TOML text it is about: unknown light type, unknow
 wrongly typed parameter, unknown key, duplicate name, malformed TOML. A rig file that
 cannot be read raises OSError.
 
-Blender unit conversions (measured, see CYCLES_OSL_FACTS.md "Light units")
+Blender unit conversions (measured, see docs/cycles.md "Light units")
 -------------------------------------------------------------------------
 - Point light of power P watts (radius 0): ``pointlight`` intensity = P / (4 pi^2).
 - Sun of strength S (angle 0): ``distantlight`` intensity = S / pi; ``to - from`` is the

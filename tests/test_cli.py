@@ -1,4 +1,4 @@
-"""rsl2osl's contract (DESIGN.md): exit codes, output files, diagnostics, no tracebacks."""
+"""rsl2osl's contract (docs/design.md): exit codes, output files, diagnostics, no tracebacks."""
 
 from __future__ import annotations
 

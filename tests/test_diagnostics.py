@@ -1,4 +1,4 @@
-"""Diagnostics: the full caret text of semantic errors (DESIGN.md: 'FILE:LINE:COL:
+"""Diagnostics: the full caret text of semantic errors (docs/design.md: 'FILE:LINE:COL:
 error[CODE]: message', the source line, a caret line), the JSON form, and the registry of
 codes (rsl_bridge/diagnostics/codes.py): every code unique, well formed and triggered by
 at least one test under tests/.

@@ -1,5 +1,5 @@
 """The standard lights under both modes: the RSL light rig evaluated in exact mode and the
-equivalent Blender lights (CYCLES_OSL_FACTS.md unit conversions: point P watts ->
+equivalent Blender lights (docs/cycles.md unit conversions: point P watts ->
 intensity P/(4 pi^2), sun S -> intensity S/pi) lighting Cycles' diffuse closure in physical
 mode give the same matte picture within noise."""
 

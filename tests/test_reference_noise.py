@@ -303,7 +303,7 @@ shader noise_probe(output closure color Cout = 0)
 """
 
 # Runs in a child process (a crash in Blender cannot take pytest down). argv: osl file,
-# exr file, width, height, npy file. Settings from CYCLES_OSL_FACTS.md "Exact comparisons".
+# exr file, width, height, npy file. Settings from docs/cycles.md "Exact comparisons".
 RENDER_SCRIPT = r"""
 import sys
 import bpy

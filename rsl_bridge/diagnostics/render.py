@@ -1,6 +1,6 @@
 """Render diagnostics as caret text (rustc style) or JSON.
 
-Text form (the first line is the contract of DESIGN.md, the rest follows rustc)::
+Text form (the first line is the contract of docs/design.md, the rest follows rustc)::
 
     shader.sl:25:14: error[E3001]: use of undeclared identifier 'C1'
       --> shader.sl:25:14
