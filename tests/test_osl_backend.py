@@ -258,3 +258,59 @@ def test_printf_and_format_map_rsl_conversions() -> None:
     osl = tr.osl or ""
     assert 'format("k=%f c=%g at %g", k, g.Cs, g.P)' in osl
     assert 'printf("%s n=%g m=%g\\n", msg, g.N, matrix(1.0))' in osl
+
+
+# Each translated with exit 0 into OSL that Cycles' compiler rejected (found by fuzzing);
+# the fix named beside each. (name, RSL, file name)
+_ONCE_BROKEN = [
+    # stdlib.sl's symbols and the user's had the same uids: lowering mixed their variables
+    ("user_function_and_diffuse",
+     "float f(float m) { return m; }\n"
+     "surface a() { Ci = f(1) * diffuse(normalize(N)); }", "a.sl"),
+    # xcomp() of an expression emitted (...)[0]: it goes through rsl_comp now
+    ("xcomp_of_an_expression", "surface b() { Ci = xcomp(N + I); }", "b.sl"),
+    # Nout = g.N needs N in RslGlobals even when the shader never reads N
+    ("displacement_without_N", "displacement c(float Km = 0.1) { P += Km * normalize(Ng); }",
+     "c.sl"),
+    # an RSL parameter named like an output socket is renamed (two 'Nout' parameters)
+    ("parameter_named_Nout", "displacement d(float Nout = 0.1) { P += Nout * N; }", "d.sl"),
+    # a light shader's user functions are written (they were written before the light
+    # function that calls them had marked them used)
+    ("light_calls_a_function",
+     "float half(float x) { return x / 2; }\n"
+     "light e(float intensity = 1) { illuminate(point(0, 0, 5)) Cl = half(intensity); }",
+     "e.sl"),
+    # a file name holding a newline and a #define: comments stay comments
+    ("hostile_file_name", "surface f() { Ci = 1; }", "x\n#define Ci Cs\ny.sl"),
+]
+
+
+@pytest.mark.bpy
+@pytest.mark.parametrize(("name", "source", "file"), _ONCE_BROKEN, ids=[c[0] for c in _ONCE_BROKEN])
+def test_once_broken_translations_compile(name: str, source: str, file: str,
+                                          tmp_path: Path) -> None:
+    from rsl_bridge.api import compile_osl
+
+    tr = translate_text(source, file)
+    assert tr.ok, [d.message for d in tr.diagnostics]
+    assert tr.osl is not None
+    if name == "parameter_named_Nout":
+        assert tr.osl.count("output normal Nout") == 1 and "float Nout_ =" in tr.osl
+    if name == "hostile_file_name":
+        assert not any(line.startswith("#define") for line in tr.osl.splitlines())
+    res = compile_osl(tr)
+    assert res.ok, res.messages[-2000:]
+
+
+def test_reference_runs_a_user_function_next_to_diffuse() -> None:
+    """The same uid collision broke the reference evaluator (a numpy broadcast error)."""
+    import numpy as np
+
+    from rsl_bridge.reference.images import evaluate_scene
+
+    tr = translate_text(_ONCE_BROKEN[0][1], "a.sl")
+    img = evaluate_scene(tr, "sphere", 16)
+    plain = evaluate_scene(translate_text(
+        "surface a() { Ci = diffuse(normalize(N)); }", "a.sl"), "sphere", 16)
+    assert img["Ci"].max() > 0.1
+    np.testing.assert_allclose(img["Ci"], plain["Ci"], rtol=0, atol=1e-12)  # f(1) == 1

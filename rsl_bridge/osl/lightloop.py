@@ -22,7 +22,7 @@ from typing import Any
 
 from ..ir import nodes as N
 from ..ir.lights import LightShader, reaching
-from .names import safe
+from .names import comment, safe
 
 
 @dataclass
@@ -93,7 +93,7 @@ class LightLoopMixin:
         self.loop_count += 1
         li = f"rsl_li{self.loop_count}" if self.loop_count > 1 else "rsl_li"
         self.line(f"// illuminance over {len(reach)} light(s): "
-                  f"{', '.join(u.light.name for u in reach)}")
+                  f"{comment(', '.join(u.light.name for u in reach))}")
         self.open_light_loop(li, len(reach), s)
         for k, u in enumerate(reach):
             kw = "if" if k == 0 else "else if"

@@ -6,6 +6,8 @@ keeps the RSL name (OSL Language Specification 1.13, section 5 keywords, section
 
 from __future__ import annotations
 
+from ..kinds import RESERVED_SOCKETS
+
 OSL_KEYWORDS = frozenset("""
 and break closure color continue do else emit float for if illuminance illuminate int
 matrix normal not or output point public return string struct vector void while
@@ -36,7 +38,7 @@ M_PI M_PI_2 M_PI_4 M_2_PI M_2PI M_4PI M_2_SQRTPI M_E M_LN2 M_LN10 M_LOG2E M_LOG1
 M_SQRT2 M_SQRT1_2
 """.split())
 
-RESERVED = frozenset(("g", "lights", "Cout", "Dout"))
+RESERVED = frozenset(("g", "lights")) | RESERVED_SOCKETS
 
 
 def safe(name: str) -> str:
@@ -45,3 +47,10 @@ def safe(name: str) -> str:
             or name in RESERVED or name.startswith("rsl_")):
         return name + "_"
     return name
+
+
+def comment(text: str) -> str:
+    """User-controlled text (a file name, a light name) made safe for an OSL ``//``
+    comment: control characters (newlines above all, which would end the comment and
+    let the rest become code) are replaced by ``?``."""
+    return "".join(ch if ch.isprintable() else "?" for ch in text)

@@ -35,7 +35,7 @@ from ..sema.types import Type
 from . import physical
 from .builtins import OSL
 from .lightloop import LightLoopMixin, light_function_name
-from .names import safe
+from .names import comment, safe
 
 OSL_TYPE = {"float": "float", "point": "point", "vector": "vector", "normal": "normal",
             "color": "color", "matrix": "matrix", "string": "string", "void": "void"}
@@ -164,7 +164,7 @@ class Writer(LightLoopMixin):
             for var, written in captured_vars(fn):  # class members, extern of a scope
                 params.append(("output " if written else "") + self.decl(var.ty,
                                                                         self.var_name(var)))
-            where = f"{os.path.basename(fn.file) or self.source_name}:{fn.line}"
+            where = comment(f"{os.path.basename(fn.file) or self.source_name}:{fn.line}")
             self.line(f"// RISpec 3.2 definition of the built-in {fn.name}()" if fn.stdlib
                       else f"// RSL function {fn.name} ({where})")
             self.line(f"{self.type_name(fn.ret)} {function_name(fn)}({', '.join(params)})")
@@ -183,7 +183,7 @@ class Writer(LightLoopMixin):
             params = [self.decl(p.var.ty, safe(p.var.name)) for p in sh.params]
             sig = ", ".join(["point Ps", *params, "output vector L", "output color Cl"])
             self.line(f"// light shader '{sh.name}' "
-                      f"({os.path.basename(sh.source) or 'stdlights.sl'})")
+                      f"({comment(os.path.basename(sh.source) or 'stdlights.sl')})")
             self.line(f"int {light_function_name(sh)}({sig})")
             self.line("{")
             with self.indented():
@@ -370,7 +370,7 @@ class Writer(LightLoopMixin):
 
     def stmt(self, s: N.Stmt) -> None:
         if s.line and s.line != self.at.last_line:
-            self.line(f"// {os.path.basename(s.file) or self.source_name}:{s.line}")
+            self.line(f"// {comment(os.path.basename(s.file) or self.source_name)}:{s.line}")
             self.at.last_line = s.line
         if self.plan is not None and id(s) in self.plan.statements:
             self.closure_statement(s)
