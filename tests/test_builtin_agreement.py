@@ -60,6 +60,9 @@ class Row:
     code: str
     rel: float | None = None
     check: Check | None = None
+    #: pixels left out (a function of the band's s, t, y, P): singular points where the
+    #: result depends on the CPU's floating point (docs/cycles.md), never compared
+    skip: Callable[[dict[str, np.ndarray]], np.ndarray] | None = None
 
 
 @dataclass(frozen=True)
@@ -85,8 +88,9 @@ class Probe:
         return "\n".join(lines)
 
 
-def R(code: str, rel: float | None = None, check: Check | None = None) -> Row:
-    return Row(code, rel, check)
+def R(code: str, rel: float | None = None, check: Check | None = None,
+      skip: Callable[[dict[str, np.ndarray]], np.ndarray] | None = None) -> Row:
+    return Row(code, rel, check, skip)
 
 
 # ------------------------------------------------------------------ the probes
@@ -380,7 +384,12 @@ def _fresnel_normal_incidence(cyc: np.ndarray, ref: np.ndarray, pts: dict) -> No
     big = ~ok
     np.testing.assert_allclose(ref[big, 0], ((1e4 - 1) / (1e4 + 1)) ** 2, rtol=1e-9)
     np.testing.assert_allclose(ref[big, 1], 1 - ((1e4 - 1) / (1e4 + 1)) ** 2, rtol=1e-6)
-    np.testing.assert_allclose(cyc[big, :2], 0.5, rtol=0, atol=1e-6)  # the float32 parting
+    # the float32 parting: 0.5 measured here; how much of 1/eta^2 survives depends on
+    # the CPU's float arithmetic (a fused multiply-add keeps more), so bound it between
+    # the parting and the exact value instead of asserting bits at a float limit
+    exact = ((1e4 - 1) / (1e4 + 1)) ** 2
+    assert (cyc[big, 0] >= 0.5 - 1e-6).all() and (cyc[big, 0] <= exact + 1e-6).all()
+    np.testing.assert_allclose(cyc[big, 0] + cyc[big, 1], 1.0, rtol=0, atol=2e-6)
     np.testing.assert_allclose(cyc[:, 2], ref[:, 2], rtol=0, atol=1e-6)  # T = I for both
 
 
@@ -392,10 +401,16 @@ _SPACE_IN = ("point p = point(mix(-2, 2, x), mix(-2, 2, y), mix(-1, 2, x * y));\
              "normal n = normal(mix(-1, 1, x), 0.4, mix(-1, 1, y));\n")
 
 
+def _at_the_eye(pts: dict[str, np.ndarray]) -> np.ndarray:
+    return np.floor(pts["s"] * 8) == 6
+
+
 def _space_rows(fn: str, arg: str) -> tuple[Row, ...]:
     """``fn`` from "current" to each space, and into it from another space (each space is
-    a source once), of the sampled ``arg`` (col 6: the eye, where the projective spaces
-    divide by w = 0; col 7: P)."""
+    a source once), of the sampled ``arg`` (col 6: the eye; col 7: P). A projective space
+    (screen, raster, NDC) divides by w, which is 0 at the eye: the result there is
+    CPU-dependent (0 on one x86-64 machine, 1.1e13 on another), so col 6 is not compared
+    in rows that involve one."""
     rows = []
     for i, to in enumerate(_SPACES):
         src = _SPACES[(i + 3) % len(_SPACES)]
@@ -403,9 +418,11 @@ def _space_rows(fn: str, arg: str) -> tuple[Row, ...]:
             # Cycles' projective matrices are float32 inverses of a perspective with near
             # 0.01 and far 1000: points come back from NDC 3.6e-4 relative off (measured),
             # other spaces within 4.2e-5
-            rel = 1e-3 if {to, src} & {"screen", "raster", "NDC"} else 1e-4
+            projective = bool({to, src} & {"screen", "raster", "NDC"})
             rows.append(R(_SPACE_IN + f"vector r = vector({call});\n"
-                          "c = color(xcomp(r), ycomp(r), zcomp(r));", rel=rel))
+                          "c = color(xcomp(r), ycomp(r), zcomp(r));",
+                          rel=1e-3 if projective else 1e-4,
+                          skip=_at_the_eye if projective else None))
     return tuple(rows)
 
 
@@ -431,11 +448,14 @@ PROBES["matrices"] = Probe((
       "          ycomp(a) + zcomp(b) + xcomp(f) + ycomp(g) + zcomp(h),\n"
       "          zcomp(a) + xcomp(b) + ycomp(f) + zcomp(g) + xcomp(h)) * 0.05 + 1;", rel=2e-5),
     # determinant, 1 / m (the inverse), m1 / m2, comp and setcomp with varying and out of
-    # range indices; a singular matrix (col 0: zero, col 1: rank 3) inverts to the identity
+    # range indices; a singular matrix (col 0: zero, col 1: rank 3) inverts to the identity.
+    # The rank-3 matrix has small integer entries, so its determinant is exactly 0 in any
+    # float arithmetic (a varying entry would leave a CPU-dependent residue, and 1 / m
+    # would then be huge on one machine and the identity on another)
     R("matrix m = (2 + x, y, 0.1, 0, -y, 1 + x * y, 0.3, 0, 0.2, x, 1.5, 0.1 * y,\n"
       "            x - 0.5, y, 0.25, 1);\n"
       "if (col == 0) m = 0;\n"
-      "if (col == 1) m = (1, 2, 3, 0, 2, 4, 6, 0, 0, 1, y, 0, 0, 0, 0, 1);\n"
+      "if (col == 1) m = (1, 2, 3, 0, 2, 4, 6, 0, 0, 1, 5, 0, 0, 0, 0, 1);\n"
       "matrix mi = 1 / m;\n"
       "matrix q = (1, 0.5 * y, 0, 0, 0, 2, x, 0, 0, 0, 1, 0, x, 0, y, 1) / m;\n"
       "matrix w = m;\n"
@@ -832,6 +852,12 @@ def test_builtins_agree(name: str, points, tmp_path: Path) -> None:
         assert m.sum() >= 200, "each band needs enough samples"
         pts = {"s": points["s"][m], "t": points["t"][m], "P": points["P"][m],
                "y": points["t"][m] * len(probe.rows) - i}
+        if row.skip is not None:
+            keep = ~row.skip(pts)
+            assert keep.any() and not keep.all(), "a skip must leave pixels out and in"
+            pts = {k: v[keep] for k, v in pts.items()}
+            m = m.copy()
+            m[m] = keep
         label = f"{name}[{i}] {row.code.strip().splitlines()[-1]}"
         worst = check_row(label, row, cmp.cycles[m], cmp.reference[m], pts, offsets[i])
         print(f"{name}[{i}]: max |d| {worst['max_abs']:.2g}, max relative "
