@@ -473,6 +473,37 @@ vector rsl_Deriv(vector num, float den)
     return (Dx(num) * dx + Dy(num) * dy) / dd;
 }
 
+// @helper rsl_translate
+// RSL translate(m, t) (RISpec 3.2 section 15.4): m followed by a translation by t.
+// Row vectors, as RSL and OSL both use (p' = p * M): the translation matrix times m.
+matrix rsl_translate(matrix m, vector t)
+{
+    return matrix(1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, t[0], t[1], t[2], 1) * m;
+}
+
+// @helper rsl_scale
+// RSL scale(m, s): m followed by a scale by s's components (the scale matrix times m).
+matrix rsl_scale(matrix m, point s)
+{
+    return matrix(s[0], 0, 0, 0, 0, s[1], 0, 0, 0, 0, s[2], 0, 0, 0, 0, 1) * m;
+}
+
+// @helper rsl_rotate_matrix
+// RSL rotate(m, angle, axis): m followed by a rotation of angle radians about axis
+// (through the origin), the rotation of stdosl.h's rotate(): the rotation times m.
+// A zero axis gives NaN, as normalize(0) does there: callers avoid it.
+matrix rsl_rotate_matrix(matrix m, float angle, vector axis)
+{
+    vector a = normalize(axis);
+    float x = a[0], y = a[1], z = a[2];
+    float c = cos(angle), s = sin(angle), c1 = 1.0 - c;
+    matrix r = matrix(x * x + (1 - x * x) * c, x * y * c1 + z * s, x * z * c1 - y * s, 0,
+                      x * y * c1 - z * s, y * y + (1 - y * y) * c, y * z * c1 + x * s, 0,
+                      x * z * c1 + y * s, y * z * c1 - x * s, z * z + (1 - z * z) * c, 0,
+                      0, 0, 0, 1);
+    return r * m;
+}
+
 // @helper rsl_depth
 // RSL depth(p): camera-space z of p (p in "current" = "common" space) mapped
 // to [0,1] between the near and far clipping planes: (z - near)/(far - near).

@@ -463,6 +463,18 @@ PROBES["matrices"] = Probe((
       "float r = mix(-1, 4.5, y);\n"
       "c = color(0.25 * (determinant(m) + 2), 2 + comp(mi, r, 3 - r) + comp(mi, 1, 1),\n"
       "          2 + comp(q, 0, r) + comp(q, r, 2) + 0.1 * comp(w, r, x * 4));", rel=1e-5),
+    # translate, scale and rotate compose onto a matrix (RISpec 3.2 section 15.4): the
+    # transformation first, then m; rotation angles up to +-10 rad about a varying axis
+    # (never zero, where the rotation is undefined)
+    R("matrix m = (2 + x, y, 0.1, 0, -y, 1 + x * y, 0.3, 0, 0.2, x, 1.5, 0.1 * y,\n"
+      "            x - 0.5, y, 0.25, 1);\n"
+      "matrix t = translate(m, vector(x - 0.5, 2 * y, -1));\n"
+      "matrix k = scale(m, point(0.5 + x, -y, 2));\n"
+      "matrix r = rotate(m, mix(-10, 10, x), vector(y - 0.5, 1, x));\n"
+      "point p = point(0.3, -0.2, 0.7);\n"
+      "c = color(xcomp(transform(t, p)) + ycomp(transform(k, p)),\n"
+      "          ycomp(transform(t, p)) + zcomp(transform(r, p)),\n"
+      "          zcomp(transform(k, p)) + xcomp(transform(r, p))) * 0.25 + 2;", rel=2e-5),
     # determinant and inverse over a range of scales: 1e-4 .. 1e4 on the diagonal (k
     # itself from Cycles' fast pow: 1.9e-5 relative, measured)
     R("float k = pow(10, mix(-4, 4, x));\n"
@@ -670,8 +682,6 @@ NOT_COMPARED: dict[str, str] = {
     "getvar": "co-shaders: writer E4001, reference E5002",
     "hasvar": "co-shaders: writer E4001, reference E5002",
     "hasmethod": "co-shaders: writer E4001, reference E5002",
-    "translate": "matrix construction: writer E4001 (no prelude helper rsl_translate)",
-    "scale": "matrix construction: writer E4001 (no prelude helper rsl_scale)",
 }
 
 #: Single overloads that are not compared, although their name is (the key is the
@@ -679,8 +689,6 @@ NOT_COMPARED: dict[str, str] = {
 NOT_COMPARED_FORMS: dict[str, str] = {
     "float filterstep(float edge, float s1, ...pairs)":
         "needs the derivative of s1: reference E5002",
-    "matrix rotate(matrix m, float angle, vector axis)":
-        "matrix rotation: writer E4001 (no prelude helper rsl_rotate)",
     "string shadername(string shadertype)": "other shaders' names: reference E5002",
 }
 
@@ -714,11 +722,7 @@ REJECTION_CALLS: dict[str, str] = {
     "getvar": 'shader h = getshader("other"); float v = 0; float r = getvar(h, "Kd", v);',
     "hasvar": 'shader h = getshader("other"); float r = hasvar(h, "Kd");',
     "hasmethod": 'shader h = getshader("other"); float r = hasmethod(h, "surface");',
-    "translate": "matrix r = translate(matrix 1, vector(1, 2, 3));",
-    "scale": "matrix r = scale(matrix 1, point(1, 2, 3));",
     "float filterstep(float edge, float s1, ...pairs)": "float r = filterstep(0.5, s);",
-    "matrix rotate(matrix m, float angle, vector axis)":
-        "matrix r = rotate(matrix 1, 0.5, vector(0, 0, 1));",
     "string shadername(string shadertype)": 'string r = shadername("surface");',
 }
 

@@ -29,6 +29,15 @@ from rsl_bridge.osl.prelude import Prelude, PreludeError, UnknownHelperError
 # declares `float acc`, `color cacc` and `float rsl_rand_seq`. Every overload is
 # called, so that oslc type-checks all of them. Each snippet is its own scope.
 CALLERS: dict[str, str] = {
+    "rsl_translate": """
+        matrix m = rsl_translate(matrix(1), vector(u, 2, 3));
+        acc += m[3][0];""",
+    "rsl_scale": """
+        matrix m = rsl_scale(matrix(1), point(u, 2, 3));
+        acc += m[0][0];""",
+    "rsl_rotate_matrix": """
+        matrix m = rsl_rotate_matrix(matrix(1), u, vector(0, 0, 1));
+        acc += m[0][1];""",
     "rsl_incone": "acc += rsl_incone(I, N, 0.5) + rsl_incone(vector(0), N, M_PI);",
     "rsl_dPduv": """
         vector a = rsl_dPduv(P, point(u, v, 0), 0);

@@ -103,7 +103,7 @@ OSL: dict[str, Impl] = {
     "setzcomp": helper("rsl_setzcomp"),
     "length": native("length"), "normalize": native("normalize"),
     "distance": native("distance"), "ptlined": native("distance"),
-    "rotate": emit(C.rotate), "area": helper("rsl_area"),
+    "rotate": emit(C.rotate, "rsl_rotate_matrix"), "area": helper("rsl_area"),
     "faceforward": emit(C.faceforward, "rsl_faceforward"),
     "reflect": native("reflect"), "refract": native("refract"), "fresnel": native("fresnel"),
     "transform": emit(C.transform, *C.SPACE_HELPERS),
@@ -114,8 +114,7 @@ OSL: dict[str, Impl] = {
     # 15.3 colours, 15.4 matrices
     "comp": helper("rsl_comp"), "setcomp": helper("rsl_setcomp"),
     "ctransform": helper("rsl_ctransform"), "determinant": native("determinant"),
-    "translate": unsupported("matrix translate() has no OSL translation yet"),
-    "scale": unsupported("matrix scale() has no OSL translation yet"),
+    "translate": helper("rsl_translate"), "scale": helper("rsl_scale"),
     # 15.5 strings
     "printf": emit(C.printf), "format": emit(C.format_), "concat": native("concat"),
     "match": emit(C.match),

@@ -61,9 +61,11 @@ def zcomp(w: Any, e: N.Call) -> Out:
 
 
 def rotate(w: Any, e: N.Call) -> Out:
+    """Points: OSL's rotate (same arguments); matrices: the prelude's rsl_rotate_matrix
+    (OSL's rotate() takes no matrix)."""
     if e.ty.base == "matrix":
-        w.reject("matrix rotate()", "no OSL translation yet")
-        return "matrix(1)", 9
+        w.use("rsl_rotate_matrix")
+        return f"rsl_rotate_matrix({', '.join(_args(w, e))})", 9
     return f"rotate({', '.join(_args(w, e))})", 9
 
 
