@@ -73,6 +73,10 @@ _CODES: list[Code] = [
     Code("E2011", "array size must be a positive integer constant"),
     Code("E2012", "break/continue level must be a positive integer constant"),
     Code("E2013", "invalid character in string escape '\\{char}'"),
+    # leniencies (docs/compat.md): constructs RenderMan's compilers accepted
+    Code("W2001", "C-style float suffix in '{text}' ignored: the number is {value}"),
+    Code("W2002", "'{word}' is a shader-type keyword; it is taken as a variable name here"),
+    Code("W2003", "stray ';' in a parameter list ignored"),
     # --- semantic analysis ----------------------------------------------------------------
     Code("E3001", "use of undeclared identifier '{name}'"),
     Code("E3002", "'{name}' is already declared in this scope"),
@@ -105,6 +109,20 @@ _CODES: list[Code] = [
     Code("W3001", "function '{func}' reads the global '{name}' without declaring it extern",
          "add `extern {type} {name};` to the function body"),
     Code("W3003", "the result of '{name}' is not used"),
+    # leniencies (docs/compat.md): translated with the meaning RenderMan's compilers gave
+    Code("W3004", "uniform '{name}' receives a varying value here; it is made varying",
+         "declare '{name}' varying to say so"),
+    Code("W3005", "cast from {src} to {dst}: the components are copied unchanged"),
+    Code("W3006", "'{name}' on a {type}: the {type}'s components are used as a colour's"),
+    Code("W3007", "'{name}' with colour arguments is applied component by component"),
+    Code("W3008", "assigning 'L' outside illuminate or solar has no effect (the light has no "
+         "direction there): the value is evaluated and dropped"),
+    Code("W3009", "'L' assigned inside {where}: the assigned direction is what surfaces see"),
+    Code("W3010", "'{name}' assigned in an imager shader: it is the pixel's new coverage"),
+    Code("W3011", "space 'eye' is taken as 'camera' (the same space in PRMan and BMRT)"),
+    Code("W3012", "local '{name}' hides the shader parameter of the same name from here on"),
+    Code("W3013", "array '{name}' initialiser has {got} values; the {extra} past its size "
+         "{expected} are dropped"),
     # --- lowering / OSL back end ------------------------------------------------------------
     Code("E4001", "{construct} is not supported in {mode} mode", "{hint}"),
     Code("E4002", "the light rig has no light that '{shader}' can place: {reason}"),

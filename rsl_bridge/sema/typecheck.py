@@ -42,6 +42,7 @@ from ..diagnostics import Reporter
 from ..syntax import ast as A
 from . import builtins as B
 from .calls import CallsMixin
+from .lenient import Leniency, LenientMixin, check_with_leniency
 from .scopes import FunctionSym, Scope, Symbol, suggest
 from .types import (
     ERROR,
@@ -57,6 +58,7 @@ from .types import (
 )
 
 POINT_SPACES = ("current", "object", "shader", "world", "camera", "screen", "raster", "NDC")
+# "eye" (PRMan, BMRT) is accepted as "camera" with W3011; see lenient.py
 COLOR_SPACES = ("rgb", "hsv", "hsl", "YIQ", "xyz", "XYZ", "xyY")
 LIGHT_LOOPS = {"illuminance": "an illuminance loop", "illuminate": "illuminate or solar"}
 
@@ -95,9 +97,10 @@ class _Ctx:
     varying_control: int = 0
 
 
-class Checker(CallsMixin):
-    def __init__(self, reporter: Reporter) -> None:
+class Checker(LenientMixin, CallsMixin):
+    def __init__(self, reporter: Reporter, lenient: Leniency | None = None) -> None:
         self.rep = reporter
+        self.init_leniency(lenient)
         self.globals_scope = Scope(kind="global")
         self.structs: dict[str, A.StructDef] = {}
         self.functions: list[FunctionSym] = []
@@ -161,7 +164,7 @@ class Checker(CallsMixin):
 
     def declare(self, sym: Symbol, span) -> None:
         old = self.scope.declare(sym)
-        if old is not None:
+        if old is not None and not self.shadow_parameter(sym, old, span):
             self.rep.report("E3002", span, name=sym.name)
 
     # ----------------------------------------------------------------- shaders
@@ -338,6 +341,8 @@ class Checker(CallsMixin):
         pass
 
     def stmt_ExprStmt(self, s: A.ExprStmt) -> None:
+        if self.light_L_outside(s):
+            return
         self.check_expr(s.expr, None)
         e = s.expr
         if isinstance(e, A.Call) and isinstance(e.target, B.Signature):
@@ -512,13 +517,14 @@ class Checker(CallsMixin):
             if kind == "param":
                 varying = ts.detail == "varying"
             else:
-                varying = ts.detail != "uniform"
+                varying = ts.detail != "uniform" or self.declared_promoted(d)
             sym = self.new_symbol(d.name, kind, ty, varying=varying, output=ts.output,
                                   span=d.name_span, node=d, default=d.init,
                                   owner=self.ctx.function or self.ctx.shader)
             if d.init is not None:
                 init_ty = self.check_init(d.init, ty, d.name)
-                if not varying and d.init.varying and init_ty != ERROR:
+                if not varying and d.init.varying and init_ty != ERROR \
+                        and not self.promote_init(sym, d, kind):
                     self.rep.report("E3009", d.init.span, name=d.name)
             self.declare(sym, d.name_span)
             d.sym = sym
@@ -528,7 +534,7 @@ class Checker(CallsMixin):
     def check_init(self, init: A.Expr, ty: Type, name: str) -> Type:
         got = self.check_expr(init, ty)
         if isinstance(init, A.ArrayLit) and ty.is_array and ty.array and got != ERROR:
-            if len(init.items) != ty.array:
+            if len(init.items) != ty.array and not self.truncate_init(init, ty, name):
                 self.rep.report("E3022", init.span, name=name, got=len(init.items),
                                 expected=ty.array)
             return got
@@ -695,7 +701,7 @@ class Checker(CallsMixin):
             root = root.base if isinstance(root, A.Index) else root.obj
         if isinstance(root, A.Name) and root.sym is not None:
             sym = root.sym
-            if not sym.writable:
+            if not sym.writable and not self.writable_global(sym, target.span):
                 self.rep.report("E3010", target.span, name=sym.name)
             self.note_global(sym, write=True)
         elif not isinstance(root, A.Name):
@@ -710,6 +716,8 @@ class Checker(CallsMixin):
         if sym is None or sym.varying:
             return
         if value_varying or self.ctx.varying_control:
+            if self.promote_store(sym, target.span):
+                return
             help = None
             if not value_varying:
                 help = "the assignment sits under varying control flow (a condition that " \
@@ -754,6 +762,8 @@ class Checker(CallsMixin):
             return target
         if target.is_pointlike and got.is_pointlike:
             return target
+        if self.color_pointlike_cast(got, target, e.span):
+            return target
         self.rep.report("E3005", op.span, src=str(got), dst=str(target))
         return target
 
@@ -768,7 +778,7 @@ class Checker(CallsMixin):
             self.rep.report("E3020", space.span, space=space.value, type=str(target),
                             known="none (only triples and matrices take a space)")
             return
-        if space.value not in known:
+        if space.value not in known and not self.eye_space(space, target):
             self.rep.report("E3020", space.span, space=space.value, type=str(target),
                             known=", ".join(known))
 
@@ -828,6 +838,6 @@ def _describe(e: A.Expr) -> str:
 
 
 def check(program: A.Program, reporter: Reporter) -> Checked:
-    return Checker(reporter).check_program(program)
+    return check_with_leniency(program, reporter, Checker)
 
 

@@ -4,7 +4,8 @@ Input: the preprocessed text (``preprocess.PreprocessResult.text``) and a Report
 Output: a list of ``Token`` ending with one ``EOF``. Comments (``//``, ``/* */``) and
 white space are skipped. Errors (stray characters, unterminated strings or comments) are
 reported and lexing goes on, so the parser still sees the rest of the file.
-Numbers are RSL floats (``1``, ``.5``, ``1e-3``, ``2.f`` is not RSL).
+Numbers are RSL floats (``1``, ``.5``, ``1e-3``); a C-style ``f`` suffix (``0.5f``), which
+real shaders carry and RenderMan's compilers accepted, is dropped with warning W2001.
 """
 
 from __future__ import annotations
@@ -93,6 +94,8 @@ def tokenize(text: str, reporter: Reporter) -> list[Token]:
         word = m.group()
         span = Span(pos, end)
         if kind == "number":
+            end = _float_suffix(text, end, word, reporter)
+            span = Span(pos, end)
             _check_number_tail(text, end, word, span, reporter)
             tokens.append(Token("number", word, span, float(word)))
         elif kind == "ident":
@@ -102,6 +105,18 @@ def tokenize(text: str, reporter: Reporter) -> list[Token]:
         pos = end
     tokens.append(Token("eof", "", Span(n, n)))
     return tokens
+
+
+def _float_suffix(text: str, end: int, word: str, reporter: Reporter) -> int:
+    """``0.5f``: a C float suffix after a number with a point or an exponent (not ``1f``,
+    as in C) is skipped with W2001; returns the number's end."""
+    if end < len(text) and text[end] in "fF" and ("." in word or "e" in word.lower()):
+        nxt = text[end + 1] if end + 1 < len(text) else ""
+        if not (nxt.isalnum() or nxt in "_."):
+            reporter.report("W2001", Span(end - len(word), end + 1), text=word + text[end],
+                            value=word)
+            return end + 1
+    return end
 
 
 def _check_number_tail(text: str, end: int, word: str, span: Span, reporter: Reporter) -> None:

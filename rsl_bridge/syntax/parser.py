@@ -230,10 +230,15 @@ class Parser:
         return A.StructDef(self.span_from(start), name.text, fields)
 
     def parse_param_list(self) -> list[A.VarDecl]:
-        """params := '(' [ group { (';'|',') group } [';'] ] ')' ; group := type declarators"""
+        """params := '(' { ';' } [ group { (';'|',') group } { ';' } ] ')' ; group := type
+    declarators. Stray ``;`` (a macro's) are skipped with W2003."""
         self.expect("(")
         groups: list[A.VarDecl] = []
-        while not self.at(")"):
+        while True:
+            while self.at(";"):  # `(float a = 1;;)` left by a macro: W2003
+                self.rep.report("W2003", self.advance().span)
+            if self.at(")"):
+                break
             ts = self.parse_typespec()
             decls = [self.parse_declarator()]
             while self.accept(","):
@@ -290,6 +295,10 @@ class Parser:
     def expect_name(self, what: str) -> Token:
         t = self.tok
         if t.kind == "ident":
+            return self.advance()
+        if t.kind == "keyword" and t.text in SHADER_WORDS:
+            # `float light = 1;`: PRMan and BMRT allowed shader-type words as names (W2002)
+            self.rep.report("W2002", t.span, word=t.text)
             return self.advance()
         if t.kind == "keyword":
             self.rep.report("E2010", t.span, word=t.text)
@@ -635,6 +644,9 @@ class Parser:
             return A.Tuple(self.span_from(t.span), items=items)
         if t.is_("punct", "{"):
             return self.parse_array_literal()
+        if t.kind == "keyword" and t.text in SHADER_WORDS:  # a variable named `light`
+            self.advance()
+            return A.Name(t.span, name=t.text)
         if t.kind == "keyword":
             self.rep.report("E2010", t.span, word=t.text) if t.text in _NAME_LIKE else \
                 self.rep.report("E2006", t.span, found=t.describe())
