@@ -44,7 +44,7 @@ CLIP_NEAR = 0.01
 CLIP_FAR = 1000.0
 
 PROJECTIVE = ("screen", "NDC", "raster")
-KNOWN = ("current", "world", "common", "object", "shader", "camera", *PROJECTIVE)
+KNOWN = ("current", "world", "common", "object", "shader", "camera", "eye", *PROJECTIVE)
 
 
 class UnknownSpace(ValueError):
@@ -86,7 +86,7 @@ class SceneInfo:
                                                             self.height, self.clip))
             ndc_to_screen = np.linalg.inv(_screen_to_ndc(self.width, self.height))
             raster_to_ndc = np.linalg.inv(_ndc_to_raster(self.width, self.height))
-            out["camera"] = cam_to_world
+            out["camera"] = out["eye"] = cam_to_world  # "eye": PRMan's and BMRT's alias
             out["screen"] = screen_to_cam @ cam_to_world
             out["NDC"] = ndc_to_screen @ out["screen"]
             out["raster"] = raster_to_ndc @ out["NDC"]

@@ -1,0 +1,8 @@
+// Case 4 (W3011): "eye" is PRMan's and BMRT's name for camera space.
+surface eye_space()
+{
+    point q = transform("eye", P);  // expect: W3011
+    point o = transform("eye", "world", point "eye" (0, 0, 0));  // expect: W3011 W3011
+    float d = distance(o, P);
+    Ci = color(mod(xcomp(q), 1), mod(ycomp(q), 1), 0.1 * d);
+}

@@ -1,0 +1,112 @@
+"""Issue 10's leniencies (docs/compat.md): constructs that PRMan, BMRT, Aqsis or Pixie
+accepted and rsl_bridge's checker used to reject. One small shader per leniency in this
+folder; each line that must warn carries ``// expect: CODE...``. Each shader is checked
+(the warnings on the annotated lines, no error), translated, compiled with Cycles' own OSL
+compiler and, where it renders, rendered with Cycles and compared with the reference
+evaluator (exact mode, 1 spp, OSL's test-suite tolerance)."""
+
+from __future__ import annotations
+
+import re
+from collections import Counter
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from rsl_bridge.api import compile_osl, translate_file
+from rsl_bridge.compare import compare
+
+HERE = Path(__file__).parent
+MATTE = HERE.parent / "shaders" / "matte.sl"
+SHADERS = sorted(p for p in HERE.glob("*.sl"))
+LIGHTS = {"ambient_L", "light_L_assign"}  # rendered as the rig's light on a matte plane
+NOT_TRANSLATED = {"imager_alpha": "E4001"}  # imager shaders are not translated (README)
+# leniencies whose OSL does not compile yet because of the writer (E4003): strict xfails
+WRITER_BUGS = {
+    "shadow_param": "the writer declares the local and the parameter it hides under one "
+                    "OSL name in one scope (OSL: 'Kd already declared in this scope')",
+}
+_EXPECT = re.compile(r"//\s*expect:\s*(.*)$")
+_CODE = re.compile(r"\b[EW]\d{4}\b")
+
+
+def expected_codes(path: Path) -> Counter:
+    """(line, code) -> count, from the shader's ``// expect:`` comments."""
+    out: Counter = Counter()
+    for n, line in enumerate(path.read_text().splitlines(), 1):
+        m = _EXPECT.search(line)
+        if m:
+            out.update((n, c) for c in _CODE.findall(m.group(1)))
+    return out
+
+
+def reported_codes(tr) -> Counter:
+    out: Counter = Counter()
+    for d in tr.diagnostics:
+        loc = tr.smap.locate(d.span.start) if d.span is not None else None
+        out[(loc.line_col[0] if loc else 0, d.code)] += 1
+    return out
+
+
+def _param(path: Path, for_compile: bool = False):
+    marks = []
+    if for_compile and path.stem in WRITER_BUGS:
+        marks.append(pytest.mark.xfail(reason=WRITER_BUGS[path.stem], strict=True))
+    return pytest.param(path, id=path.stem, marks=marks)
+
+
+@pytest.mark.parametrize("path", [_param(p) for p in SHADERS])
+def test_leniency_warns_on_its_line_and_translates(path: Path) -> None:
+    tr = translate_file(path)
+    got = reported_codes(tr)
+    want = expected_codes(path)
+    assert want, "each compat shader names the warnings it must give"
+    if path.stem in NOT_TRANSLATED:
+        errors = [d.code for d in tr.diagnostics if d.is_error]
+        assert errors == [NOT_TRANSLATED[path.stem]], errors
+        got = Counter({k: v for k, v in got.items() if k[1].startswith("W")})
+    else:
+        assert tr.ok, [f"{d.code}: {d.message}" for d in tr.diagnostics]
+    assert got == want
+
+
+TRANSLATED = [p for p in SHADERS if p.stem not in NOT_TRANSLATED]
+
+
+@pytest.mark.bpy
+@pytest.mark.parametrize("path", [_param(p, for_compile=True) for p in TRANSLATED])
+def test_translation_compiles_with_cycles(path: Path) -> None:
+    tr = translate_file(path)
+    assert tr.ok
+    result = compile_osl(tr)
+    assert result.ok, result.messages
+
+
+def _rig(path: Path, tmp_path: Path) -> Path:
+    """The test's rig with the light shader's absolute path."""
+    text = (HERE / f"{path.stem}.toml").read_text()
+    rig = tmp_path / "rig.toml"
+    rig.write_text(text.replace(f'"{path.name}"', f'"{path.resolve().as_posix()}"'))
+    return rig
+
+
+@pytest.mark.bpy
+@pytest.mark.parametrize("path", [_param(p, for_compile=True) for p in TRANSLATED])
+def test_cycles_matches_the_reference(path: Path, tmp_path: Path) -> None:
+    if path.stem in LIGHTS:
+        cmp = compare(MATTE, "plane", "exact", 1, 32, lights=_rig(path, tmp_path),
+                      out_dir=tmp_path)
+    else:
+        cmp = compare(path, "plane", "exact", 1, 32, out_dir=tmp_path)
+    r = cmp.report
+    assert r["hit_pixels"] > 100
+    assert np.ptp(cmp.reference) > 0.05, "a blank picture passes nothing"
+    assert r["passes"], f"max {r['max_abs_error']:.3g}"
+
+
+def test_light_warnings_come_from_the_light_file() -> None:
+    """The rig tests above render the lights; their warnings are the light file's own."""
+    for stem, code in (("ambient_L", "W3008"), ("light_L_assign", "W3009")):
+        tr = translate_file(HERE / f"{stem}.sl")
+        assert [d.code for d in tr.diagnostics] == [code]
