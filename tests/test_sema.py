@@ -171,10 +171,23 @@ def test_duplicate_declaration_in_one_scope_E3002() -> None:
     assert codes(surface("float a = 1, a = 2;")) == ["E3002"]
 
 
-def test_local_may_not_redeclare_a_parameter_E3002() -> None:
-    # parameters and the shader body share one scope, as in C
-    assert codes(surface("float Kd = 2;", "float Kd = 1")) == ["E3002"]
+def test_two_parameters_of_one_name_E3002() -> None:
     assert codes(surface("", "float Kd = 1, Kd = 2")) == ["E3002"]
+    assert codes(surface("", "float Kd = 1; color Kd = 2")) == ["E3002"]
+
+
+def test_local_hiding_a_parameter_W3012() -> None:
+    # parameters and the shader body share one scope, as in C; the compilers of RSL's day
+    # let a local hide a parameter (issue 10): the initialiser still reads the parameter
+    fe = check(surface("float Kd = Kd * 2; Ci = Kd;", "float Kd = 1"))
+    (d,) = fe.diagnostics
+    assert d.code == "W3012" and d.args["name"] == "Kd"
+    init_use, body_use = names(fe, "Kd")
+    assert init_use.sym.kind == "param" and body_use.sym.kind == "local"
+    assert codes(surface("float Kd = 2; float Kd = 3;", "float Kd = 1")) == ["W3012", "E3002"]
+    # a function's formal is not a shader parameter: still E3002
+    assert codes("float f(float x) { float x = 2; return x; }\n" + surface("Ci = f(1);")) \
+        == ["E3002"]
 
 
 def test_inner_blocks_shadow_and_end() -> None:
@@ -401,8 +414,20 @@ def test_array_initialiser_length_E3022() -> None:
     (d,) = fe.diagnostics
     assert d.code == "E3022"
     assert d.message == "array 'a' initialiser has 2 element(s); 3 expected"
-    assert codes(surface("", "float w[3] = {1, 2, 3, 4}")) == ["E3022"]
+    assert codes(surface("float a[3] = {};")) == ["E3022"]
     clean(surface("float grow[] = {1, 2, 3, 4};"))
+
+
+def test_over_long_array_initialiser_is_truncated_W3013() -> None:
+    # aqsl warned and dropped the extra values (issue 10); the dropped values are checked
+    fe = check(surface("Ci = w[2];", "float w[3] = {1, 2, 3, 4, 5}"))
+    (d,) = fe.diagnostics
+    assert d.code == "W3013"
+    assert d.message == ("array 'w' initialiser has 5 values; the 2 past its size 3 are "
+                         "dropped")
+    (decl,) = [n for n in A.walk(fe.program) if isinstance(n, A.Declarator) and n.name == "w"]
+    assert len(decl.init.items) == 3 and decl.init.ty == Type("float", 3)
+    assert codes(surface('float a[2] = {1, 2, "x"};')) == ["E3005", "W3013"]
 
 
 def test_indexing_E3017() -> None:
@@ -564,15 +589,67 @@ def test_user_functions_come_before_builtins() -> None:
 
 
 def test_varying_value_into_uniform_variable_E3009() -> None:
-    fe = check(surface("uniform float u0 = s;"))
+    fe = check(surface("", "float u0 = s"))
     (d,) = fe.diagnostics
     assert d.code == "E3009" and d.message == "a varying value cannot be assigned to uniform 'u0'"
     assert d.help_text == "declare 'u0' varying, or make the value uniform"
-    assert codes(surface("uniform float a = 1; a = s;")) == ["E3009"]
-    assert codes(surface("uniform float a = noise(P);")) == ["E3009"]
-    assert codes(surface("uniform color c = Cs;")) == ["E3009"]
+    # a uniform local is made varying instead (W3004); parameters are not
+    assert codes(surface("uniform float a = 1; a = s;")) == ["W3004"]
+    assert codes(surface("Kd = s;", "uniform float Kd = 1")) == ["E3009"]
     clean(surface("uniform float a = sin(1) + time; uniform float b = a * 2;"
                   " varying float c = a; Ci = c;"))
+
+
+def varying_of(fe: FrontEnd, name: str) -> bool:
+    (decl,) = [n for n in A.walk(fe.program) if isinstance(n, A.Declarator) and n.name == name]
+    return decl.sym.varying
+
+
+def test_uniform_local_receiving_a_varying_value_becomes_varying_W3004() -> None:
+    # issue 10, case 1: the decision is on the Symbol before lowering, so every use of the
+    # variable, including those checked before the store, is varying
+    fe = check(surface("uniform color c = 0; float k = comp(c, 0);"
+                       " c = color(random(), random(), random()); Ci = c * k;"))
+    (d,) = fe.diagnostics
+    assert d.code == "W3004" and d.args["name"] == "c"
+    assert d.message == "uniform 'c' receives a varying value here; it is made varying"
+    assert varying_of(fe, "c") and varying_of(fe, "k")
+    assert all(n.varying for n in names(fe, "c"))
+    assert codes(surface("uniform float a = noise(P);")) == ["W3004"]
+    assert codes(surface("uniform color c = Cs;")) == ["W3004"]
+    # it spreads: a uniform local that receives the promoted one becomes varying too
+    fe = check(surface("uniform float a = 1; uniform float b = a; a = s; Ci = b;"))
+    assert [d.code for d in fe.diagnostics] == ["W3004", "W3004"]
+    assert varying_of(fe, "a") and varying_of(fe, "b")
+
+
+def test_promoted_uniform_is_varying_in_the_ir() -> None:
+    from rsl_bridge.api import translate_text
+    from rsl_bridge.ir import nodes as N
+
+    tr = translate_text(surface("uniform float i; float fw = s, n = 0;"
+                                " for (i = 0; i < 4 && fw < 1; i += 1) { fw *= 2; n += 1; }"
+                                " Ci = n + i;"))
+    assert tr.ok and [d.code for d in tr.diagnostics] == ["W3004"]
+    refs = [n for n in _ir_nodes(tr.shader) if isinstance(n, N.Ref) and n.var.name == "i"]
+    assert len(refs) >= 4 and all(r.var.varying and r.varying for r in refs)
+
+
+def _ir_nodes(node: object):
+    """Every IR node under ``node`` (a generic walk over the dataclass fields)."""
+    import dataclasses
+
+    stack, seen = [node], set()
+    while stack:
+        n = stack.pop()
+        if id(n) in seen:
+            continue
+        seen.add(id(n))
+        if isinstance(n, list | tuple):
+            stack.extend(n)
+        elif dataclasses.is_dataclass(n) and not isinstance(n, type):
+            yield n
+            stack.extend(getattr(n, f.name) for f in dataclasses.fields(n))
 
 
 def test_parameters_uniform_unless_declared_varying() -> None:
@@ -585,14 +662,17 @@ def test_parameters_uniform_unless_declared_varying() -> None:
 
 
 def test_uniform_variable_under_varying_control_flow_E3009() -> None:
-    fe = check(surface("uniform float a = 1; if (s > 0.5) a = 2;"))
+    fe = check(surface("if (s > 0.5) a = 2;", "float a = 1"))
     (d,) = fe.diagnostics
     assert d.code == "E3009"
     assert d.help_text == ("the assignment sits under varying control flow (a condition "
                            "that differs between points); declare 'a' varying")
-    assert codes(surface("uniform float i; for (i = 0; i < s; i += 1) { }")) == ["E3009"]
-    assert codes(surface("uniform float n = 0; while (s > n) n += 1;")) == ["E3009"]
-    assert codes(surface("uniform float n = 0; illuminance(P) { n += 1; }")) == ["E3009"]
+    # a uniform local is made varying instead (W3004, issue 10); a parameter is not
+    assert codes(surface("uniform float i; for (i = 0; i < s; i += 1) { }")) == ["W3004"]
+    assert codes(surface("uniform float n = 0; while (s > n) n += 1;")) == ["W3004"]
+    assert codes(surface("uniform float n = 0; illuminance(P) { n += 1; }")) == ["W3004"]
+    assert codes(surface("if (s > 0.5) Kd = 2;", "float Kd = 1")) == ["E3009"]
+    assert codes(surface("illuminance(P) { Kd += 1; }", "float Kd = 1")) == ["E3009"]
     clean(surface("uniform float a = 1; if (a > 0.5) a = 2; float b = 0; if (s > 0.5) b = 1;"
                   " uniform float i; for (i = 0; i < 3; i += 1) b += i; Ci = b;"))
 
@@ -606,13 +686,17 @@ def test_uniform_formal_takes_no_varying_argument_E3009() -> None:
 
 
 def test_varying_value_back_through_an_output_argument_E3009() -> None:
+    # into a uniform local: made varying (W3004); into a parameter: an error
     assert codes(surface("uniform float kr, kt; fresnel(I, N, 1.5, kr, kt);")) \
-        == ["E3009", "E3009"]
+        == ["W3004", "W3004"]
+    assert codes(surface("float kt; fresnel(I, N, 1.5, Kr, kt);", "float Kr = 0")) \
+        == ["E3009"]
     clean(surface('uniform float r; attribute("identifier:name", r);'
                   ' uniform float res[2]; textureinfo("m", "resolution", res);'))
-    assert codes(surface('uniform float r; if (s > 0.5) attribute("x", r);')) == ["E3009"]
+    assert codes(surface('uniform float r; if (s > 0.5) attribute("x", r);')) == ["W3004"]
     fns = "void f(output float a) { a = 1; }\nvoid g(output uniform float a) { a = 1; }\n"
-    assert codes(fns + surface("uniform float u0; g(u0); f(u0);")) == ["E3009"]
+    assert codes(fns + surface("uniform float u0; g(u0); f(u0);")) == ["W3004"]
+    assert codes(fns + surface("g(Kd); f(Kd);", "float Kd = 1")) == ["E3009"]
 
 
 def test_user_function_result_is_varying_when_its_body_reads_varying_state() -> None:
@@ -623,9 +707,11 @@ def test_user_function_result_is_varying_when_its_body_reads_varying_state() -> 
            "uniform float declared(float x) { return x; }\n")
     clean(fns + surface("uniform float a = twice(Kd); uniform float c = declared(Kd);",
                         "float Kd = 1"))
-    assert codes(fns + surface("uniform float b = px();")) == ["E3009"]
-    assert codes(fns + surface("uniform float b = wrap();")) == ["E3009"]
-    assert codes(fns + surface("uniform float b = twice(s);")) == ["E3009"]
+    # a varying result makes the uniform local varying (W3004); a parameter default errs
+    assert codes(fns + surface("uniform float b = px();")) == ["W3004"]
+    assert codes(fns + surface("uniform float b = wrap();")) == ["W3004"]
+    assert codes(fns + surface("uniform float b = twice(s);")) == ["W3004"]
+    assert codes(fns + surface("", "float b = twice(s)")) == ["E3009"]
     fe = ok(fns + surface("float x = px() + twice(1);"))
     px, tw = calls(fe, "px")[0], calls(fe, "twice")[-1]
     assert px.varying and not tw.varying
@@ -890,3 +976,90 @@ def test_pairs_need_an_even_count_of_name_value_arguments() -> None:
     assert fe.ok, [d.message for d in fe.diagnostics]
     calls = [n for n in A.walk(fe.program) if isinstance(n, A.Call) and n.name == "filterstep"]
     assert [len(c.target.params) for c in calls] == [3, 2]
+
+
+# --------------------------------------------------------------------------- leniencies
+# Issue 10 (docs/compat.md): what PRMan, BMRT, Aqsis or Pixie accepted is accepted, with
+# the W-code that says what was assumed; what every compiler rejected stays an error.
+
+
+def test_casts_between_colour_and_point_like_W3005() -> None:
+    fe = check(surface("vector V = -I; color a = color(N); color b = color(V);"
+                       " point q = point(Cs); Ci = a + b + color(P) + color(q);"))
+    assert [d.code for d in fe.diagnostics] == ["W3005"] * 5
+    assert fe.diagnostics[0].message == "cast from normal to color: the components are copied " \
+                                        "unchanged"
+    assert init_type(fe, "a") == COLOR and init_type(fe, "q") == POINT
+    # the implicit conversion stays an error, and so does a cast from a matrix or a string
+    assert codes(surface("color c = P;")) == ["E3005"]
+    assert codes(surface("matrix m = 1; color c = color(m);")) == ["E3005"]
+    assert codes(surface('color c = color("x");')) == ["E3005"]
+
+
+def test_comp_and_setcomp_on_points_W3006() -> None:
+    fe = check(surface("float x = comp(P, 0); vector v = I; setcomp(v, 1, x);"
+                       " normal n = N; Ci = comp(n, 2) + comp(v, 1);"))
+    assert [d.code for d in fe.diagnostics] == ["W3006"] * 4
+    assert fe.diagnostics[0].message == ("'comp' on a point: the point's components are used "
+                                         "as a colour's")
+    comp_p = calls(fe, "comp")[0]
+    assert isinstance(comp_p.target, B.Signature) and comp_p.target.params[0].type == POINT
+    assert comp_p.ty == FLOAT
+    # the colour and matrix forms are unchanged and other argument lists still fail
+    clean(surface("float x = comp(Cs, 0); matrix m = 1; float y = comp(m, 0, 1);"
+                  " Ci = x + y;"))
+    assert codes(surface("float x = comp(P, 0, 1);")) == ["E3004"]
+    assert codes(surface("setcomp(P, 0);")) == ["E3004"]
+    assert codes(surface('float x = comp(P, "a");')) == ["E3004"]
+
+
+def test_colour_pow_and_mix_W3007() -> None:
+    fe = check(surface("color g = pow(Cs, 1 / 2.2); color m = mix(Cs, Os, Cs);"
+                       " Ci = g + m + pow(Cs, Os);"))
+    assert [d.code for d in fe.diagnostics] == ["W3007"] * 3
+    pow_c = calls(fe, "pow")[0]
+    assert pow_c.ty == COLOR and [p.type for p in pow_c.target.params] == [COLOR, COLOR]
+    mix_c = calls(fe, "mix")[0]
+    assert mix_c.ty == COLOR and [p.type for p in mix_c.target.params] == [COLOR] * 3
+    # float forms are untouched; points are not colours
+    clean(surface("float f = pow(s, 2); color c = mix(Cs, Os, 0.5); Ci = c * f;"))
+    assert calls(check(surface("float f = pow(s, 2);")), "pow")[0].ty == FLOAT
+    assert codes(surface("point q = pow(P, 2);")) == ["E3004"]
+    assert codes(surface("color c = mix(Cs, P, Cs);")) == ["E3004"]
+    assert codes(surface("float f = pow(s);")) == ["E3004"]
+
+
+def test_L_in_lights_W3008_W3009() -> None:
+    # an ambient light's `L = 0;`: nothing to set; the statement keeps only its value
+    fe = check("light amb(float intensity = 1) { Cl = intensity; L = 0; }")
+    (d,) = fe.diagnostics
+    assert d.code == "W3008"
+    (stmt,) = [n for n in A.walk(fe.program) if isinstance(n, A.ExprStmt)
+               and isinstance(n.expr, A.FloatLit)]
+    assert stmt.expr.value == 0
+    # uberlight-style: L assigned inside illuminate
+    fe = check("light l(point from = 0) { illuminate(from) { L = Ps - from; Cl = 1; } }")
+    assert [d.code for d in fe.diagnostics] == ["W3009"]
+    assert codes("light l() { solar(vector(0, 0, 1), 0) { L = vector(0, 0, 1); Cl = 1; } }") \
+        == ["W3009"]
+    # still errors: reading L outside, a value that is no vector, L in a surface, P in a light
+    assert codes("light l() { vector x = L; Cl = 1; }") == ["E3008"]
+    assert codes('light l() { L = "x"; Cl = 1; }') == ["E3005", "W3008"]
+    assert codes(surface("L = 0;")) == ["E3008", "E3010"]
+    assert codes("light l() { P = 0; Cl = 1; }") == ["E3010"]
+
+
+def test_alpha_assigned_in_an_imager_W3010() -> None:
+    fe = check("imager bg(color bgcolor = 1) { Ci += (1 - alpha) * bgcolor; Oi = 1; alpha = 1; }")
+    (d,) = fe.diagnostics
+    assert d.code == "W3010" and d.args["name"] == "alpha"
+    assert codes(surface("alpha = 1;")) == ["E3001"]
+    assert codes("imager bg() { time = 1; }") == ["E3010"]
+
+
+def test_eye_is_camera_space_W3011() -> None:
+    fe = check(surface('point a = point "eye" (0, 0, 1); point b = transform("eye", P);'
+                       ' matrix m = matrix "eye" 1; Ci = comp(m, 0, 0) * xcomp(a + b);'))
+    assert [d.code for d in fe.diagnostics] == ["W3011"] * 3
+    assert codes(surface('color c = color "eye" (1, 0, 0);')) == ["E3020"]
+    assert codes(surface('point p = point "eyes" (1, 0, 0);')) == ["E3020"]
