@@ -972,13 +972,13 @@ def test_error_stray_character() -> None:
 
 
 def test_error_keyword_as_variable_name() -> None:
-    text = "surface f()\n{\n    float light = 1;\n    Ci = 1;\n}\n"
+    text = "surface f()\n{\n    float illuminate = 1;\n    Ci = 1;\n}\n"
     assert diagnostics(text) == dedent("""
-        test.sl:3:11: error[E2010]: 'light' is a reserved word and cannot be used as a name
+        test.sl:3:11: error[E2010]: 'illuminate' is a reserved word and cannot be used as a name
          --> test.sl:3:11
           |
-        3 |     float light = 1;
-          |           ^^^^^
+        3 |     float illuminate = 1;
+          |           ^^^^^^^^^^
 
         1 error generated.
     """)
@@ -1200,3 +1200,45 @@ def test_parse_near_the_callers_recursion_limit() -> None:
     finally:
         sys.setrecursionlimit(limit)
     assert not reporter.items
+
+
+# --------------------------------------------------------------------------- leniencies
+# Issue 10 (docs/compat.md): forms RenderMan's compilers accepted parse, with a W-code.
+
+
+def test_float_suffix_is_dropped_W2001() -> None:
+    text = "surface f(float a = 0.5f) { Ci = 2.f + 1e-1F + .5f; }"
+    program, reporter = parse_text(text)
+    assert [d.code for d in reporter.items] == ["W2001"] * 4
+    assert reporter.items[0].message == "C-style float suffix in '0.5f' ignored: the number " \
+                                        "is 0.5"
+    assert reporter.items[0].span == Span(text.index("0.5f"), text.index("0.5f") + 4)
+    lits = [n.value for n in A.walk(program) if isinstance(n, A.FloatLit)]
+    assert lits == [0.5, 2.0, 0.1, 0.5]
+    # C has no `1f`, and longer tails stay malformed numbers
+    assert "E2004" in codes("surface f() { float x = 1f; }")
+    assert "E2004" in codes("surface f() { float x = 1.0ff; }")
+    assert "E2004" in codes("surface f() { float x = 1.0f2; }")
+
+
+def test_shader_type_words_as_variable_names_W2002() -> None:
+    program, reporter = parse_text("surface f(float light = 1) { color surface = light;"
+                                   " float volume = 2; Ci = surface * volume; }")
+    assert [d.code for d in reporter.items] == ["W2002"] * 3
+    assert reporter.items[0].args["word"] == "light"
+    used = [n.name for n in A.walk(program) if isinstance(n, A.Name)]
+    assert used == ["light", "Ci", "surface", "volume"]
+    # other reserved words stay errors, and a shader-type word still starts a shader
+    assert codes("surface f() { float while = 1; }") == ["E2010"]
+    assert codes("surface f() { float output = 1; }") == ["E2010"]
+    assert [type(i).__name__ for i in parse_ok("light l() { Cl = 1; }").items] == ["ShaderDef"]
+
+
+def test_stray_semicolons_in_a_parameter_list_W2003() -> None:
+    program, reporter = parse_text("surface f(float a = 1;; color c = 1;) { Ci = a * c; }\n"
+                                   "float g(;) { return 1; }\n")
+    assert [d.code for d in reporter.items] == ["W2003", "W2003"]
+    shader = program.items[0]
+    assert [g.declarators[0].name for g in shader.params] == ["a", "c"]
+    parse_ok("surface f(float a = 1;) { Ci = a; }")  # one trailing ';' was always fine
+    assert "E2007" in codes("surface f(float a = 1; ,) { Ci = a; }")
