@@ -570,7 +570,7 @@ string rsl_space_shader()
 
 // @helper rsl_space requires: rsl_space_shader
 // RSL space name -> OSL space name: "current" -> "common", "shader" ->
-// rsl_space_shader(), "eye" -> "camera"; "object", "world", "camera", "screen", "raster", "NDC"
+// rsl_space_shader(); "object", "world", "camera", "screen", "raster", "NDC"
 // and named coordinate systems pass through (raster/NDC still need the y flip
 // that rsl_transform_* and rsl_space_matrix apply).
 string rsl_space(string name)
