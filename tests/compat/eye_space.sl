@@ -2,7 +2,8 @@
 surface eye_space()
 {
     point q = transform("eye", P);  // expect: W3011
-    point o = transform("eye", "world", point "eye" (0, 0, 0));  // expect: W3011 W3011
+    point o = point "eye" (0, 0, 0);  // expect: W3011
+    vector x = vtransform("eye", "world", vector(1, 0, 0));  // expect: W3011
     float d = distance(o, P);
-    Ci = color(mod(xcomp(q), 1), mod(ycomp(q), 1), 0.1 * d);
+    Ci = color(mod(xcomp(q), 1), 0.05 * zcomp(q), 0.05 * d) + 0.2 * xcomp(x);
 }

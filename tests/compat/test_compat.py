@@ -110,3 +110,22 @@ def test_light_warnings_come_from_the_light_file() -> None:
     for stem, code in (("ambient_L", "W3008"), ("light_L_assign", "W3009")):
         tr = translate_file(HERE / f"{stem}.sl")
         assert [d.code for d in tr.diagnostics] == [code]
+
+
+@pytest.mark.bpy
+def test_eye_space_renders_as_camera_space(tmp_path: Path) -> None:
+    """An unknown space would render as the identity in both Cycles and the reference, and
+    the two would agree: the "eye" shader must give what the "camera" one gives."""
+    eye = HERE / "eye_space.sl"
+    camera = tmp_path / "camera_space.sl"
+    camera.write_text(eye.read_text().replace('"eye"', '"camera"'))
+    a = compare(eye, "plane", "exact", 1, 24, out_dir=tmp_path / "eye")
+    b = compare(camera, "plane", "exact", 1, 24, out_dir=tmp_path / "camera")
+    assert b.report["warnings"] == []
+    assert np.allclose(a.cycles, b.cycles, atol=1e-5)
+    assert np.allclose(a.reference, b.reference, atol=1e-9)
+    identity = tmp_path / "world_space.sl"
+    identity.write_text(eye.read_text().replace('"eye"', '"world"'))
+    c = compare(identity, "plane", "exact", 1, 24, out_dir=tmp_path / "world")
+    assert not np.allclose(a.reference, c.reference, atol=1e-3)
+    assert not np.allclose(a.cycles, c.cycles, atol=1e-3)
