@@ -1207,7 +1207,7 @@ def test_parse_near_the_callers_recursion_limit() -> None:
 
 
 def test_float_suffix_is_dropped_W2001() -> None:
-    text = "surface f(float a = 0.5f) { Ci = 2.f + 1e-1F + .5f; }"
+    text = "surface f(float a = 0.5f) { Ci = 2.f + 1e-1F + .5L; }"
     program, reporter = parse_text(text)
     assert [d.code for d in reporter.items] == ["W2001"] * 4
     assert reporter.items[0].message == "C-style float suffix in '0.5f' ignored: the number " \

@@ -4,8 +4,8 @@ Input: the preprocessed text (``preprocess.PreprocessResult.text``) and a Report
 Output: a list of ``Token`` ending with one ``EOF``. Comments (``//``, ``/* */``) and
 white space are skipped. Errors (stray characters, unterminated strings or comments) are
 reported and lexing goes on, so the parser still sees the rest of the file.
-Numbers are RSL floats (``1``, ``.5``, ``1e-3``); a C-style ``f`` suffix (``0.5f``), which
-real shaders carry and RenderMan's compilers accepted, is dropped with warning W2001.
+Numbers are RSL floats (``1``, ``.5``, ``1e-3``); a C-style suffix (``0.5f``, ``1e3L``),
+which real shaders carry and aqsl accepted, is dropped with warning W2001.
 """
 
 from __future__ import annotations
@@ -108,9 +108,10 @@ def tokenize(text: str, reporter: Reporter) -> list[Token]:
 
 
 def _float_suffix(text: str, end: int, word: str, reporter: Reporter) -> int:
-    """``0.5f``: a C float suffix after a number with a point or an exponent (not ``1f``,
-    as in C) is skipped with W2001; returns the number's end."""
-    if end < len(text) and text[end] in "fF" and ("." in word or "e" in word.lower()):
+    """``0.5f``: a C float suffix (``f``/``F``/``l``/``L``) after a number with a point or
+    an exponent, as aqsl's scanner takes it (not ``1f``), is skipped with W2001; returns
+    the number's end."""
+    if end < len(text) and text[end] in "fFlL" and ("." in word or "e" in word.lower()):
         nxt = text[end + 1] if end + 1 < len(text) else ""
         if not (nxt.isalnum() or nxt in "_."):
             reporter.report("W2001", Span(end - len(word), end + 1), text=word + text[end],
