@@ -84,8 +84,10 @@ def test_translation_compiles_with_cycles(path: Path) -> None:
 
 
 def _rig(path: Path, tmp_path: Path) -> Path:
-    """The test's rig with the light shader's absolute path."""
+    """The test's rig with the light shader's absolute path (a relative one is resolved
+    against the rig's folder twice today: tests/compat/tests/compat/...)."""
     text = (HERE / f"{path.stem}.toml").read_text()
+    tmp_path.mkdir(parents=True, exist_ok=True)
     rig = tmp_path / "rig.toml"
     rig.write_text(text.replace(f'"{path.name}"', f'"{path.resolve().as_posix()}"'))
     return rig
@@ -129,3 +131,20 @@ def test_eye_space_renders_as_camera_space(tmp_path: Path) -> None:
     c = compare(identity, "plane", "exact", 1, 24, out_dir=tmp_path / "world")
     assert not np.allclose(a.reference, c.reference, atol=1e-3)
     assert not np.allclose(a.cycles, c.cycles, atol=1e-3)
+
+
+@pytest.mark.bpy
+def test_assigned_L_is_the_direction_surfaces_see(tmp_path: Path) -> None:
+    """Without its `L = ...` line the light lights the plane differently: both renderers
+    use the assigned direction (they agree with each other in the rig test above)."""
+    light = HERE / "light_L_assign.sl"
+    plain = tmp_path / "light_L_assign.sl"
+    plain.write_text("\n".join(line for line in light.read_text().splitlines()
+                               if "L = Ps" not in line) + "\n")
+    a = compare(MATTE, "plane", "exact", 1, 24, lights=_rig(light, tmp_path / "a"),
+                out_dir=tmp_path / "a")
+    b = compare(MATTE, "plane", "exact", 1, 24, lights=_rig(plain, tmp_path / "b"),
+                out_dir=tmp_path / "b")
+    assert a.report["passes"] and b.report["passes"]
+    assert np.abs(a.reference - b.reference).max() > 0.05
+    assert np.abs(a.cycles - b.cycles).max() > 0.05
