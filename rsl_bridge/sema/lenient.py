@@ -84,9 +84,10 @@ class LenientMixin:
         declaration on, which the next run sees (the uses checked so far saw a uniform)."""
         if sym.kind != "local" or not isinstance(sym.node, A.Declarator):
             return False
-        self.lenient.promoted.setdefault(id(sym.node), span)
+        if id(sym.node) not in self.lenient.promoted:
+            self.lenient.promoted[id(sym.node)] = span
+            self.rerun = True
         sym.varying = True
-        self.rerun = True
         return True
 
     # ----------------------------------------------------------------- declarations

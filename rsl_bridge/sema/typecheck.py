@@ -22,16 +22,19 @@ Rules implemented here (each with a test in tests/test_sema.py):
 - a parameter may share a built-in's name (the seed's Citrus has ``mix``): calls still
   reach the function, the name alone reaches the parameter;
 - uniform/varying: parameters are uniform unless declared varying, locals varying
-  unless declared uniform; a varying value may not flow into a uniform variable (nor
-  into a ``uniform`` formal, nor back through an output argument), nor may a uniform
-  variable be assigned under varying control flow (E3009); a user function's result is
+  unless declared uniform; a varying value may not flow into a uniform parameter (nor
+  into a ``uniform`` formal, nor back through an output argument), nor may one be
+  assigned under varying control flow (E3009); a ``uniform`` local is made varying
+  instead (W3004, lenient.py); a user function's result is
   varying when an argument is, or when its body reads varying state of its own (globals,
   externs, members) or calls an always-varying built-in;
 - output arguments need assignable variables (E3016) of the parameter's type; an array
   of any length fits an output ``T[]`` (``attribute()``, ``textureinfo()``) except in
   the resizing built-ins (``push``, ``resize``...);
 - a class method named after a shader type (``light()``) is checked as that type;
-- a built-in without outputs whose value is dropped (``normalize(N);``) warns (W3003).
+- a built-in without outputs whose value is dropped (``normalize(N);``) warns (W3003);
+- what RenderMan's compilers accepted beyond these rules is accepted with a W-code
+  (lenient.py, docs/compat.md).
 """
 
 from __future__ import annotations
