@@ -575,6 +575,8 @@ string rsl_space(string name)
         return "common";
     if (name == "shader")
         return rsl_space_shader();
+    if (name == "eye")  // PRMan's and BMRT's name for camera space
+        return "camera";
     return name;
 }
 

@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 from ..diagnostics import Reporter
 from ..ir import nodes as N
 from ..ir.lights import LightShader
-from ..ir.walk import assigned_vars, captured_vars, has_return
+from ..ir.walk import assigned_vars, captured_vars, has_return, walk_stmts
 from ..sema.types import Type
 from . import physical
 from .builtins import OSL
@@ -85,6 +85,7 @@ class Writer(LightLoopMixin):
         self.closures: dict[str, str] = {}  # physical: captured term key -> closure local
         self.closure_of: dict[int, list[str]] = {}  # var id -> its closure locals
         self.at = _Section()
+        self.renames = shadowing_renames(shader)
         self.init_light_loops()
 
     # ----------------------------------------------------------------- for emitters
@@ -237,6 +238,9 @@ class Writer(LightLoopMixin):
 
     # ----------------------------------------------------------------- names
     def var_name(self, v: N.Var) -> str:
+        renamed = self.renames.get(id(v))
+        if renamed is not None:
+            return renamed
         if id(v) in self.local_params and not self.in_light:
             return safe(v.name) + "_local"  # (a light function has its own parameters)
         if v.kind == "global":
@@ -517,6 +521,19 @@ def fmt_float(x: float) -> str:
 
 def zero(t: Type) -> str:
     return {"string": '""', "matrix": "matrix(0)"}.get(t.base, "0")
+
+
+def shadowing_renames(sh: N.Shader) -> dict[int, str]:
+    """OSL names for locals that hide a parameter of the same name (RSL allows it, W3012:
+    ``float Kd = Kd * s;``; OSL would see one name declared twice): ``Kd_1``, ``Kd_2``..."""
+    out: dict[int, str] = {}
+    scopes = [(sh.body, {p.var.name for p in sh.params})]
+    scopes += [(fn.body, {p.name for p in fn.params}) for fn in sh.functions]
+    for body, hidden in scopes:
+        for st in walk_stmts(body):
+            if isinstance(st, N.Declare) and st.var.name in hidden and id(st.var) not in out:
+                out[id(st.var)] = f"{safe(st.var.name)}_{len(out) + 1}"
+    return out
 
 
 def needs_globals(fn: N.Function) -> bool:
