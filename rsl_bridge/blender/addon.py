@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import bpy
 
-from . import operators, preferences, properties, ui
+from . import handlers, operators, preferences, properties, ui
 from .render import setup_osl_path
 
 _registered = False
@@ -22,6 +22,7 @@ def register() -> None:
     for cls in preferences.CLASSES + operators.CLASSES:
         bpy.utils.register_class(cls)
     ui.register()
+    handlers.register()
     _registered = True
 
 
@@ -29,6 +30,7 @@ def unregister() -> None:
     global _registered
     if not _registered:
         return
+    handlers.unregister()
     ui.unregister()
     for cls in reversed(preferences.CLASSES + operators.CLASSES):
         bpy.utils.unregister_class(cls)

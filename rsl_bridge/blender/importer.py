@@ -37,6 +37,7 @@ from .render import OSLCompileError, link_uv_maps, material_output, output_socke
 from .settings import (
     ImportSettings,
     SearchPaths,
+    blend_relative,
     find_shader,
     format_defines,
     parse_defines,
@@ -242,12 +243,16 @@ def setup_scene_needed(scene: bpy.types.Scene) -> bool:
 
 
 def _store_settings(node: bpy.types.Node, settings: ImportSettings, source: str) -> None:
+    """The node remembers how it was made; paths below the saved .blend's folder are kept
+    ``//``-relative (settings.blend_relative) so a moved project folder still reloads."""
     st = getattr(node, "rsl_bridge", None)
     if st is None:
         return
-    st.filepath = source
+    base = _blend_dir()
+    st.filepath = blend_relative(source, base)
     st.mode = settings.mode
-    st.include_dirs = ";".join(settings.include_dirs)
+    st.include_dirs = ";".join(blend_relative(bpy.path.abspath(p), base)
+                               for p in settings.include_dirs)
     st.defines = format_defines(settings.defines)
     st.shader = settings.shader or ""
     st.source_text = settings.source_text or ""
@@ -339,6 +344,21 @@ def node_settings(node: bpy.types.Node) -> ImportSettings:
     )
 
 
+def missing_source(settings: ImportSettings, search: SearchPaths) -> str | None:
+    """The message for a node whose .sl file is gone (and no text block stands in for
+    it), else None: a reload then changes nothing and says how to repair it."""
+    if settings.source_text and bpy.data.texts.get(settings.source_text) is not None:
+        return None
+    path = resolve_source(settings, search)
+    if Path(path).is_file():
+        return None
+    stored = settings.filepath or "(none)"
+    where = f" (stored as '{stored}')" if stored != path else ""
+    return (f"the shader source {path}{where} does not exist: it was moved, renamed or "
+            "deleted. Set the node's Source in the RSL sidebar to the file's new place, "
+            "then Reload; the node keeps its last translation until then")
+
+
 def reload_node(context: bpy.types.Context, material: bpy.types.Material,
                 node: bpy.types.Node, search: SearchPaths, log: Log) -> bpy.types.Node | None:
     """Re-translate ``node`` from its stored settings, keeping the user's changes."""
@@ -346,6 +366,10 @@ def reload_node(context: bpy.types.Context, material: bpy.types.Material,
         settings = node_settings(node)
     except ValueError as exc:
         log.error(str(exc))
+        return None
+    missing = missing_source(settings, search)
+    if missing:
+        log.error(missing)
         return None
     node = _apply(context, settings, search, material, node, log)
     if node is not None:

@@ -36,10 +36,14 @@ PARAM_KINDS = [(k, k, f"RSL {k}") for k in ("float", "color", "point", "vector",
 
 class RSLNodeSettings(bpy.types.PropertyGroup):
     filepath: StringProperty(name="Source", subtype="FILE_PATH",
-                             description="The RenderMan shader (.sl) this node translates")
+                             options={"PATH_SUPPORTS_BLEND_RELATIVE"},
+                             description="The RenderMan shader (.sl) this node translates "
+                             "('//' = relative to the .blend)")
     mode: EnumProperty(name="Mode", items=MODE_ITEMS, default="exact")
     include_dirs: StringProperty(name="Include Paths",
-                                 description="Folders for #include, separated by ';'")
+                                 options={"PATH_SUPPORTS_BLEND_RELATIVE"},
+                                 description="Folders for #include, separated by ';' "
+                                 "('//' = relative to the .blend)")
     defines: StringProperty(name="Defines",
                             description="Preprocessor defines: NAME or NAME=VALUE, "
                             "separated by spaces")

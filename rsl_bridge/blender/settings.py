@@ -99,3 +99,17 @@ def find_shader(path: str, search: list[str], base: str | None = None) -> Path |
         if cand.is_file():
             return cand.resolve()
     return None
+
+
+def blend_relative(path: str, blend_dir: str | None) -> str:
+    """``path`` as Blender's ``//``-relative form when it lies in ``blend_dir`` (the saved
+    .blend's folder) or below it, so a moved project folder still finds it; any other
+    path (or no saved .blend) stays absolute. Paths already starting with ``//`` are
+    returned unchanged."""
+    if not path or path.startswith("//") or not blend_dir:
+        return path
+    target = Path(path).resolve()
+    base = Path(blend_dir).resolve()
+    if not target.is_relative_to(base):
+        return str(target)
+    return "//" + target.relative_to(base).as_posix()
