@@ -11,6 +11,11 @@ built by rsl_bridge.blender.scenes.build_scene with the exact-comparison render 
 - displace.blend: a 64 x 64-quad plane whose material "RSL" uses true displacement
   (displacement_method = 'DISPLACEMENT'), for displacement shaders.
 
+In each file the rig's ambient light is the world colour (0.05: the add-on reads it back
+as RSL's ambient light in exact mode; in physical mode the world lights the scene), and
+the shaded mesh is selected and active, so an import right after opening a file fills
+its material "RSL" (nothing selected would make a material on no object).
+
 Exit status 0 on success, 1 on any error (with the message on stderr).
 """
 
@@ -33,7 +38,11 @@ def make(out_dir: Path) -> list[Path]:
 
     written = []
     for name in SAMPLES:
-        build_scene(name)
+        scene = build_scene(name, ambient_world=True)
+        obj = scene.objects[name]
+        for other in scene.objects:
+            other.select_set(other == obj)
+        bpy.context.view_layer.objects.active = obj
         if name == "displace":
             bpy.data.materials[MATERIAL_NAME].displacement_method = "DISPLACEMENT"
         path = out_dir / f"{name}.blend"

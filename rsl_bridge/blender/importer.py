@@ -182,9 +182,11 @@ def keep_only(material: bpy.types.Material, node: bpy.types.Node) -> None:
     drop_dangling_drivers(tree)
 
 
-def assign_material(context: bpy.types.Context, material: bpy.types.Material, log: Log) -> int:
+def assign_material(context: bpy.types.Context, material: bpy.types.Material, log: Log,
+                    new_slot: bool = False) -> int:
     """Put ``material`` in the active slot of the selected objects (and the active one)
-    that can hold materials and do not have it yet; returns how many changed."""
+    that can hold materials and do not have it yet (``new_slot``: in a slot added after
+    their others, the material in the active slot staying); returns how many changed."""
     objects = list(context.selected_objects)
     if context.active_object is not None and context.active_object not in objects:
         objects.append(context.active_object)
@@ -194,7 +196,7 @@ def assign_material(context: bpy.types.Context, material: bpy.types.Material, lo
             continue
         if any(slot.material == material for slot in obj.material_slots):
             continue
-        if obj.material_slots:
+        if obj.material_slots and not new_slot:
             obj.active_material = material
         else:
             obj.data.materials.append(material)
@@ -263,7 +265,7 @@ def _apply(context: bpy.types.Context, settings: ImportSettings, search: SearchP
            log: Log) -> bpy.types.Node | None:
     """Translate and put the result into ``node`` (None: a new node) of ``material``."""
     scene = context.scene
-    rig, bindings = lights.rig_from_scene(scene, search.shaders)
+    rig, bindings = lights.rig_from_scene(scene, search.shaders, settings.mode)
     try:
         tr = translate(settings, rig, search)
     except Exception:  # a translator bug must not leave a half-made material
@@ -292,10 +294,15 @@ def _apply(context: bpy.types.Context, settings: ImportSettings, search: SearchP
     present = {s.identifier for s in node.inputs}
     light_map = {k: v for k, v in light_map.items() if k in present}
     driven = lights.drive_sockets(material, node, sockets, bindings, scene)
+    if lights.drive_time(material, node):
+        log.info("RSL time follows the frame (seconds)")
     _store_settings(node, settings, resolve_source(settings, search))
     lit = sorted({v[0] for v in light_map.values()})
     log.info(f"'{tr.shader_name}' ({kind}, {settings.mode}) in material '{material.name}'"
              + (f"; lights: {', '.join(lit)} ({driven} sockets driven)" if lit else ""))
+    if settings.mode == "exact":
+        for warning in lights.exact_mode_warnings(scene):
+            log.warning(warning)
     if kind == "displacement":
         log.info("displacement method set to 'Displacement Only' (the mesh needs enough "
                  "faces or subdivision)")
@@ -320,7 +327,7 @@ def import_shader(context: bpy.types.Context, settings: ImportSettings, search: 
         keep_only(material, node)
         log.info(f"replaced the nodes of material '{material.name}'")
     if settings.assign:
-        assign_material(context, material, log)
+        assign_material(context, material, log, new_slot=settings.new_slot and created)
     link_uv(context, material, node, log)
     if settings.setup_scene:
         for change in setup_scene(context.scene):

@@ -19,6 +19,12 @@ anything else       not driven: the rig's value; a value in the light's RSL pane
                     panel's update callback (lights.push_panel_value)
 ==================  =============================================================
 
+The world and RSL's ambient light (one rule, AMBIENT_RULE): in exact mode the world
+colour (times its strength) IS the rig's ``ambientlight``, driven as above, and the world
+lights nothing else (exact shaders only emit); in physical mode Cycles' world lights the
+closures with global illumination, so the rig's ambient light gets intensity 0 and no
+driver: the shader's emitted ``ambient()`` term is zero and the world is not counted twice.
+
 Why not drive panel values too: with bpy 5.0.1 a driver cannot read custom properties
 or add-on (bpy.props) properties; the evaluated copy of the object has none of them
 (measured: ``obj.evaluated_get(depsgraph).get("x")`` is None, and a driver on
@@ -39,6 +45,10 @@ MINUS_Z_AXIS = (
     "-(cos(ry)*cos(rx))",
 )
 AXES = "XYZ"
+AMBIENT_RULE = {
+    "exact": "the world colour is RSL's ambient light (ambient() in the shader)",
+    "physical": "the world lights the scene; RSL ambient() is 0 (not counted twice)",
+}
 #: Parameter types a panel entry can hold, with the property that holds the value.
 VALUE_PROPERTY = {"float": "value_float", "color": "value_color", "point": "value_vector",
                   "vector": "value_vector", "normal": "value_vector",
@@ -49,7 +59,7 @@ VALUE_PROPERTY = {"float": "value_float", "color": "value_color", "point": "valu
 class Var:
     """One driver variable. ``kind``: PROP (a property of the ``target`` ID: ``path``),
     LOC or ROT (the object's world-space location / XYZ rotation along axis ``path``).
-    ``target``: OBJECT, LIGHT (the object's light data) or WORLD."""
+    ``target``: OBJECT, LIGHT (the object's light data), WORLD or SCENE."""
 
     name: str
     kind: str
@@ -79,10 +89,25 @@ class Binding:
     light_type: str = "POINT"
     background: str | None = None
     panel: dict[str, str] = field(default_factory=dict)
+    #: Physical mode: the world lights the closures itself, so the world's ambient light
+    #: has intensity 0 (not driven) and RSL ``ambient()`` adds nothing (see AMBIENT_RULE).
+    ambient_off: bool = False
 
     @property
     def is_world(self) -> bool:
         return self.obj is None
+
+
+#: The Script-node input that stands for RSL ``time`` when a translated shader has one:
+#: driven with the frame's time in seconds (frame * fps_base / fps), so ``time`` follows
+#: the frame in the viewport and in animation renders.
+TIME_SOCKET = "rsl_time"
+
+
+def time_spec() -> DriverSpec:
+    """The driver of :data:`TIME_SOCKET` (a simple expression; ``frame`` is built in)."""
+    return DriverSpec(-1, "frame * b / f", (_prop("f", "render.fps", "SCENE"),
+                                            _prop("b", "render.fps_base", "SCENE")))
 
 
 def _prop(name: str, path: str, target: str) -> Var:
@@ -105,7 +130,7 @@ def _to_specs() -> list[DriverSpec]:
 def _world_specs(b: Binding, param: str) -> list[DriverSpec] | None:
     node = f'node_tree.nodes["{b.background}"].inputs' if b.background else None
     if param == "intensity":
-        if node is None:
+        if node is None or b.ambient_off:
             return None
         return [DriverSpec(-1, "k", (_prop("k", f"{node}[1].default_value", "WORLD"),))]
     if param == "lightcolor":

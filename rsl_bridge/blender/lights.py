@@ -13,13 +13,15 @@ name order, and the world:
   the ``rsl_shader`` / ``rsl_category`` / ``rsl_shadows`` / ``rsl_extra`` custom properties
   that rsl_bridge.blender.scenes writes are read the same way when the panel is empty;
 - the world colour (the Background node feeding the World Output, else ``world.color``)
-  -> an ``ambientlight`` named ``world``.
+  -> an ``ambientlight`` named ``world``; for a physical-mode shader its intensity is 0
+  (Cycles' world lights the closures itself: light_map.AMBIENT_RULE).
 
 Light names are the object names made OSL-safe and unique (``Point.001`` -> ``Point_001``),
 so socket ``<name>_<param>`` is stable while the object keeps its name. It returns the
 rig and a :class:`~rsl_bridge.blender.light_map.Binding` per light. :func:`drive_sockets`
 puts the drivers of light_map.py on a Script node's light sockets (replacing the ones it
-put there before); :func:`push_panel_value` copies a value edited in a light's RSL panel
+put there before), :func:`drive_time` ties the node's RSL ``time`` input to the frame;
+:func:`push_panel_value` copies a value edited in a light's RSL panel
 into the sockets that stand for it (drivers cannot read add-on properties: light_map.py).
 """
 
@@ -46,7 +48,7 @@ from ..rig import (
     from_blender_sun,
     from_blender_world,
 )
-from .light_map import VALUE_PROPERTY, Binding, DriverSpec, driver_specs
+from .light_map import TIME_SOCKET, VALUE_PROPERTY, Binding, DriverSpec, driver_specs, time_spec
 from .settings import find_shader
 
 WORLD_LIGHT = "world"
@@ -156,34 +158,54 @@ def world_background(world: bpy.types.World) -> bpy.types.Node | None:
     return node
 
 
-def light_from_world(world: bpy.types.World, name: str) -> tuple[Light, Binding]:
+def light_from_world(world: bpy.types.World, name: str,
+                     mode: str = "exact") -> tuple[Light, Binding]:
+    """The world as RSL's ambient light (exact mode); in physical mode the same light with
+    intensity 0, since Cycles' world lights the closures itself (light_map.AMBIENT_RULE)."""
     bg = world_background(world)
     if bg is not None:
         color = tuple(bg.inputs[0].default_value)[:3]
         light = from_blender_world(color, bg.inputs[1].default_value, name)
     else:
         light = from_blender_world(tuple(world.color), 1.0, name)
-    return light, Binding(name, "ambientlight", None, "WORLD", bg.name if bg else None)
+    off = mode == "physical"
+    if off:
+        light.params["intensity"] = 0.0
+    return light, Binding(name, "ambientlight", None, "WORLD", bg.name if bg else None,
+                          ambient_off=off)
 
 
 def rig_from_scene(
-    scene: bpy.types.Scene, search: list[str] | None = None
+    scene: bpy.types.Scene, search: list[str] | None = None, mode: str = "exact"
 ) -> tuple[Rig, dict[str, Binding]]:
-    """The scene's lights as a rig, and where each light came from (by rig name)."""
+    """The scene's lights as a rig, and where each light came from (by rig name), for a
+    shader translated in ``mode`` (the world's ambient light depends on it)."""
     taken: set[str] = set()
     rig = Rig()
     bindings: dict[str, Binding] = {}
-    objects = sorted((o for o in scene.objects if o.type == "LIGHT" and not o.hide_render),
-                     key=lambda o: o.name)
-    for obj in objects:
+    for obj in rendered_lights(scene):
         light, binding = light_from_object(obj, _unique(obj.name, taken), search or [])
         rig.lights.append(light)
         bindings[light.name] = binding
     if scene.world is not None:
-        light, binding = light_from_world(scene.world, _unique(WORLD_LIGHT, taken))
+        light, binding = light_from_world(scene.world, _unique(WORLD_LIGHT, taken), mode)
         rig.lights.append(light)
         bindings[light.name] = binding
     return rig, bindings
+
+
+def rendered_lights(scene: bpy.types.Scene) -> list[bpy.types.Object]:
+    """The light objects that render (``hide_render`` off), in name order."""
+    return sorted((o for o in scene.objects if o.type == "LIGHT" and not o.hide_render),
+                  key=lambda o: o.name)
+
+
+def exact_mode_warnings(scene: bpy.types.Scene) -> list[str]:
+    """What exact mode does not render as Blender would: an AREA light becomes an RSL
+    ``pointlight`` at its centre (no area lights in exact mode yet)."""
+    return [f"area light '{o.name}' lights exact-mode shaders as a point light at its "
+            "centre (no soft shadows or area highlights); physical mode renders it as an "
+            "area light" for o in rendered_lights(scene) if o.data.type == "AREA"]
 
 
 # --- sockets and drivers ---------------------------------------------------------------------
@@ -220,9 +242,11 @@ def remove_drivers(tree: bpy.types.NodeTree, node: bpy.types.Node,
             ad.drivers.remove(fc)
 
 
-def _target_id(spec_target: str, obj: bpy.types.Object | None, world: bpy.types.World | None):
+def _target_id(spec_target: str, obj: Any, world: Any):
     if spec_target == "WORLD":
         return "WORLD", world
+    if spec_target == "SCENE":
+        return "SCENE", bpy.context.scene
     if spec_target == "LIGHT":
         return "LIGHT", obj.data if obj is not None else None
     return "OBJECT", obj
@@ -282,6 +306,16 @@ def drive_sockets(
         ok = [_add_driver(socket, spec, obj, scene.world) for spec in specs]
         driven += all(ok)
     return driven
+
+
+def drive_time(material: bpy.types.Material, node: bpy.types.Node) -> bool:
+    """Drive the node's RSL ``time`` input (light_map.TIME_SOCKET) with the frame's time in
+    seconds, when the shader has that input; returns whether it does."""
+    socket = node.inputs.get(TIME_SOCKET)
+    if socket is None or not hasattr(socket, "default_value"):
+        return False
+    remove_drivers(material.node_tree, node, [TIME_SOCKET])
+    return _add_driver(socket, time_spec(), None, None)
 
 
 def _socket_value(socket: bpy.types.NodeSocket, value: Any) -> Any:

@@ -115,7 +115,7 @@ class RSL_OT_import_shader(bpy.types.Operator, ImportHelper):
                 filepath=path, mode=self.mode, include_dirs=split_paths(self.include_dirs),
                 defines=defines, shader=self.shader or None, target=self.target,
                 replace=self.replace, setup_scene=self.setup_scene,
-                material=self.material or None)
+                material=self.material or None, new_slot=done > 0)
             done += import_shader(context, settings, _search(context), log) is not None
         drain(self, log)
         return {"FINISHED"} if done else {"CANCELLED"}

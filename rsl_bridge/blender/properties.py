@@ -97,7 +97,10 @@ def register() -> None:
 
 
 def unregister() -> None:
-    del bpy.types.Object.rsl_light
-    del bpy.types.ShaderNodeScript.rsl_bridge
+    for owner, name in ((bpy.types.Object, "rsl_light"), (bpy.types.ShaderNodeScript,
+                                                          "rsl_bridge")):
+        if hasattr(owner, name):
+            delattr(owner, name)
     for cls in reversed(CLASSES):
-        bpy.utils.unregister_class(cls)
+        if cls.is_registered:
+            bpy.utils.unregister_class(cls)

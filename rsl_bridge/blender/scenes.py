@@ -57,12 +57,14 @@ def build_scene(
     resolution: int = data.DEFAULT_RESOLUTION,
     *,
     clear: bool = True,
+    ambient_world: bool = False,
 ) -> bpy.types.Scene:
     """Build built-in scene ``name`` (rsl_bridge.scenes.SCENE_NAMES) in the current scene,
     lit by ``rig`` (default: the scene's own rig), rendered square at ``resolution``.
     ``clear`` first empties the whole file (factory settings, no objects). The scene's
     custom property ``rsl_bridge_scene`` records ``name``; the mesh object is named
-    ``name`` and carries the material "RSL"."""
+    ``name`` and carries the material "RSL". ``ambient_world``: the rig's ambient lights
+    become the world colour (add_rig), as the sample .blend files have it."""
     scene_data = data.get_scene(name)
     if clear:
         bpy.ops.wm.read_factory_settings(use_empty=True)
@@ -73,7 +75,7 @@ def build_scene(
     add_camera(scene, scene_data.camera)
     obj = add_mesh(scene, name, scene_data.mesh)
     obj.data.materials.append(placeholder_material())
-    add_rig(scene, scene_data.rig if rig is None else rig)
+    add_rig(scene, scene_data.rig if rig is None else rig, ambient_world)
     return scene
 
 

@@ -43,6 +43,7 @@ class ImportSettings:
     setup_scene: bool = True
     source_text: str | None = None
     material: str | None = None
+    new_slot: bool = False
 
 
 @dataclass

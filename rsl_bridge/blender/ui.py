@@ -38,6 +38,17 @@ class RSL_FH_import(bpy.types.FileHandler):
         return context.area is not None and context.area.type in {"VIEW_3D", "NODE_EDITOR"}
 
 
+def mode_notes(scene: bpy.types.Scene, mode: str) -> list[str]:
+    """The lines the node's panel shows under its mode: how the world counts, and exact
+    mode's warnings (area lights)."""
+    from .light_map import AMBIENT_RULE
+    from .lights import exact_mode_warnings
+
+    rule = AMBIENT_RULE.get(mode, AMBIENT_RULE["exact"])
+    notes = [rule[0].upper() + rule[1:]]
+    return notes + (exact_mode_warnings(scene) if mode == "exact" else [])
+
+
 def draw_rsl_panel(layout: bpy.types.UILayout, context: bpy.types.Context) -> None:
     from .importer import active_rsl_node, setup_scene_needed
 
@@ -55,6 +66,8 @@ def draw_rsl_panel(layout: bpy.types.UILayout, context: bpy.types.Context) -> No
         col.label(text=f"{material.name}: {node.label or node.name}", icon="NODE")
         col.prop(st, "filepath", text="")
         col.prop(st, "mode")
+        for line in mode_notes(context.scene, st.mode):
+            col.label(text=line, icon="ERROR" if line.startswith("area") else "INFO")
         col.prop(st, "shader")
         col.prop(st, "include_dirs")
         col.prop(st, "defines")
@@ -146,4 +159,5 @@ def unregister() -> None:
     for menu, fn in reversed(MENUS):
         menu.remove(fn)
     for cls in reversed(CLASSES):
-        bpy.utils.unregister_class(cls)
+        if cls.is_registered:
+            bpy.utils.unregister_class(cls)
