@@ -45,6 +45,7 @@ import json, sys
 ROOT, SEED, TMP = sys.argv[1:4]
 sys.path.insert(0, ROOT)
 import bpy
+import numpy as np
 import rsl_bridge
 rsl_bridge.register()
 from rsl_bridge.blender import scenes as S

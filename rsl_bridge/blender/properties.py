@@ -8,6 +8,8 @@
   the illuminance category, traced shadows, and parameter values
   (:class:`RSLLightParam`); editing one updates the light's sockets in every RSL node
   (an update callback: Blender 5.0 drivers cannot read add-on properties).
+- ``Scene.rsl_auto_sync``: re-translate the RSL shaders when the scene's lights change
+  shape (handlers.py).
 """
 
 from __future__ import annotations
@@ -94,11 +96,15 @@ def register() -> None:
         bpy.utils.register_class(cls)
     bpy.types.ShaderNodeScript.rsl_bridge = PointerProperty(type=RSLNodeSettings)
     bpy.types.Object.rsl_light = PointerProperty(type=RSLLightSettings)
+    bpy.types.Scene.rsl_auto_sync = BoolProperty(
+        name="Sync Lights Automatically", default=True,
+        description="Re-translate the RSL shaders when a light is added, deleted, hidden "
+        "from renders or changes type (moving and recolouring need no re-translation)")
 
 
 def unregister() -> None:
-    for owner, name in ((bpy.types.Object, "rsl_light"), (bpy.types.ShaderNodeScript,
-                                                          "rsl_bridge")):
+    for owner, name in ((bpy.types.Scene, "rsl_auto_sync"), (bpy.types.Object, "rsl_light"),
+                        (bpy.types.ShaderNodeScript, "rsl_bridge")):
         if hasattr(owner, name):
             delattr(owner, name)
     for cls in reversed(CLASSES):
