@@ -43,7 +43,7 @@ from .settings import (
     parse_defines,
     split_paths,
 )
-from .shader_node import apply_osl, drop_dangling_drivers, is_rsl_node, rsl_nodes
+from .shader_node import NodeState, apply_osl, drop_dangling_drivers, is_rsl_node, rsl_nodes
 
 DIAGNOSTICS_TEXT = "RSL diagnostics"
 
@@ -260,6 +260,17 @@ def _store_settings(node: bpy.types.Node, settings: ImportSettings, source: str)
     st.source_text = settings.source_text or ""
 
 
+def _store_param_types(node: bpy.types.Node, tr: Translation) -> None:
+    """The RSL type of each of the shader's own parameters, for the sidebar panel."""
+    from ..osl.names import safe
+
+    state = NodeState.read(node)
+    present = {s.identifier for s in node.inputs}
+    state.params = {safe(p.var.name): p.var.ty.base for p in tr.shader.params
+                    if safe(p.var.name) in present}
+    state.write(node)
+
+
 def _apply(context: bpy.types.Context, settings: ImportSettings, search: SearchPaths,
            material: bpy.types.Material, node: bpy.types.Node | None,
            log: Log) -> bpy.types.Node | None:
@@ -282,8 +293,9 @@ def _apply(context: bpy.types.Context, settings: ImportSettings, search: SearchP
         log.error(str(exc))
         return None
     sockets = lights.light_sockets(tr.rig)
-    light_map = {k: [*v, bindings[v[0]].obj or ""] if v[0] in bindings else list(v)
-                 for k, v in sockets.items()}
+    shaders = {light.name: light.shader for light in tr.rig.lights}
+    light_map = {k: [*v, (bindings[v[0]].obj or "") if v[0] in bindings else "",
+                     shaders.get(v[0], "")] for k, v in sockets.items()}
     try:
         node = apply_osl(material, tr.osl, kind, tr.shader_name, node, light_map)
     except OSLCompileError as exc:
@@ -293,6 +305,7 @@ def _apply(context: bpy.types.Context, settings: ImportSettings, search: SearchP
         return None
     present = {s.identifier for s in node.inputs}
     light_map = {k: v for k, v in light_map.items() if k in present}
+    _store_param_types(node, tr)
     driven = lights.drive_sockets(material, node, sockets, bindings, scene)
     if lights.drive_time(material, node):
         log.info("RSL time follows the frame (seconds)")

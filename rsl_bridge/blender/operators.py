@@ -10,6 +10,7 @@ rsl_bridge.sync_lights         regenerate every RSL shader for the scene's curre
 rsl_bridge.setup_scene         Cycles + CPU + Open Shading Language
 rsl_bridge.edit_source         open the node's .sl in a text block; Reload then translates it
 rsl_bridge.load_light_params   fill a light's RSL panel from its light shader's parameters
+rsl_bridge.reset_parameter     put a node's RSL parameter (or all changed ones) back to its default
 =============================  ==================================================================
 """
 
@@ -259,6 +260,30 @@ class RSL_OT_load_light_params(bpy.types.Operator):
         return {"FINISHED"}
 
 
+class RSL_OT_reset_parameter(bpy.types.Operator):
+    """Put the RSL parameter back to the shader's default (empty: every changed parameter)"""
+
+    bl_idname = "rsl_bridge.reset_parameter"
+    bl_label = "Reset to Default"
+    bl_options = {"REGISTER", "UNDO"}
+
+    material: StringProperty(options={"SKIP_SAVE", "HIDDEN"})
+    node: StringProperty(options={"SKIP_SAVE", "HIDDEN"})
+    identifier: StringProperty(options={"SKIP_SAVE", "HIDDEN"})
+
+    def execute(self, context: bpy.types.Context) -> set[str]:
+        from .panel_data import reset_parameters
+
+        mat = bpy.data.materials.get(self.material)
+        node = mat.node_tree.nodes.get(self.node) if mat is not None else None
+        if node is None:
+            self.report({"ERROR"}, f"no RSL node '{self.node}' in material '{self.material}'")
+            return {"CANCELLED"}
+        done = reset_parameters(mat, node, [self.identifier] if self.identifier else None)
+        self.report({"INFO"}, f"{done} parameter(s) reset to their RSL defaults")
+        return {"FINISHED"}
+
+
 CLASSES = (
     RSL_OT_import_shader,
     RSL_OT_reload_shader,
@@ -266,4 +291,5 @@ CLASSES = (
     RSL_OT_setup_scene,
     RSL_OT_edit_source,
     RSL_OT_load_light_params,
+    RSL_OT_reset_parameter,
 )

@@ -48,7 +48,10 @@ class NodeState:
 
     kind: str = "surface"
     defaults: dict[str, Any] = field(default_factory=dict)
+    #: socket -> [rig light, parameter, RSL type, light object ("" for none), light shader]
     lights: dict[str, list[str]] = field(default_factory=dict)
+    #: socket -> RSL type of the shader's own parameters, in RSL order
+    params: dict[str, str] = field(default_factory=dict)
 
     @classmethod
     def read(cls, node: bpy.types.Node) -> NodeState:
@@ -56,12 +59,12 @@ class NodeState:
             raw = json.loads(node.get(STATE_KEY, "{}"))
         except (TypeError, ValueError):
             raw = {}
-        return cls(raw.get("kind", "surface"), raw.get("defaults", {}), raw.get("lights", {}))
+        return cls(raw.get("kind", "surface"), raw.get("defaults", {}), raw.get("lights", {}),
+                   raw.get("params", {}))
 
     def write(self, node: bpy.types.Node) -> None:
-        node[STATE_KEY] = json.dumps(
-            {"kind": self.kind, "defaults": self.defaults, "lights": self.lights}
-        )
+        node[STATE_KEY] = json.dumps({"kind": self.kind, "defaults": self.defaults,
+                                      "lights": self.lights, "params": self.params})
 
 
 def is_rsl_node(node: bpy.types.Node) -> bool:

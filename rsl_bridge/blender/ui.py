@@ -3,8 +3,10 @@
 - File > Import > RenderMan Shader (.sl); the Shader Editor's Add menu; drag and drop of
   .sl files onto the 3D Viewport or the Shader Editor (:class:`RSL_FH_import`).
 - Sidebar (N) panels, tab "RSL", in the Shader Editor and the 3D Viewport: import, the
-  active RSL node's source and settings, Reload, Edit Source, Sync Lights, Set Up Scene,
-  and a warning when the scene cannot render Script nodes.
+  active RSL node's source and settings, how its mode treats the world (and exact mode's
+  area-light warning), its parameters grouped (panel_data.py: the shader's, each light's
+  under its light, the wired inputs) with reset-to-default, Reload, Edit Source, Sync
+  Lights, Set Up Scene, and a warning when the scene cannot render Script nodes.
 - Light properties: "RSL Light", the light's RSL shader, category, shadows, parameters.
 """
 
@@ -49,6 +51,33 @@ def mode_notes(scene: bpy.types.Scene, mode: str) -> list[str]:
     return notes + (exact_mode_warnings(scene) if mode == "exact" else [])
 
 
+def draw_parameters(layout: bpy.types.UILayout, material: bpy.types.Material,
+                    node: bpy.types.Node) -> None:
+    """The node's inputs in the groups of panel_data.node_groups, a reset button beside
+    each changed parameter and one for all."""
+    from .panel_data import PARAMETERS, node_groups
+
+    sockets = {s.identifier: s for s in node.inputs}
+    for group in node_groups(material, node):
+        box = layout.box()
+        head = box.row()
+        head.label(text=group.title, icon="LIGHT" if group.light else "PROPERTIES")
+        if group.light:
+            head.label(text=f"from '{group.light}'")
+        if group.title == PARAMETERS and any(r.changed for r in group.rows):
+            op = head.operator("rsl_bridge.reset_parameter", text="Reset All", icon="LOOP_BACK")
+            op.material, op.node, op.identifier = material.name, node.name, ""
+        for r in group.rows:
+            row = box.row(align=True)
+            if r.linked:
+                row.label(text=f"{r.label} ({r.kind}): linked")
+                continue
+            row.prop(sockets[r.identifier], "default_value", text=f"{r.label} ({r.kind})")
+            if r.changed and not r.driven:
+                op = row.operator("rsl_bridge.reset_parameter", text="", icon="LOOP_BACK")
+                op.material, op.node, op.identifier = material.name, node.name, r.identifier
+
+
 def draw_rsl_panel(layout: bpy.types.UILayout, context: bpy.types.Context) -> None:
     from .importer import active_rsl_node, setup_scene_needed
 
@@ -77,6 +106,8 @@ def draw_rsl_panel(layout: bpy.types.UILayout, context: bpy.types.Context) -> No
         op = row.operator("rsl_bridge.reload_shader", text="Reload", icon="FILE_REFRESH")
         op.material, op.node = material.name, node.name
         row.operator("rsl_bridge.edit_source", text="Edit Source", icon="TEXT")
+        draw_parameters(layout, material, node)
+    layout.prop(context.scene, "rsl_auto_sync")
     row = layout.row(align=True)
     row.operator("rsl_bridge.sync_lights", icon="LIGHT")
     row.operator("rsl_bridge.reload_shader", text="Reload All").all = True
@@ -140,7 +171,9 @@ class RSL_PT_light(bpy.types.Panel):
         if len(pg.params):
             layout.template_list("RSL_UL_light_params", "", pg, "params", pg, "active_param",
                                  rows=3)
-        layout.label(text="Add or remove lights, then Sync Lights", icon="INFO")
+        scene = getattr(context, "scene", None) or bpy.context.scene
+        if not getattr(scene, "rsl_auto_sync", False):
+            layout.label(text="Add or remove lights, then Sync Lights", icon="INFO")
 
 
 CLASSES = (RSL_FH_import, RSL_PT_node_sidebar, RSL_PT_view3d_sidebar, RSL_UL_light_params,
