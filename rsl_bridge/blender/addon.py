@@ -14,7 +14,7 @@ import sys
 
 import bpy
 
-from . import handlers, operators, preferences, properties, ui
+from . import browser, handlers, operators, preferences, properties, ui
 from .render import setup_osl_path
 
 _registered = False
@@ -38,6 +38,7 @@ def register() -> None:
         return
     setup_osl_path()
     properties.register()
+    browser.register()
     for cls in preferences.CLASSES + operators.CLASSES:
         bpy.utils.register_class(cls)
     ui.register()
@@ -54,5 +55,6 @@ def unregister() -> None:
     for cls in reversed(preferences.CLASSES + operators.CLASSES):
         if cls.is_registered:
             bpy.utils.unregister_class(cls)
+    browser.unregister()
     properties.unregister()
     _registered = False

@@ -11,6 +11,8 @@ rsl_bridge.setup_scene         Cycles + CPU + Open Shading Language
 rsl_bridge.edit_source         open the node's .sl in a text block; Reload then translates it
 rsl_bridge.load_light_params   fill a light's RSL panel from its light shader's parameters
 rsl_bridge.reset_parameter     put a node's RSL parameter (or all changed ones) back to its default
+rsl_bridge.library_scan        list the library folder's shaders, render their thumbnails
+rsl_bridge.library_import      import a library entry (the Import button beside it)
 =============================  ==================================================================
 """
 
@@ -19,7 +21,7 @@ from __future__ import annotations
 from typing import Any
 
 import bpy
-from bpy.props import BoolProperty, CollectionProperty, EnumProperty, StringProperty
+from bpy.props import BoolProperty, CollectionProperty, EnumProperty, IntProperty, StringProperty
 from bpy_extras.io_utils import ImportHelper
 
 from .properties import MODE_ITEMS
@@ -284,6 +286,45 @@ class RSL_OT_reset_parameter(bpy.types.Operator):
         return {"FINISHED"}
 
 
+class RSL_OT_library_scan(bpy.types.Operator):
+    """List the library folder's shaders and render their thumbnails in the background"""
+
+    bl_idname = "rsl_bridge.library_scan"
+    bl_label = "Scan Library"
+
+    def execute(self, context: bpy.types.Context) -> set[str]:
+        from .browser import start_scan
+
+        error = start_scan(context.scene)
+        if error:
+            self.report({"ERROR"}, error)
+            return {"CANCELLED"}
+        self.report({"INFO"}, context.scene.rsl_library.status or "library scanned")
+        return {"FINISHED"}
+
+
+class RSL_OT_library_import(bpy.types.Operator):
+    """Import this library shader onto the selected objects"""
+
+    bl_idname = "rsl_bridge.library_import"
+    bl_label = "Import Library Shader"
+    bl_options = {"REGISTER", "UNDO"}
+
+    index: IntProperty(options={"SKIP_SAVE", "HIDDEN"}, default=-1)
+
+    def execute(self, context: bpy.types.Context) -> set[str]:
+        lib = context.scene.rsl_library
+        index = self.index if self.index >= 0 else lib.active
+        if not 0 <= index < len(lib.items):
+            self.report({"ERROR"}, "no library entry to import")
+            return {"CANCELLED"}
+        item = lib.items[index]
+        if not item.ok:
+            self.report({"ERROR"}, f"{item.name} does not translate: {item.message}")
+            return {"CANCELLED"}
+        return bpy.ops.rsl_bridge.import_shader("EXEC_DEFAULT", filepath=item.path)
+
+
 CLASSES = (
     RSL_OT_import_shader,
     RSL_OT_reload_shader,
@@ -292,4 +333,6 @@ CLASSES = (
     RSL_OT_edit_source,
     RSL_OT_load_light_params,
     RSL_OT_reset_parameter,
+    RSL_OT_library_scan,
+    RSL_OT_library_import,
 )

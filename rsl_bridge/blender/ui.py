@@ -7,6 +7,8 @@
   area-light warning), its parameters grouped (panel_data.py: the shader's, each light's
   under its light, the wired inputs) with reset-to-default, Reload, Edit Source, Sync
   Lights, Set Up Scene, and a warning when the scene cannot render Script nodes.
+- Sidebar "RSL Library" panels: a folder of .sl files with thumbnails, failing ones with
+  their first diagnostic, search, Import (browser.py).
 - Light properties: "RSL Light", the light's RSL shader, category, shadows, parameters.
 """
 
@@ -139,6 +141,76 @@ class RSL_PT_view3d_sidebar(bpy.types.Panel):
         draw_rsl_panel(self.layout, context)
 
 
+class RSL_UL_library(bpy.types.UIList):
+    """The library's entries: thumbnail, name and kind (or the first diagnostic), Import."""
+
+    def draw_item(self, context, layout, data, item, icon, active_data, active_propname,
+                  index=0) -> None:  # noqa: ANN001 (Blender's signature)
+        from .browser import icon_for
+
+        row = layout.row()
+        thumb = icon_for(item)
+        if thumb:
+            row.label(text="", icon_value=thumb)
+        else:
+            row.label(text="", icon="NODE_MATERIAL" if item.ok else "ERROR")
+        col = row.column()
+        col.label(text=f"{item.name} ({item.kind})" if item.ok else item.name)
+        if not item.ok:
+            col.label(text=item.message)
+        sub = row.row()
+        sub.enabled = item.ok
+        sub.operator("rsl_bridge.library_import", text="Import", icon="IMPORT").index = index
+
+    def filter_items(self, context, data, propname):  # noqa: ANN001, ANN201
+        from .browser import visible
+
+        shown = set(visible(data))
+        flags = [self.bitflag_filter_item if i in shown else 0
+                 for i in range(len(getattr(data, propname)))]
+        return flags, []
+
+
+def draw_library(layout: bpy.types.UILayout, context: bpy.types.Context) -> None:
+    lib = context.scene.rsl_library
+    layout.prop(lib, "folder", text="")
+    row = layout.row(align=True)
+    row.operator("rsl_bridge.library_scan", icon="FILE_REFRESH")
+    layout.prop(lib, "search", text="", icon="VIEWZOOM")
+    if lib.status:
+        layout.label(text=lib.status)
+    if 0.0 < lib.progress < 1.0:
+        layout.prop(lib, "progress", slider=True)
+    if len(lib.items):
+        layout.template_list("RSL_UL_library", "", lib, "items", lib, "active", rows=6)
+
+
+class RSL_PT_library_node(bpy.types.Panel):
+    bl_label = "RSL Library"
+    bl_space_type = "NODE_EDITOR"
+    bl_region_type = "UI"
+    bl_category = "RSL"
+    bl_options = {"DEFAULT_CLOSED"}
+
+    @classmethod
+    def poll(cls, context: bpy.types.Context) -> bool:
+        return getattr(context.space_data, "tree_type", "") == "ShaderNodeTree"
+
+    def draw(self, context: bpy.types.Context) -> None:
+        draw_library(self.layout, context)
+
+
+class RSL_PT_library_view3d(bpy.types.Panel):
+    bl_label = "RSL Library"
+    bl_space_type = "VIEW_3D"
+    bl_region_type = "UI"
+    bl_category = "RSL"
+    bl_options = {"DEFAULT_CLOSED"}
+
+    def draw(self, context: bpy.types.Context) -> None:
+        draw_library(self.layout, context)
+
+
 class RSL_UL_light_params(bpy.types.UIList):
     def draw_item(self, context, layout, data, item, icon, active_data, active_propname,
                   index=0) -> None:  # noqa: ANN001 (Blender's signature)
@@ -176,8 +248,8 @@ class RSL_PT_light(bpy.types.Panel):
             layout.label(text="Add or remove lights, then Sync Lights", icon="INFO")
 
 
-CLASSES = (RSL_FH_import, RSL_PT_node_sidebar, RSL_PT_view3d_sidebar, RSL_UL_light_params,
-           RSL_PT_light)
+CLASSES = (RSL_FH_import, RSL_PT_node_sidebar, RSL_PT_view3d_sidebar, RSL_UL_library,
+           RSL_PT_library_node, RSL_PT_library_view3d, RSL_UL_light_params, RSL_PT_light)
 MENUS = ((bpy.types.TOPBAR_MT_file_import, menu_import), (bpy.types.NODE_MT_add, menu_node_add))
 
 
