@@ -83,6 +83,23 @@ bpy.data.objects.remove(sun)
 update()
 out["deleted"] = state()
 
+# a light in a collection hidden from renders (the collection's camera icon), or in a
+# collection excluded from the view layer, is not in the rig
+coll = bpy.data.collections.new("Rigging")
+scene.collection.children.link(coll)
+fill = bpy.data.objects.new("Fill", bpy.data.lights.new("Fill", "POINT"))
+coll.objects.link(fill)
+update()
+out["in_collection"] = state()
+coll.hide_render = True
+update()
+out["collection_hidden"] = state()
+coll.hide_render = False
+update()
+scene.view_layers[0].layer_collection.children["Rigging"].exclude = True
+update()
+out["collection_excluded"] = state()
+
 # switched off: adding a light changes nothing
 scene.rsl_auto_sync = False
 extra = bpy.data.objects.new("Sun", bpy.data.lights.new("Sun", "SUN"))
@@ -147,6 +164,15 @@ def test_type_change_and_delete_reach_the_shader(session) -> None:
 
 
 @pytest.mark.bpy
+def test_collections_that_do_not_render_leave_the_rig(session) -> None:
+    out, _ = session
+    assert out["in_collection"]["lights"] == ["Fill", "world"]
+    assert out["collection_hidden"]["lights"] == ["world"]
+    assert out["collection_excluded"]["lights"] == ["world"]
+
+
+@pytest.mark.bpy
 def test_auto_sync_can_be_switched_off(session) -> None:
     out, _ = session
-    assert out["off"] == out["deleted"]
+    assert out["off"]["lights"] == out["collection_excluded"]["lights"]
+    assert out["off"]["syncs"] == out["collection_excluded"]["syncs"]

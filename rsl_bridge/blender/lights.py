@@ -3,7 +3,8 @@ sockets in step with the lights (bpy).
 
 Contract
 --------
-:func:`rig_from_scene` reads every light object that renders (``hide_render`` off), in
+:func:`rig_from_scene` reads every light object that renders (``hide_render`` off, in a
+collection that is neither hidden from renders nor excluded from the view layer), in
 name order, and the world:
 
 - POINT -> ``pointlight``, SUN -> ``distantlight``, SPOT -> ``spotlight``, AREA ->
@@ -194,9 +195,30 @@ def rig_from_scene(
     return rig, bindings
 
 
+def _render_collections(scene: bpy.types.Scene) -> set[str]:
+    """Names of the collections whose objects render: not hidden from renders (camera
+    icon), not excluded from the scene's first view layer, and every parent likewise."""
+    view_layer = scene.view_layers[0] if scene.view_layers else None
+    out: set[str] = set()
+
+    def walk(coll: bpy.types.Collection, layer: Any) -> None:
+        if coll.hide_render or (layer is not None and layer.exclude):
+            return
+        out.add(coll.name)
+        children = {c.name: c for c in layer.children} if layer is not None else {}
+        for child in coll.children:
+            walk(child, children.get(child.name))
+
+    walk(scene.collection, view_layer.layer_collection if view_layer else None)
+    return out
+
+
 def rendered_lights(scene: bpy.types.Scene) -> list[bpy.types.Object]:
-    """The light objects that render (``hide_render`` off), in name order."""
-    return sorted((o for o in scene.objects if o.type == "LIGHT" and not o.hide_render),
+    """The light objects that render (``hide_render`` off, in a collection that renders:
+    _render_collections), in name order."""
+    colls = _render_collections(scene)
+    return sorted((o for o in scene.objects if o.type == "LIGHT" and not o.hide_render
+                   and any(c.name in colls for c in o.users_collection)),
                   key=lambda o: o.name)
 
 
