@@ -128,13 +128,14 @@ def _timer(scene_name: str) -> float | None:
     return None if finished else 0.5
 
 
-def _render_all(items: list, cache: Path) -> None:
+def _render_all(items: list, cache: Path, blender: str | None) -> None:
+    """The worker thread: renders, touching no Blender data."""
     def progress(done: int, total: int, entry: library.LibraryEntry) -> None:
         with _lock:
             _results.append(entry)
             _progress.append((done, total))
 
-    library.build_thumbnails(items, cache, library.THUMB_SIZE, progress)
+    library.build_thumbnails(items, cache, library.THUMB_SIZE, progress, blender)
 
 
 def start_scan(scene: bpy.types.Scene) -> str | None:
@@ -153,13 +154,17 @@ def start_scan(scene: bpy.types.Scene) -> str | None:
     with _lock:
         _results.clear()
         _progress.clear()
-    _worker = threading.Thread(target=_render_all, args=(items, cache_dir()), daemon=True)
+    # inside Blender's UI sys.executable has no bpy: the worker then runs in Blender itself
+    blender = bpy.app.binary_path or None
+    _worker = threading.Thread(target=_render_all, args=(items, cache_dir(), blender),
+                               daemon=True)
     _worker.start()
     if bpy.app.background:  # no event loop: nothing would ever run the timer
         _worker.join()
         _apply_results(lib)
     else:
-        bpy.app.timers.register(lambda: _timer(scene.name), first_interval=0.5)
+        name = scene.name
+        bpy.app.timers.register(lambda: _timer(name), first_interval=0.5)
     return None
 
 

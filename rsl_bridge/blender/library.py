@@ -98,8 +98,39 @@ def scan(folder: str | Path) -> list[tuple[LibraryEntry, Any]]:
     return [translate_entry(p, root) for p in sorted(root.rglob("*.sl")) if p.is_file()]
 
 
-def render_thumbnail(tr: Any, png: Path, size: int) -> None:
-    """Render translation ``tr`` on the sphere to ``png`` (client.RenderError on failure)."""
+#: Run the render worker inside a Blender executable (``blender -b ... -- JOB.json``).
+_BLENDER_WORKER = ("import sys; sys.path.insert(0, {root!r}); "
+                   "from rsl_bridge.blender import render_worker; "
+                   "sys.exit(render_worker.main(sys.argv[sys.argv.index('--') + 1:]))")
+
+
+def _run_in_blender(blender: str, job: dict[str, Any], work: Path) -> None:
+    """client.run_worker's job, run by a Blender executable (inside Blender's UI,
+    ``sys.executable`` is a Python without bpy). Not exercised by the tests, which have
+    the bpy module but no Blender executable."""
+    import json
+    import subprocess
+
+    from .client import RenderError
+
+    job_path = work / "job.json"
+    job["result"] = str(work / "result.json")
+    job_path.write_text(json.dumps(job), encoding="utf-8")
+    code = _BLENDER_WORKER.format(root=str(Path(__file__).resolve().parents[2]))
+    proc = subprocess.run([blender, "-b", "--factory-startup", "--python-expr", code, "--",
+                           str(job_path)], capture_output=True, text=True, timeout=300)
+    try:
+        result = json.loads((work / "result.json").read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        raise RenderError(f"the render process failed (exit {proc.returncode})", "crash",
+                          proc.stderr[-3000:]) from None
+    if not result.get("ok"):
+        raise RenderError(result.get("error", "unknown error"), result.get("kind", "render"))
+
+
+def render_thumbnail(tr: Any, png: Path, size: int, blender: str | None = None) -> None:
+    """Render translation ``tr`` on the sphere to ``png`` (client.RenderError on failure)
+    in a child process: this Python with the bpy module, or the ``blender`` executable."""
     from .client import run_worker
 
     work = Path(tempfile.mkdtemp(prefix="rsl_thumb_"))
@@ -111,7 +142,10 @@ def render_thumbnail(tr: Any, png: Path, size: int) -> None:
            "samples": 1, "output": str(work / "render.exr"), "png": str(png),
            "passes": False, "kind": tr.shader.kind}
     try:
-        run_worker(job, work)
+        if blender:
+            _run_in_blender(blender, job, work)
+        else:
+            run_worker(job, work)
     finally:
         for child in work.iterdir():
             child.unlink()
@@ -123,9 +157,11 @@ def build_thumbnails(
     cache_dir: str | Path | None = None,
     size: int = THUMB_SIZE,
     progress: Callable[[int, int, LibraryEntry], None] | None = None,
+    blender: str | None = None,
 ) -> list[LibraryEntry]:
     """Give each translated entry its thumbnail (cached or rendered now); ``progress`` is
-    called after each entry with (done, total, entry). Returns the entries."""
+    called after each entry with (done, total, entry); ``blender``: render with this
+    Blender executable (render_thumbnail). Returns the entries."""
     from .client import RenderError
 
     cache = Path(cache_dir) if cache_dir else default_cache_dir()
@@ -137,7 +173,7 @@ def build_thumbnails(
             entry.cached = png.is_file()
             if not entry.cached:
                 try:
-                    render_thumbnail(tr, png, size)
+                    render_thumbnail(tr, png, size, blender)
                 except RenderError as exc:
                     entry.ok = False
                     entry.message = f"render failed: {str(exc).strip().splitlines()[0]}"
