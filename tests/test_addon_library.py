@@ -62,6 +62,12 @@ def test_search_matches_every_word() -> None:
     assert len(library.search(entries, "")) == 3
 
 
+def test_sheet_command_rejects_a_missing_folder(tmp_path: Path, capsys) -> None:
+    assert library.main([str(tmp_path / "nope"), "-o", str(tmp_path / "x.png")]) == 2
+    assert "is not a folder" in capsys.readouterr().err
+    assert not (tmp_path / "x.png").exists()
+
+
 @pytest.mark.bpy
 @needs_bpy
 def test_thumbnails_are_rendered_then_cached_by_content(folder: Path, tmp_path: Path) -> None:

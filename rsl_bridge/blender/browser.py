@@ -54,6 +54,7 @@ class RSLLibraryItem(bpy.types.PropertyGroup):
 
 class RSLLibrary(bpy.types.PropertyGroup):
     folder: StringProperty(name="Library Folder", subtype="DIR_PATH",
+                           options={"PATH_SUPPORTS_BLEND_RELATIVE"},
                            description="A folder of RenderMan shaders (.sl), subfolders "
                            "included")
     search: StringProperty(name="Search", description="Show the entries whose file, shader "

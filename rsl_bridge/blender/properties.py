@@ -77,7 +77,7 @@ class RSLLightParam(bpy.types.PropertyGroup):
 
 class RSLLightSettings(bpy.types.PropertyGroup):
     shader: StringProperty(
-        name="RSL Light Shader", subtype="FILE_PATH",
+        name="RSL Light Shader", subtype="FILE_PATH", options={"PATH_SUPPORTS_BLEND_RELATIVE"},
         description="An RSL light shader file (.sl) or a standard light name such as "
         "shadowspot; empty: the standard light for this light type")
     category: StringProperty(name="Category",
