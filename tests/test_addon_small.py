@@ -198,7 +198,8 @@ def test_area_light_warning_in_exact_mode(session) -> None:
     log = session["stdout"].split("MARK area import", 1)[1]
     assert "Warning: area light 'softbox' lights exact-mode shaders as a point light" in log
     assert any(n.startswith("area light 'softbox'") for n in session["notes_exact"])
-    assert not any("softbox" in n for n in session["notes_physical"])
+    assert session["notes_physical"] == [
+        "The world lights the scene; RSL ambient() is 0 (not counted twice)"]
 
 
 @pytest.mark.bpy

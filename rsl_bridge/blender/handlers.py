@@ -14,7 +14,8 @@
   in a render thread); without an event loop (bpy module, ``blender -b``: timers never
   fire) it runs at once from the handler, again not during a render. The scene property
   ``rsl_auto_sync`` turns it off; the Sync Lights operator stays for scripts.
-- ``load_post``: the signatures of the opened file are recorded (opening syncs nothing).
+- ``load_post``, ``undo_post``, ``redo_post``: the signatures are recorded again without a
+  sync (a loaded file, and an undo step, bring their nodes and lights back together).
 
 Every handler is ``@persistent`` (it survives loading another file), does nothing while
 the add-on is not registered, and :func:`unregister` removes exactly what
@@ -174,7 +175,9 @@ def on_load_post(*_args: Any) -> None:
 
 HANDLERS: tuple[tuple[str, Any], ...] = (("save_pre", on_save_pre),
                                          ("depsgraph_update_post", on_depsgraph_update),
-                                         ("load_post", on_load_post))
+                                         ("load_post", on_load_post),
+                                         ("undo_post", on_load_post),
+                                         ("redo_post", on_load_post))
 
 
 def register() -> None:
