@@ -12,13 +12,25 @@ from pathlib import Path
 
 import pytest
 
+from rsl_bridge.blender.annotations import parse_annotations, value_range
+
 ROOT = Path(__file__).resolve().parents[1]
 SEED = ROOT / "tests" / "seed"
+
+ANNOTATED_SL = """\
+#pragma annotation Kd "gadgettype=floatslider;min=0;max=1;label=Diffuse;page=Basic"
+#pragma annotation "roughness" "min=0.001;max=1;hint=Highlight size;page=Highlight"
+surface annotated(float Kd = 0.5; float roughness = 0.1; color tint = 1)
+{
+    Oi = Os;
+    Ci = Os * tint * (Kd * diffuse(faceforward(normalize(N), I)) + roughness * 0);
+}
+"""
 
 SESSION = r'''
 import json, sys
 from dataclasses import asdict
-ROOT, SEED = sys.argv[1:3]
+ROOT, SEED, ANNOTATED = sys.argv[1:4]
 sys.path.insert(0, ROOT)
 import bpy
 import rsl_bridge
@@ -69,6 +81,16 @@ out["drawn"] = Layout.calls
 out["reset_one"] = reset_parameters(mat, node, [names[0]])
 out["after_reset"] = groups()
 out["names"] = names
+
+# a shader with #pragma annotation hints: pages, labels, ranges
+out["annotated_import"] = sorted(bpy.ops.rsl_bridge.import_shader(filepath=ANNOTATED,
+                                                                  target="NEW"))
+mat = obj.active_material
+node = next(n for n in mat.node_tree.nodes if n.bl_idname == "ShaderNodeScript")
+out["annotated"] = groups()
+Layout.calls = []
+ui.draw_parameters(Layout(), mat, node)
+out["annotated_drawn"] = Layout.calls
 print("RESULT" + json.dumps(out, default=str))
 '''
 
@@ -78,7 +100,9 @@ def session(tmp_path_factory: pytest.TempPathFactory) -> dict:
     if importlib.util.find_spec("bpy") is None:
         pytest.skip("bpy is not installed in this Python")
     tmp = tmp_path_factory.mktemp("panel")
-    proc = subprocess.run([sys.executable, "-c", SESSION, str(ROOT), str(SEED)],
+    (tmp / "annotated.sl").write_text(ANNOTATED_SL)
+    proc = subprocess.run([sys.executable, "-c", SESSION, str(ROOT), str(SEED),
+                           str(tmp / "annotated.sl")],
                           capture_output=True, text=True, timeout=300, cwd=tmp)
     lines = [ln for ln in proc.stdout.splitlines() if ln.startswith("RESULT")]
     if proc.returncode != 0 or not lines:
@@ -142,3 +166,26 @@ def test_panel_draws_the_groups_with_reset_buttons(session) -> None:
     props = [c[1] for c in drawn if c[0] == "prop"]
     assert any(p.startswith(f"{first} (") for p in props)
     assert "The world colour is RSL's ambient light (ambient() in the shader)" in labels
+
+
+def test_annotations_parse() -> None:
+    hints = parse_annotations(ANNOTATED_SL + '#pragma annotation Kd "max=2"\n#pragma once\n')
+    assert hints["Kd"] == {"gadgettype": "floatslider", "min": "0", "max": "2",
+                           "label": "Diffuse", "page": "Basic"}
+    assert value_range(hints["roughness"]) == (0.001, 1.0)
+    assert value_range({"min": "x"}) == (None, None)
+    assert parse_annotations("// #pragma annotation Kd \"min=0\"\n") == {}
+
+
+@pytest.mark.bpy
+def test_annotations_group_label_and_bound_parameters(session) -> None:
+    assert session["annotated_import"] == ["FINISHED"]
+    titles = [g["title"] for g in session["annotated"]]
+    assert titles[:3] == ["Parameters", "Parameters: Basic", "Parameters: Highlight"]
+    assert [r["identifier"] for r in session["annotated"][0]["rows"]] == ["tint"]
+    (kd,) = session["annotated"][1]["rows"]
+    assert (kd["label"], kd["minimum"], kd["maximum"]) == ("Diffuse", 0.0, 1.0)
+    (rough,) = session["annotated"][2]["rows"]
+    assert rough["hint"] == "Highlight size" and rough["maximum"] == 1.0
+    props = [c[1] for c in session["annotated_drawn"] if c[0] == "prop"]
+    assert "Diffuse (float, 0..1)" in props and "roughness (float, 0.001..1)" in props

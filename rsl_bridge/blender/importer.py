@@ -260,14 +260,28 @@ def _store_settings(node: bpy.types.Node, settings: ImportSettings, source: str)
     st.source_text = settings.source_text or ""
 
 
-def _store_param_types(node: bpy.types.Node, tr: Translation) -> None:
-    """The RSL type of each of the shader's own parameters, for the sidebar panel."""
+def _source_text(settings: ImportSettings, path: str) -> str:
+    text = bpy.data.texts.get(settings.source_text) if settings.source_text else None
+    if text is not None:
+        return text.as_string()
+    try:
+        return Path(path).read_text(encoding="utf-8", errors="replace")
+    except OSError:
+        return ""
+
+
+def _store_param_types(node: bpy.types.Node, tr: Translation, source: str) -> None:
+    """The RSL type and the ``#pragma annotation`` hints (annotations.py) of each of the
+    shader's own parameters, for the sidebar panel."""
     from ..osl.names import safe
+    from .annotations import parse_annotations
 
     state = NodeState.read(node)
     present = {s.identifier for s in node.inputs}
-    state.params = {safe(p.var.name): p.var.ty.base for p in tr.shader.params
-                    if safe(p.var.name) in present}
+    hints = parse_annotations(source)
+    params = [(safe(p.var.name), p) for p in tr.shader.params if safe(p.var.name) in present]
+    state.params = {ident: p.var.ty.base for ident, p in params}
+    state.hints = {ident: hints[p.var.name] for ident, p in params if p.var.name in hints}
     state.write(node)
 
 
@@ -305,7 +319,7 @@ def _apply(context: bpy.types.Context, settings: ImportSettings, search: SearchP
         return None
     present = {s.identifier for s in node.inputs}
     light_map = {k: v for k, v in light_map.items() if k in present}
-    _store_param_types(node, tr)
+    _store_param_types(node, tr, _source_text(settings, resolve_source(settings, search)))
     driven = lights.drive_sockets(material, node, sockets, bindings, scene)
     if lights.drive_time(material, node):
         log.info("RSL time follows the frame (seconds)")

@@ -8,15 +8,16 @@ groups, in socket order within each group:
 1. ``Parameters``: the shader's own RSL parameters (their RSL types from the node's state,
    importer._store_param_types), each with the RSL default (the value the add-on set
    from the compiled shader, ``NodeState.defaults``), its current value, and whether it
-   was changed, is linked, or is driven;
+   was changed, is linked, or is driven; a parameter whose ``#pragma annotation``
+   (annotations.py) names a ``page`` goes to the group ``Parameters: <page>`` instead,
+   and its ``label``, ``min``/``max`` and ``hint`` are carried along;
 2. one group per rig light, titled ``Light <name> (<shader>)``, holding that light's
    sockets, with the Blender object that drives them (``light``);
 3. ``Inputs``: the connections the add-on wires itself (UV maps, bump ``N``, ``time``).
 
 :func:`reset_parameters` puts sockets back to their RSL defaults (skipping linked and
 driven ones, whose value comes from elsewhere). The panel (ui.py) only draws these.
-Ranges are not shown: RSL has no parameter annotations for them, and the translator does
-not read them from comments yet.
+Ranges come only from annotations: plain comments are not read.
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ from typing import Any
 
 import bpy
 
+from .annotations import value_range
 from .shader_node import NodeState, socket_drivers, socket_value
 
 PARAMETERS = "Parameters"
@@ -46,6 +48,9 @@ class ParamRow:
     changed: bool = False
     linked: bool = False
     driven: bool = False
+    minimum: float | None = None
+    maximum: float | None = None
+    hint: str = ""
 
 
 @dataclass
@@ -76,8 +81,12 @@ def _row(socket: bpy.types.NodeSocket, state: NodeState, driven: set[str]) -> Pa
     value = socket_value(socket)
     default = state.defaults.get(socket.identifier)
     changed = default is not None and value is not None and not _same(value, default)
-    return ParamRow(socket.identifier, socket.name, _kind(socket, state), value, default,
-                    changed, socket.is_linked, socket.identifier in driven)
+    hints = state.hints.get(socket.identifier, {})
+    low, high = value_range(hints)
+    return ParamRow(socket.identifier, hints.get("label") or socket.name,
+                    _kind(socket, state), value, default, changed, socket.is_linked,
+                    socket.identifier in driven, low, high,
+                    hints.get("hint") or hints.get("help") or "")
 
 
 def _light_title(entry: list[str]) -> str:
@@ -93,6 +102,7 @@ def node_groups(material: bpy.types.Material, node: bpy.types.Node) -> list[Para
     driven = {identifier for _fc, identifier, _rest in socket_drivers(material.node_tree, node)}
     params = ParamGroup(PARAMETERS)
     inputs = ParamGroup(INPUTS)
+    pages: dict[str, ParamGroup] = {}
     by_light: dict[str, ParamGroup] = {}
     for socket in node.inputs:
         if not hasattr(socket, "default_value"):
@@ -105,20 +115,24 @@ def node_groups(material: bpy.types.Material, node: bpy.types.Node) -> list[Para
             group.rows.append(row)
         elif socket.identifier in state.params or (not state.params
                                                    and not socket.identifier.startswith("rsl_")):
-            params.rows.append(row)
+            page = state.hints.get(socket.identifier, {}).get("page")
+            target = params if not page else pages.setdefault(
+                page, ParamGroup(f"{PARAMETERS}: {page}"))
+            target.rows.append(row)
         else:
             inputs.rows.append(row)
-    groups = [params, *by_light.values(), inputs]
+    groups = [params, *pages.values(), *by_light.values(), inputs]
     return [g for g in groups if g.rows]
 
 
 def reset_parameters(material: bpy.types.Material, node: bpy.types.Node,
                      identifiers: list[str] | None = None) -> int:
     """Sockets back to their RSL defaults: ``identifiers`` (None: every changed socket of
-    the Parameters group); linked and driven sockets are left alone. Returns how many."""
+    the Parameters groups); linked and driven sockets are left alone. Returns how many."""
     groups = node_groups(material, node)
     if identifiers is None:
-        rows = [r for g in groups if g.title == PARAMETERS for r in g.rows if r.changed]
+        rows = [r for g in groups if g.title.startswith(PARAMETERS) for r in g.rows
+                if r.changed]
     else:
         wanted = set(identifiers)
         rows = [r for g in groups for r in g.rows if r.identifier in wanted]

@@ -52,6 +52,8 @@ class NodeState:
     lights: dict[str, list[str]] = field(default_factory=dict)
     #: socket -> RSL type of the shader's own parameters, in RSL order
     params: dict[str, str] = field(default_factory=dict)
+    #: socket -> the parameter's ``#pragma annotation`` hints (annotations.py)
+    hints: dict[str, dict[str, str]] = field(default_factory=dict)
 
     @classmethod
     def read(cls, node: bpy.types.Node) -> NodeState:
@@ -60,11 +62,12 @@ class NodeState:
         except (TypeError, ValueError):
             raw = {}
         return cls(raw.get("kind", "surface"), raw.get("defaults", {}), raw.get("lights", {}),
-                   raw.get("params", {}))
+                   raw.get("params", {}), raw.get("hints", {}))
 
     def write(self, node: bpy.types.Node) -> None:
         node[STATE_KEY] = json.dumps({"kind": self.kind, "defaults": self.defaults,
-                                      "lights": self.lights, "params": self.params})
+                                      "lights": self.lights, "params": self.params,
+                                      "hints": self.hints})
 
 
 def is_rsl_node(node: bpy.types.Node) -> bool:

@@ -53,6 +53,16 @@ def mode_notes(scene: bpy.types.Scene, mode: str) -> list[str]:
     return notes + (exact_mode_warnings(scene) if mode == "exact" else [])
 
 
+def row_text(r: object) -> str:
+    """A parameter's label: its name (or annotated label), RSL type and annotated range."""
+    def num(x: float | None) -> str:
+        return "" if x is None else f"{x:g}"
+
+    low, high = getattr(r, "minimum", None), getattr(r, "maximum", None)
+    span = f", {num(low)}..{num(high)}" if low is not None or high is not None else ""
+    return f"{r.label} ({r.kind}{span})"
+
+
 def draw_parameters(layout: bpy.types.UILayout, material: bpy.types.Material,
                     node: bpy.types.Node) -> None:
     """The node's inputs in the groups of panel_data.node_groups, a reset button beside
@@ -66,7 +76,7 @@ def draw_parameters(layout: bpy.types.UILayout, material: bpy.types.Material,
         head.label(text=group.title, icon="LIGHT" if group.light else "PROPERTIES")
         if group.light:
             head.label(text=f"from '{group.light}'")
-        if group.title == PARAMETERS and any(r.changed for r in group.rows):
+        if group.title.startswith(PARAMETERS) and any(r.changed for r in group.rows):
             op = head.operator("rsl_bridge.reset_parameter", text="Reset All", icon="LOOP_BACK")
             op.material, op.node, op.identifier = material.name, node.name, ""
         for r in group.rows:
@@ -74,7 +84,7 @@ def draw_parameters(layout: bpy.types.UILayout, material: bpy.types.Material,
             if r.linked:
                 row.label(text=f"{r.label} ({r.kind}): linked")
                 continue
-            row.prop(sockets[r.identifier], "default_value", text=f"{r.label} ({r.kind})")
+            row.prop(sockets[r.identifier], "default_value", text=row_text(r))
             if r.changed and not r.driven:
                 op = row.operator("rsl_bridge.reset_parameter", text="", icon="LOOP_BACK")
                 op.material, op.node, op.identifier = material.name, node.name, r.identifier
