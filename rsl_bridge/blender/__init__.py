@@ -8,9 +8,13 @@ properties, menus, the FileHandler, preferences) on first use.
 Modules (bpy unless marked): render.py (Script node + exact renders), render_worker.py
 (the child-process renderer), client.py (its caller; no bpy), exr.py (EXR/PNG helpers; no
 bpy), scenes.py (built-in scenes), lights.py (the light rig from the scene, drivers),
-light_map.py (driver recipes; no bpy), shader_node.py (text block + Script node, reload),
-importer.py (the import flow), addon.py / operators.py / ui.py / properties.py /
-preferences.py (the add-on), settings.py (plain settings; no bpy).
+light_map.py (driver recipes, the ambient rule, the time driver; no bpy), shader_node.py
+(text block + Script node, reload), importer.py (the import flow), handlers.py (automatic
+light sync, paths re-expressed on save), panel_data.py (what the sidebar shows of a
+node's parameters), annotations.py (``#pragma annotation`` hints; no bpy), library.py
+(the shader library: scan, thumbnails, cache; no bpy), browser.py (its panel's data and
+worker thread), addon.py / operators.py / ui.py / properties.py / preferences.py (the
+add-on), settings.py (plain settings, ``//`` paths; no bpy).
 """
 
 from __future__ import annotations

@@ -11,11 +11,16 @@ the light rig of the current scene (lights.py), then:
 2. picks the material (settings.target / settings.material), never deleting the user's
    nodes unless ``replace`` asks for it; updates the Script node that already translates
    this file there, or adds one beside the other nodes (shader_node.py);
-3. drives the light sockets from the lights (light_map.py), assigns the material to the
-   selected objects, and switches the scene to Cycles + CPU + OSL, logging each change.
+3. drives the light sockets from the lights (light_map.py; in physical mode the world's
+   ambient light is 0: light_map.AMBIENT_RULE) and an ``rsl_time`` input from the frame,
+   assigns the material to the selected objects (a later file of a multi-file import in a
+   new slot), warns about area lights in exact mode, and switches the scene to Cycles +
+   CPU + OSL, logging each change; the source and include paths are stored ``//``-relative
+   when they lie below the saved .blend's folder.
 
 :func:`reload_node` re-translates a node from its stored settings (the file on disk, or
-the text block holding the edited source) keeping the user's socket values and links;
+the text block holding the edited source) keeping the user's socket values and links; a
+source that is gone is a clear error that changes nothing (:func:`missing_source`);
 :func:`sync_lights` reloads every RSL node so that added or removed lights get sockets.
 Messages go to a :class:`Log` that the operators drain into ``self.report``.
 """
