@@ -324,12 +324,25 @@ def _apply(context: bpy.types.Context, settings: ImportSettings, search: SearchP
         return None
     present = {s.identifier for s in node.inputs}
     light_map = {k: v for k, v in light_map.items() if k in present}
-    _store_param_types(node, tr, _source_text(settings, resolve_source(settings, search)))
+    source = resolve_source(settings, search)
+    _store_param_types(node, tr, _source_text(settings, source))
+    _store_settings(node, settings, source)
+    _wire_and_report(context, settings, tr, material, node, (sockets, bindings, light_map),
+                     log)
+    return node
+
+
+def _wire_and_report(context: bpy.types.Context, settings: ImportSettings, tr: Translation,
+                     material: bpy.types.Material, node: bpy.types.Node,
+                     light_data: tuple[dict, dict, dict], log: Log) -> None:
+    """Drivers on the light and time sockets, then what the import did into the log."""
+    sockets, bindings, light_map = light_data
+    scene = context.scene
     driven = lights.drive_sockets(material, node, sockets, bindings, scene)
     if lights.drive_time(material, node):
         log.info("RSL time follows the frame (seconds)")
-    _store_settings(node, settings, resolve_source(settings, search))
     lit = sorted({v[0] for v in light_map.values()})
+    kind = tr.shader.kind
     log.info(f"'{tr.shader_name}' ({kind}, {settings.mode}) in material '{material.name}'"
              + (f"; lights: {', '.join(lit)} ({driven} sockets driven)" if lit else ""))
     if settings.mode == "exact":
@@ -338,7 +351,6 @@ def _apply(context: bpy.types.Context, settings: ImportSettings, search: SearchP
     if kind == "displacement":
         log.info("displacement method set to 'Displacement Only' (the mesh needs enough "
                  "faces or subdivision)")
-    return node
 
 
 def import_shader(context: bpy.types.Context, settings: ImportSettings, search: SearchPaths,
