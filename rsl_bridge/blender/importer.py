@@ -11,11 +11,16 @@ the light rig of the current scene (lights.py), then:
 2. picks the material (settings.target / settings.material), never deleting the user's
    nodes unless ``replace`` asks for it; updates the Script node that already translates
    this file there, or adds one beside the other nodes (shader_node.py);
-3. drives the light sockets from the lights (light_map.py), assigns the material to the
-   selected objects, and switches the scene to Cycles + CPU + OSL, logging each change.
+3. drives the light sockets from the lights (light_map.py; in physical mode the world's
+   ambient light is 0: light_map.AMBIENT_RULE) and an ``rsl_time`` input from the frame,
+   assigns the material to the selected objects (a later file of a multi-file import in a
+   new slot), warns about area lights in exact mode, and switches the scene to Cycles +
+   CPU + OSL, logging each change; the source and include paths are stored ``//``-relative
+   when they lie below the saved .blend's folder.
 
 :func:`reload_node` re-translates a node from its stored settings (the file on disk, or
-the text block holding the edited source) keeping the user's socket values and links;
+the text block holding the edited source) keeping the user's socket values and links; a
+source that is gone is a clear error that changes nothing (:func:`missing_source`);
 :func:`sync_lights` reloads every RSL node so that added or removed lights get sockets.
 Messages go to a :class:`Log` that the operators drain into ``self.report``.
 """
@@ -37,12 +42,13 @@ from .render import OSLCompileError, link_uv_maps, material_output, output_socke
 from .settings import (
     ImportSettings,
     SearchPaths,
+    blend_relative,
     find_shader,
     format_defines,
     parse_defines,
     split_paths,
 )
-from .shader_node import apply_osl, drop_dangling_drivers, is_rsl_node, rsl_nodes
+from .shader_node import NodeState, apply_osl, drop_dangling_drivers, is_rsl_node, rsl_nodes
 
 DIAGNOSTICS_TEXT = "RSL diagnostics"
 
@@ -181,9 +187,11 @@ def keep_only(material: bpy.types.Material, node: bpy.types.Node) -> None:
     drop_dangling_drivers(tree)
 
 
-def assign_material(context: bpy.types.Context, material: bpy.types.Material, log: Log) -> int:
+def assign_material(context: bpy.types.Context, material: bpy.types.Material, log: Log,
+                    new_slot: bool = False) -> int:
     """Put ``material`` in the active slot of the selected objects (and the active one)
-    that can hold materials and do not have it yet; returns how many changed."""
+    that can hold materials and do not have it yet (``new_slot``: in a slot added after
+    their others, the material in the active slot staying); returns how many changed."""
     objects = list(context.selected_objects)
     if context.active_object is not None and context.active_object not in objects:
         objects.append(context.active_object)
@@ -193,7 +201,7 @@ def assign_material(context: bpy.types.Context, material: bpy.types.Material, lo
             continue
         if any(slot.material == material for slot in obj.material_slots):
             continue
-        if obj.material_slots:
+        if obj.material_slots and not new_slot:
             obj.active_material = material
         else:
             obj.data.materials.append(material)
@@ -242,15 +250,44 @@ def setup_scene_needed(scene: bpy.types.Scene) -> bool:
 
 
 def _store_settings(node: bpy.types.Node, settings: ImportSettings, source: str) -> None:
+    """The node remembers how it was made; paths below the saved .blend's folder are kept
+    ``//``-relative (settings.blend_relative) so a moved project folder still reloads."""
     st = getattr(node, "rsl_bridge", None)
     if st is None:
         return
-    st.filepath = source
+    base = _blend_dir()
+    st.filepath = blend_relative(source, base)
     st.mode = settings.mode
-    st.include_dirs = ";".join(settings.include_dirs)
+    st.include_dirs = ";".join(blend_relative(bpy.path.abspath(p), base)
+                               for p in settings.include_dirs)
     st.defines = format_defines(settings.defines)
     st.shader = settings.shader or ""
     st.source_text = settings.source_text or ""
+
+
+def _source_text(settings: ImportSettings, path: str) -> str:
+    text = bpy.data.texts.get(settings.source_text) if settings.source_text else None
+    if text is not None:
+        return text.as_string()
+    try:
+        return Path(path).read_text(encoding="utf-8", errors="replace")
+    except OSError:
+        return ""
+
+
+def _store_param_types(node: bpy.types.Node, tr: Translation, source: str) -> None:
+    """The RSL type and the ``#pragma annotation`` hints (annotations.py) of each of the
+    shader's own parameters, for the sidebar panel."""
+    from ..osl.names import safe
+    from .annotations import parse_annotations
+
+    state = NodeState.read(node)
+    present = {s.identifier for s in node.inputs}
+    hints = parse_annotations(source)
+    params = [(safe(p.var.name), p) for p in tr.shader.params if safe(p.var.name) in present]
+    state.params = {ident: p.var.ty.base for ident, p in params}
+    state.hints = {ident: hints[p.var.name] for ident, p in params if p.var.name in hints}
+    state.write(node)
 
 
 def _apply(context: bpy.types.Context, settings: ImportSettings, search: SearchPaths,
@@ -258,7 +295,7 @@ def _apply(context: bpy.types.Context, settings: ImportSettings, search: SearchP
            log: Log) -> bpy.types.Node | None:
     """Translate and put the result into ``node`` (None: a new node) of ``material``."""
     scene = context.scene
-    rig, bindings = lights.rig_from_scene(scene, search.shaders)
+    rig, bindings = lights.rig_from_scene(scene, search.shaders, settings.mode)
     try:
         tr = translate(settings, rig, search)
     except Exception:  # a translator bug must not leave a half-made material
@@ -275,8 +312,9 @@ def _apply(context: bpy.types.Context, settings: ImportSettings, search: SearchP
         log.error(str(exc))
         return None
     sockets = lights.light_sockets(tr.rig)
-    light_map = {k: [*v, bindings[v[0]].obj or ""] if v[0] in bindings else list(v)
-                 for k, v in sockets.items()}
+    shaders = {light.name: light.shader for light in tr.rig.lights}
+    light_map = {k: [*v, (bindings[v[0]].obj or "") if v[0] in bindings else "",
+                     shaders.get(v[0], "")] for k, v in sockets.items()}
     try:
         node = apply_osl(material, tr.osl, kind, tr.shader_name, node, light_map)
     except OSLCompileError as exc:
@@ -286,15 +324,33 @@ def _apply(context: bpy.types.Context, settings: ImportSettings, search: SearchP
         return None
     present = {s.identifier for s in node.inputs}
     light_map = {k: v for k, v in light_map.items() if k in present}
+    source = resolve_source(settings, search)
+    _store_param_types(node, tr, _source_text(settings, source))
+    _store_settings(node, settings, source)
+    _wire_and_report(context, settings, tr, material, node, (sockets, bindings, light_map),
+                     log)
+    return node
+
+
+def _wire_and_report(context: bpy.types.Context, settings: ImportSettings, tr: Translation,
+                     material: bpy.types.Material, node: bpy.types.Node,
+                     light_data: tuple[dict, dict, dict], log: Log) -> None:
+    """Drivers on the light and time sockets, then what the import did into the log."""
+    sockets, bindings, light_map = light_data
+    scene = context.scene
     driven = lights.drive_sockets(material, node, sockets, bindings, scene)
-    _store_settings(node, settings, resolve_source(settings, search))
+    if lights.drive_time(material, node):
+        log.info("RSL time follows the frame (seconds)")
     lit = sorted({v[0] for v in light_map.values()})
+    kind = tr.shader.kind
     log.info(f"'{tr.shader_name}' ({kind}, {settings.mode}) in material '{material.name}'"
              + (f"; lights: {', '.join(lit)} ({driven} sockets driven)" if lit else ""))
+    if settings.mode == "exact":
+        for warning in lights.exact_mode_warnings(scene):
+            log.warning(warning)
     if kind == "displacement":
         log.info("displacement method set to 'Displacement Only' (the mesh needs enough "
                  "faces or subdivision)")
-    return node
 
 
 def import_shader(context: bpy.types.Context, settings: ImportSettings, search: SearchPaths,
@@ -315,7 +371,7 @@ def import_shader(context: bpy.types.Context, settings: ImportSettings, search: 
         keep_only(material, node)
         log.info(f"replaced the nodes of material '{material.name}'")
     if settings.assign:
-        assign_material(context, material, log)
+        assign_material(context, material, log, new_slot=settings.new_slot and created)
     link_uv(context, material, node, log)
     if settings.setup_scene:
         for change in setup_scene(context.scene):
@@ -339,6 +395,21 @@ def node_settings(node: bpy.types.Node) -> ImportSettings:
     )
 
 
+def missing_source(settings: ImportSettings, search: SearchPaths) -> str | None:
+    """The message for a node whose .sl file is gone (and no text block stands in for
+    it), else None: a reload then changes nothing and says how to repair it."""
+    if settings.source_text and bpy.data.texts.get(settings.source_text) is not None:
+        return None
+    path = resolve_source(settings, search)
+    if Path(path).is_file():
+        return None
+    stored = settings.filepath or "(none)"
+    where = f" (stored as '{stored}')" if stored != path else ""
+    return (f"the shader source {path}{where} does not exist: it was moved, renamed or "
+            "deleted. Set the node's Source in the RSL sidebar to the file's new place, "
+            "then Reload; the node keeps its last translation until then")
+
+
 def reload_node(context: bpy.types.Context, material: bpy.types.Material,
                 node: bpy.types.Node, search: SearchPaths, log: Log) -> bpy.types.Node | None:
     """Re-translate ``node`` from its stored settings, keeping the user's changes."""
@@ -346,6 +417,10 @@ def reload_node(context: bpy.types.Context, material: bpy.types.Material,
         settings = node_settings(node)
     except ValueError as exc:
         log.error(str(exc))
+        return None
+    missing = missing_source(settings, search)
+    if missing:
+        log.error(missing)
         return None
     node = _apply(context, settings, search, material, node, log)
     if node is not None:

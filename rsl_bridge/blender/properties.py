@@ -8,6 +8,8 @@
   the illuminance category, traced shadows, and parameter values
   (:class:`RSLLightParam`); editing one updates the light's sockets in every RSL node
   (an update callback: Blender 5.0 drivers cannot read add-on properties).
+- ``Scene.rsl_auto_sync``: re-translate the RSL shaders when the scene's lights change
+  shape (handlers.py).
 """
 
 from __future__ import annotations
@@ -36,10 +38,14 @@ PARAM_KINDS = [(k, k, f"RSL {k}") for k in ("float", "color", "point", "vector",
 
 class RSLNodeSettings(bpy.types.PropertyGroup):
     filepath: StringProperty(name="Source", subtype="FILE_PATH",
-                             description="The RenderMan shader (.sl) this node translates")
+                             options={"PATH_SUPPORTS_BLEND_RELATIVE"},
+                             description="The RenderMan shader (.sl) this node translates "
+                             "('//' = relative to the .blend)")
     mode: EnumProperty(name="Mode", items=MODE_ITEMS, default="exact")
     include_dirs: StringProperty(name="Include Paths",
-                                 description="Folders for #include, separated by ';'")
+                                 options={"PATH_SUPPORTS_BLEND_RELATIVE"},
+                                 description="Folders for #include, separated by ';' "
+                                 "('//' = relative to the .blend)")
     defines: StringProperty(name="Defines",
                             description="Preprocessor defines: NAME or NAME=VALUE, "
                             "separated by spaces")
@@ -71,7 +77,7 @@ class RSLLightParam(bpy.types.PropertyGroup):
 
 class RSLLightSettings(bpy.types.PropertyGroup):
     shader: StringProperty(
-        name="RSL Light Shader", subtype="FILE_PATH",
+        name="RSL Light Shader", subtype="FILE_PATH", options={"PATH_SUPPORTS_BLEND_RELATIVE"},
         description="An RSL light shader file (.sl) or a standard light name such as "
         "shadowspot; empty: the standard light for this light type")
     category: StringProperty(name="Category",
@@ -90,10 +96,17 @@ def register() -> None:
         bpy.utils.register_class(cls)
     bpy.types.ShaderNodeScript.rsl_bridge = PointerProperty(type=RSLNodeSettings)
     bpy.types.Object.rsl_light = PointerProperty(type=RSLLightSettings)
+    bpy.types.Scene.rsl_auto_sync = BoolProperty(
+        name="Sync Lights Automatically", default=True,
+        description="Re-translate the RSL shaders when a light is added, deleted, hidden "
+        "from renders or changes type (moving and recolouring need no re-translation)")
 
 
 def unregister() -> None:
-    del bpy.types.Object.rsl_light
-    del bpy.types.ShaderNodeScript.rsl_bridge
+    for owner, name in ((bpy.types.Scene, "rsl_auto_sync"), (bpy.types.Object, "rsl_light"),
+                        (bpy.types.ShaderNodeScript, "rsl_bridge")):
+        if hasattr(owner, name):
+            delattr(owner, name)
     for cls in reversed(CLASSES):
-        bpy.utils.unregister_class(cls)
+        if cls.is_registered:
+            bpy.utils.unregister_class(cls)

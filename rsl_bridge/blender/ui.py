@@ -3,8 +3,12 @@
 - File > Import > RenderMan Shader (.sl); the Shader Editor's Add menu; drag and drop of
   .sl files onto the 3D Viewport or the Shader Editor (:class:`RSL_FH_import`).
 - Sidebar (N) panels, tab "RSL", in the Shader Editor and the 3D Viewport: import, the
-  active RSL node's source and settings, Reload, Edit Source, Sync Lights, Set Up Scene,
-  and a warning when the scene cannot render Script nodes.
+  active RSL node's source and settings, how its mode treats the world (and exact mode's
+  area-light warning), its parameters grouped (panel_data.py: the shader's, each light's
+  under its light, the wired inputs) with reset-to-default, Reload, Edit Source, Sync
+  Lights, Set Up Scene, and a warning when the scene cannot render Script nodes.
+- Sidebar "RSL Library" panels: a folder of .sl files with thumbnails, failing ones with
+  their first diagnostic, search, Import (browser.py).
 - Light properties: "RSL Light", the light's RSL shader, category, shadows, parameters.
 """
 
@@ -38,6 +42,54 @@ class RSL_FH_import(bpy.types.FileHandler):
         return context.area is not None and context.area.type in {"VIEW_3D", "NODE_EDITOR"}
 
 
+def mode_notes(scene: bpy.types.Scene, mode: str) -> list[str]:
+    """The lines the node's panel shows under its mode: how the world counts, and exact
+    mode's warnings (area lights)."""
+    from .light_map import AMBIENT_RULE
+    from .lights import exact_mode_warnings
+
+    rule = AMBIENT_RULE.get(mode, AMBIENT_RULE["exact"])
+    notes = [rule[0].upper() + rule[1:]]
+    return notes + (exact_mode_warnings(scene) if mode == "exact" else [])
+
+
+def row_text(r: object) -> str:
+    """A parameter's label: its name (or annotated label), RSL type and annotated range."""
+    def num(x: float | None) -> str:
+        return "" if x is None else f"{x:g}"
+
+    low, high = getattr(r, "minimum", None), getattr(r, "maximum", None)
+    span = f", {num(low)}..{num(high)}" if low is not None or high is not None else ""
+    return f"{r.label} ({r.kind}{span})"
+
+
+def draw_parameters(layout: bpy.types.UILayout, material: bpy.types.Material,
+                    node: bpy.types.Node) -> None:
+    """The node's inputs in the groups of panel_data.node_groups, a reset button beside
+    each changed parameter and one for all."""
+    from .panel_data import PARAMETERS, node_groups
+
+    sockets = {s.identifier: s for s in node.inputs}
+    for group in node_groups(material, node):
+        box = layout.box()
+        head = box.row()
+        head.label(text=group.title, icon="LIGHT" if group.light else "PROPERTIES")
+        if group.light:
+            head.label(text=f"from '{group.light}'")
+        if group.title.startswith(PARAMETERS) and any(r.changed for r in group.rows):
+            op = head.operator("rsl_bridge.reset_parameter", text="Reset All", icon="LOOP_BACK")
+            op.material, op.node, op.identifier = material.name, node.name, ""
+        for r in group.rows:
+            row = box.row(align=True)
+            if r.linked:
+                row.label(text=f"{r.label} ({r.kind}): linked")
+                continue
+            row.prop(sockets[r.identifier], "default_value", text=row_text(r))
+            if r.changed and not r.driven:
+                op = row.operator("rsl_bridge.reset_parameter", text="", icon="LOOP_BACK")
+                op.material, op.node, op.identifier = material.name, node.name, r.identifier
+
+
 def draw_rsl_panel(layout: bpy.types.UILayout, context: bpy.types.Context) -> None:
     from .importer import active_rsl_node, setup_scene_needed
 
@@ -55,6 +107,8 @@ def draw_rsl_panel(layout: bpy.types.UILayout, context: bpy.types.Context) -> No
         col.label(text=f"{material.name}: {node.label or node.name}", icon="NODE")
         col.prop(st, "filepath", text="")
         col.prop(st, "mode")
+        for line in mode_notes(context.scene, st.mode):
+            col.label(text=line, icon="ERROR" if line.startswith("area") else "INFO")
         col.prop(st, "shader")
         col.prop(st, "include_dirs")
         col.prop(st, "defines")
@@ -64,6 +118,8 @@ def draw_rsl_panel(layout: bpy.types.UILayout, context: bpy.types.Context) -> No
         op = row.operator("rsl_bridge.reload_shader", text="Reload", icon="FILE_REFRESH")
         op.material, op.node = material.name, node.name
         row.operator("rsl_bridge.edit_source", text="Edit Source", icon="TEXT")
+        draw_parameters(layout, material, node)
+    layout.prop(context.scene, "rsl_auto_sync")
     row = layout.row(align=True)
     row.operator("rsl_bridge.sync_lights", icon="LIGHT")
     row.operator("rsl_bridge.reload_shader", text="Reload All").all = True
@@ -93,6 +149,76 @@ class RSL_PT_view3d_sidebar(bpy.types.Panel):
 
     def draw(self, context: bpy.types.Context) -> None:
         draw_rsl_panel(self.layout, context)
+
+
+class RSL_UL_library(bpy.types.UIList):
+    """The library's entries: thumbnail, name and kind (or the first diagnostic), Import."""
+
+    def draw_item(self, context, layout, data, item, icon, active_data, active_propname,
+                  index=0) -> None:  # noqa: ANN001 (Blender's signature)
+        from .browser import icon_for
+
+        row = layout.row()
+        thumb = icon_for(item)
+        if thumb:
+            row.label(text="", icon_value=thumb)
+        else:
+            row.label(text="", icon="NODE_MATERIAL" if item.ok else "ERROR")
+        col = row.column()
+        col.label(text=f"{item.name} ({item.kind})" if item.ok else item.name)
+        if not item.ok:
+            col.label(text=item.message)
+        sub = row.row()
+        sub.enabled = item.ok
+        sub.operator("rsl_bridge.library_import", text="Import", icon="IMPORT").index = index
+
+    def filter_items(self, context, data, propname):  # noqa: ANN001, ANN201
+        from .browser import visible
+
+        shown = set(visible(data))
+        flags = [self.bitflag_filter_item if i in shown else 0
+                 for i in range(len(getattr(data, propname)))]
+        return flags, []
+
+
+def draw_library(layout: bpy.types.UILayout, context: bpy.types.Context) -> None:
+    lib = context.scene.rsl_library
+    layout.prop(lib, "folder", text="")
+    row = layout.row(align=True)
+    row.operator("rsl_bridge.library_scan", icon="FILE_REFRESH")
+    layout.prop(lib, "search", text="", icon="VIEWZOOM")
+    if lib.status:
+        layout.label(text=lib.status)
+    if 0.0 < lib.progress < 1.0:
+        layout.prop(lib, "progress", slider=True)
+    if len(lib.items):
+        layout.template_list("RSL_UL_library", "", lib, "items", lib, "active", rows=6)
+
+
+class RSL_PT_library_node(bpy.types.Panel):
+    bl_label = "RSL Library"
+    bl_space_type = "NODE_EDITOR"
+    bl_region_type = "UI"
+    bl_category = "RSL"
+    bl_options = {"DEFAULT_CLOSED"}
+
+    @classmethod
+    def poll(cls, context: bpy.types.Context) -> bool:
+        return getattr(context.space_data, "tree_type", "") == "ShaderNodeTree"
+
+    def draw(self, context: bpy.types.Context) -> None:
+        draw_library(self.layout, context)
+
+
+class RSL_PT_library_view3d(bpy.types.Panel):
+    bl_label = "RSL Library"
+    bl_space_type = "VIEW_3D"
+    bl_region_type = "UI"
+    bl_category = "RSL"
+    bl_options = {"DEFAULT_CLOSED"}
+
+    def draw(self, context: bpy.types.Context) -> None:
+        draw_library(self.layout, context)
 
 
 class RSL_UL_light_params(bpy.types.UIList):
@@ -127,11 +253,13 @@ class RSL_PT_light(bpy.types.Panel):
         if len(pg.params):
             layout.template_list("RSL_UL_light_params", "", pg, "params", pg, "active_param",
                                  rows=3)
-        layout.label(text="Add or remove lights, then Sync Lights", icon="INFO")
+        scene = getattr(context, "scene", None) or bpy.context.scene
+        if not getattr(scene, "rsl_auto_sync", False):
+            layout.label(text="Add or remove lights, then Sync Lights", icon="INFO")
 
 
-CLASSES = (RSL_FH_import, RSL_PT_node_sidebar, RSL_PT_view3d_sidebar, RSL_UL_light_params,
-           RSL_PT_light)
+CLASSES = (RSL_FH_import, RSL_PT_node_sidebar, RSL_PT_view3d_sidebar, RSL_UL_library,
+           RSL_PT_library_node, RSL_PT_library_view3d, RSL_UL_light_params, RSL_PT_light)
 MENUS = ((bpy.types.TOPBAR_MT_file_import, menu_import), (bpy.types.NODE_MT_add, menu_node_add))
 
 
@@ -146,4 +274,5 @@ def unregister() -> None:
     for menu, fn in reversed(MENUS):
         menu.remove(fn)
     for cls in reversed(CLASSES):
-        bpy.utils.unregister_class(cls)
+        if cls.is_registered:
+            bpy.utils.unregister_class(cls)
