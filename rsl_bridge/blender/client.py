@@ -11,12 +11,25 @@ does; it reads the EXR back with the PyPI OpenImageIO (fine here: no bpy in this
 The child is ``python -m rsl_bridge.blender.render_worker JOB.json`` run with
 ``sys.executable`` (or ``python=``), this checkout first on PYTHONPATH. A failure raises
 :class:`RenderError` with the worker's message (oslc's errors for a compile failure).
+
+:class:`Worker` is a persistent child (``render_worker --serve``, protocol in
+rsl_bridge.blender.serve) that renders many tasks, for the batch engine::
+
+    with Worker(log_path="w0.log") as w:
+        reply = w.request({"op": "render", ...}, timeout=300)
+
+The child dies with this process (it watches its parent; Linux ``PR_SET_PDEATHSIG``).
+A request that takes longer than ``timeout`` seconds kills the child and raises
+RenderError(kind="timeout"); a child that dies raises RenderError(kind="crash"); the
+next request starts a fresh child.
 """
 
 from __future__ import annotations
 
 import json
 import os
+import selectors
+import signal
 import subprocess
 import sys
 import time
@@ -51,7 +64,119 @@ def _child_env() -> dict[str, str]:
     env = dict(os.environ)
     paths = [str(PROJECT_ROOT)] + [p for p in env.get("PYTHONPATH", "").split(os.pathsep) if p]
     env["PYTHONPATH"] = os.pathsep.join(paths)
+    env["RSL_BRIDGE_PARENT_PID"] = str(os.getpid())
     return env
+
+
+class Worker:
+    """A persistent render child (see the module docstring); not thread-safe: one
+    thread talks to one Worker."""
+
+    def __init__(self, python: str | None = None, log_path: str | Path | None = None,
+                 start_timeout: float = 120.0) -> None:
+        self.python = python or sys.executable
+        self.log_path = Path(log_path) if log_path else None
+        self.start_timeout = start_timeout
+        self.proc: subprocess.Popen[bytes] | None = None
+        self.tasks = 0
+        self._buffer = b""
+
+    @property
+    def pid(self) -> int | None:
+        return self.proc.pid if self.proc is not None else None
+
+    def start(self) -> None:
+        """Start the child (when none runs) and wait for its ready line."""
+        if self.proc is not None and self.proc.poll() is None:
+            return
+        log = open(self.log_path, "ab") if self.log_path else subprocess.DEVNULL  # noqa: SIM115
+        try:
+            self.proc = subprocess.Popen(
+                [self.python, "-m", "rsl_bridge.blender.render_worker", "--serve"],
+                stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=log, env=_child_env())
+        finally:
+            if log is not subprocess.DEVNULL:
+                log.close()
+        self._buffer, self.tasks = b"", 0
+        ready = self._read_line(self.start_timeout)
+        if not ready.get("ready"):
+            self.kill()
+            raise RenderError(f"the render worker did not start: {ready}", "crash")
+
+    def request(self, req: dict[str, Any], timeout: float = 300.0) -> dict[str, Any]:
+        """Send one request and return the reply (RenderError on timeout or crash)."""
+        self.start()
+        assert self.proc is not None and self.proc.stdin is not None
+        try:
+            self.proc.stdin.write((json.dumps(req) + "\n").encode("utf-8"))
+            self.proc.stdin.flush()
+        except OSError:
+            self.kill()
+            raise RenderError(f"the render worker died{self._log_tail()}", "crash") from None
+        self.tasks += 1
+        return self._read_line(timeout)
+
+    def _read_line(self, timeout: float) -> dict[str, Any]:
+        assert self.proc is not None and self.proc.stdout is not None
+        fd = self.proc.stdout.fileno()
+        deadline = time.monotonic() + timeout
+        with selectors.DefaultSelector() as sel:
+            sel.register(fd, selectors.EVENT_READ)
+            while b"\n" not in self._buffer:
+                left = deadline - time.monotonic()
+                if left <= 0 or not sel.select(left):
+                    self.kill()
+                    raise RenderError(f"the render did not finish in {timeout:g} s "
+                                      "(the worker was stopped)", "timeout")
+                chunk = os.read(fd, 65536)
+                if not chunk:
+                    code = self.kill()
+                    raise RenderError(f"the render worker died (exit {code})"
+                                      f"{self._log_tail()}", "crash")
+                self._buffer += chunk
+        line, _, self._buffer = self._buffer.partition(b"\n")
+        try:
+            return json.loads(line)
+        except ValueError:
+            self.kill()
+            raise RenderError(f"the render worker sent {line[:200]!r}", "crash") from None
+
+    def _log_tail(self) -> str:
+        if self.log_path is None or not self.log_path.is_file():
+            return ""
+        tail = self.log_path.read_bytes()[-1500:].decode("utf-8", "replace").strip()
+        return f":\n{tail}" if tail else ""
+
+    def kill(self) -> int | None:
+        """SIGKILL the child (when it runs) and reap it; returns its exit status."""
+        if self.proc is None:
+            return None
+        proc, self.proc = self.proc, None
+        if proc.poll() is None:
+            proc.send_signal(signal.SIGKILL)
+        code = proc.wait()
+        for stream in (proc.stdin, proc.stdout):
+            if stream is not None:
+                stream.close()
+        return code
+
+    def close(self, timeout: float = 10.0) -> None:
+        """Ask the child to quit (its stdin ends) and reap it; kill it if it lingers."""
+        if self.proc is None:
+            return
+        try:
+            assert self.proc.stdin is not None
+            self.proc.stdin.close()
+            self.proc.wait(timeout)
+        except (OSError, subprocess.TimeoutExpired):
+            pass
+        self.kill()
+
+    def __enter__(self) -> Worker:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
 
 
 def run_worker(job: dict[str, Any], out_dir: Path, python: str | None = None,

@@ -19,6 +19,15 @@ The result JSON: ``{"ok": true, "exr", "png", "width", "height", "passes": [name
 "seconds" (render), "compile_seconds", "setup_seconds", "total_seconds"}`` or ``{"ok":
 false, "error": message, "kind": "compile" | "job" | "render"}``. Exit status 0 on
 success, 1 when the shader does not compile or the render fails, 2 for a bad job.
+
+Persistent mode (``rsl_bridge.blender.client.Worker``, the batch engine)::
+
+    python -m rsl_bridge.blender.render_worker --serve
+
+renders many tasks in one process (see :mod:`rsl_bridge.blender.serve`): one JSON request
+per line on stdin, one JSON reply per line on the original stdout (Blender's own output
+goes to stderr). It dies with its parent (Linux ``PR_SET_PDEATHSIG`` and a watch of the
+parent id) and ends at the end of its stdin.
 """
 
 from __future__ import annotations
@@ -94,8 +103,12 @@ def run_job(job: dict[str, Any]) -> dict[str, Any]:
 
 
 def main(argv: list[str]) -> int:
+    if argv == ["--serve"]:
+        from .serve import serve
+
+        return serve()
     if len(argv) != 1:
-        print("usage: python -m rsl_bridge.blender.render_worker JOB.json", file=sys.stderr)
+        print("usage: python -m rsl_bridge.blender.render_worker JOB.json | --serve", file=sys.stderr)
         return EXIT_BAD_JOB
     job: dict[str, Any] = {}
     try:
