@@ -1,39 +1,98 @@
 """``rsl-bridge render`` and ``rsl-bridge batch``: headless Cycles renders of shaders.
 
     rsl-bridge render FILE.sl [--scene NAME|FILE.blend] [--mode exact|physical] [--spp N]
-                      [--size N] [--lights RIG.toml] [-I DIR] [-D NAME[=VAL]] -o OUT.png|OUT.exr
-    rsl-bridge batch FILE.sl... [--scene ...] [--mode ...] [--spp N] [--size N] -o DIR
+                      [--size N] [--lights RIG.toml] [--timeout S] [-I DIR] [-D NAME[=VAL]]
+                      -o OUT.png|OUT.exr
+    rsl-bridge batch (JOB.toml | FILE.sl|DIR|GLOB ...) [--scene S]... [--mode M]...
+                     [--spp N[,N]] [--size N[,N]] [--frames 1-48] [--lights RIG.toml]...
+                     [--jobs N] [--timeout S] [--resume] [--dask ADDRESS] [-o DIR]
 
-The shader is translated here (no bpy in this process) and rendered by a child bpy
-process (``rsl_bridge.blender.client``). ``batch`` renders each file to DIR/<name>.png,
-shows its progress, carries on past a shader that fails, and exits 1 if any failed.
-Exit codes: 0 success, 1 errors in a shader or a failed render, 2 usage or I/O errors.
+``render`` translates here (no bpy in this process) and renders in a child bpy process
+(``rsl_bridge.blender.client``). ``batch`` runs a job (rsl_bridge.batch: a job file, the
+same keys as flags, flags over the file's values) on persistent workers or Dask.
+Exit codes: 0 success, 1 errors in a shader or a failed render (batch: any task failed),
+2 usage or I/O errors (a size or sample count that is not a positive number included).
 """
 
 from __future__ import annotations
 
+import argparse
 import shutil
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 from .diagnostics import Diagnostic
 
 
+def positive_int(text: str) -> int:
+    """An argparse type: a whole number of at least 1."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"'{text}' is not a whole number") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{value} is not a positive number (at least 1)")
+    return value
+
+
+def positive_ints(text: str) -> list[int]:
+    """An argparse type: ``N`` or ``N,M,...``, each at least 1."""
+    return [positive_int(part.strip()) for part in text.split(",")]
+
+
+def positive_seconds(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"'{text}' is not a number of seconds") from None
+    if not value > 0:
+        raise argparse.ArgumentTypeError(f"{text} is not a positive number of seconds")
+    return value
+
+
 def add_arguments(p) -> None:
+    if p.prog.split()[-1] == "batch":
+        _batch_arguments(p)
+        return
     p.add_argument("files", nargs="+", metavar="FILE.sl")
     p.add_argument("--scene", default="sphere", help="plane, patch, sphere, lights, displace "
                    "or a .blend file (default sphere)")
     p.add_argument("--mode", choices=("exact", "physical"), default="exact")
-    p.add_argument("--spp", type=int, default=None,
+    p.add_argument("--spp", type=positive_int, default=None,
                    help="samples per pixel (default: 1 exact, 32 physical)")
-    p.add_argument("--size", type=int, default=256, help="image size in pixels (256)")
+    p.add_argument("--size", type=positive_int, default=256,
+                   help="image size in pixels (256)")
     p.add_argument("--lights", metavar="RIG.toml", help="the light rig (default: built-in)")
+    p.add_argument("--timeout", type=positive_seconds, default=300.0,
+                   help="stop a render after this many seconds (300)")
     p.add_argument("-I", dest="include", action="append", default=[], metavar="DIR")
     p.add_argument("-D", dest="define", action="append", default=[], metavar="NAME[=VAL]")
-    p.add_argument("-o", dest="out", required=True,
-                   help="render: the image (.png or .exr); batch: a folder")
+    p.add_argument("-o", dest="out", required=True, help="the image (.png or .exr)")
+
+
+def _batch_arguments(p) -> None:
+    p.add_argument("files", nargs="+", metavar="JOB.toml|FILE.sl|DIR|GLOB",
+                   help="a job file, or shaders: files, folders (every .sl below), globs")
+    p.add_argument("--scene", action="append", metavar="NAME|FILE.blend",
+                   help="a built-in scene or a .blend (repeat for several; default sphere)")
+    p.add_argument("--mode", action="append", choices=("exact", "physical"),
+                   help="repeat for several (default exact)")
+    p.add_argument("--spp", type=positive_ints, metavar="N[,N]",
+                   help="samples per pixel (default: 1 exact, 32 physical)")
+    p.add_argument("--size", type=positive_ints, metavar="N[,N]",
+                   help="image sizes in pixels (default 256)")
+    p.add_argument("--frames", metavar="1-48", help="frames: 1-48, 1-48x4, 1,13,25 (RSL "
+                   "time = frame / fps: see docs/batch.md)")
+    p.add_argument("--lights", action="append", metavar="RIG.toml", help="light rig(s)")
+    p.add_argument("--jobs", type=positive_int, help="local worker processes (default 1)")
+    p.add_argument("--timeout", type=positive_seconds, help="seconds per render (300)")
+    p.add_argument("--resume", action="store_true",
+                   help="keep the finished tasks of an interrupted run in the folder")
+    p.add_argument("--dask", metavar="ADDRESS", help="run on this Dask scheduler")
+    p.add_argument("-I", dest="include", action="append", default=[], metavar="DIR")
+    p.add_argument("-D", dest="define", action="append", default=[], metavar="NAME[=VAL]")
+    p.add_argument("-o", dest="out", metavar="DIR", help="the output folder")
 
 
 def _err(message: str) -> None:
@@ -63,7 +122,8 @@ def render_one(path: str, args, target: Path) -> int:
     with tempfile.TemporaryDirectory(prefix="rsl_bridge_render_") as tmp:
         try:
             result = render_subprocess(tr.osl, args.scene, tr.rig, resolution=args.size,
-                                       samples=spp, out_dir=tmp, passes=False)
+                                       samples=spp, out_dir=tmp, passes=False,
+                                       timeout=args.timeout)
         except RenderError as exc:
             _err(f"the render of {path} failed: {exc}")
             return 1
@@ -95,25 +155,57 @@ def _check_scene(scene: str) -> bool:
 
 
 def run(args) -> int:
+    if args.command == "batch":
+        return run_batch(args)
     if not _check_scene(args.scene):
         return 2
-    if args.command == "render":
-        if len(args.files) != 1:
-            _err("render takes one shader; use 'rsl-bridge batch' for several")
-            return 2
-        out = Path(args.out)
-        if out.suffix.lower() not in (".png", ".exr"):
-            _err(f"'{out}': the output must end in .png or .exr")
-            return 2
-        return render_one(args.files[0], args, out)
-    folder = Path(args.out)
-    worst = 0
-    start = time.perf_counter()
-    for n, path in enumerate(args.files, 1):
-        print(f"[{n}/{len(args.files)}] {path}", file=sys.stderr, flush=True)
-        code = render_one(path, args, folder / (Path(path).stem + ".png"))
-        worst = max(worst, code)
-    failed = "" if worst == 0 else " (some failed: see above)"
-    print(f"{len(args.files)} shader(s) in {time.perf_counter() - start:.0f} s{failed}",
-          file=sys.stderr)
-    return worst
+    if len(args.files) != 1:
+        _err("render takes one shader; use 'rsl-bridge batch' for several")
+        return 2
+    out = Path(args.out)
+    if out.suffix.lower() not in (".png", ".exr"):
+        _err(f"'{out}': the output must end in .png or .exr")
+        return 2
+    return render_one(args.files[0], args, out)
+
+
+def batch_table(args) -> dict:
+    """The job table of ``rsl-bridge batch``'s arguments: a job file's, flags over it."""
+    from .batch.job import JobError, read_toml
+
+    if len(args.files) == 1 and args.files[0].endswith(".toml"):
+        raw = read_toml(args.files[0])
+    elif any(f.endswith(".toml") for f in args.files):
+        raise JobError("a job file (.toml) must be the only argument before the flags")
+    else:
+        raw = {"shaders": list(args.files), "root": Path.cwd()}
+    flags = {"scenes": args.scene, "modes": args.mode, "spp": args.spp, "sizes": args.size,
+             "frames": args.frames, "rigs": args.lights, "jobs": args.jobs,
+             "timeout": args.timeout, "dask": args.dask}
+    raw.update({k: v for k, v in flags.items() if v is not None})
+    if args.lights:
+        raw["rigs"] = [str(Path(r).resolve()) for r in args.lights]
+    if args.include:
+        raw["include"] = [str(Path(d).resolve()) for d in args.include]
+    if args.define:
+        raw["defines"] = dict((d.split("=", 1) + ["1"])[:2] for d in args.define)
+    if args.out:
+        raw["output"] = str(Path(args.out).resolve())
+    elif "output" not in raw:
+        raise JobError("batch needs an output folder: -o DIR (or output = \"DIR\" in the job)")
+    if args.scene:
+        raw["scenes"] = [s if not s.endswith(".blend") else str(Path(s).resolve())
+                         for s in args.scene]
+    return raw
+
+
+def run_batch(args) -> int:
+    from .batch.job import JobError, make_job
+    from .batch.run import run_job
+
+    try:
+        job = make_job(batch_table(args))
+    except JobError as exc:
+        _err(str(exc))
+        return 2
+    return run_job(job, resume=args.resume)

@@ -38,7 +38,22 @@ def test_batch_goes_on_past_a_broken_shader(tmp_path: Path, capsys) -> None:
     err = capsys.readouterr().err
     assert code == 1
     assert "[1/3]" in err and "[3/3]" in err and "error[E2005]" in err
-    assert sorted(p.name for p in tmp_path.glob("*.png")) == ["lines.png", "plastic.png"]
+    assert sorted(p.name for p in (tmp_path / "images").glob("*.png")) == ["lines.png",
+                                                                          "plastic.png"]
+
+
+def test_sizes_and_sample_counts_must_be_positive(tmp_path: Path, capsys) -> None:
+    shader = str(SEED / "ramp.sl")
+    for command in ("render", "batch"):
+        out = str(tmp_path / ("x.png" if command == "render" else "dir"))
+        for flag, value in (("--size", "0"), ("--size", "-4"), ("--spp", "-3"),
+                            ("--spp", "0"), ("--size", "ten"), ("--timeout", "0")):
+            assert rsl_bridge_main([command, shader, flag, value, "-o", out]) == 2
+            assert "error[E0003]" in capsys.readouterr().err
+    assert rsl_bridge_main(["batch", shader, "--jobs", "0", "-o", str(tmp_path)]) == 2
+    assert rsl_bridge_main(["batch", shader, "--frames", "9-2", "-o", str(tmp_path)]) == 2
+    assert "empty range" in capsys.readouterr().err
+    assert not list(tmp_path.rglob("*.png"))
 
 
 def test_usage_and_io_errors_exit_2(tmp_path: Path, capsys) -> None:

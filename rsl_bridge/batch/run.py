@@ -1,0 +1,293 @@
+"""Running a batch job: translation (cached), persistent local workers or Dask, progress,
+resume, and the final report.
+
+Contract:
+
+- :func:`run_job` renders every task of a :class:`~rsl_bridge.batch.job.Job` and returns
+  the exit code: 0 when every task rendered, 1 when any failed, 2 when the output folder
+  cannot be written. One failing task never stops the others.
+- Tasks are grouped by (shader, mode, rig, scene); the main thread translates each group
+  once (rsl_bridge.batch.cache, by content) and queues it; ``jobs`` threads each drive
+  one persistent bpy worker (rsl_bridge.blender.client.Worker), which keeps the scene
+  and the compiled shader across a group's sizes, sample counts and frames. A worker is
+  replaced after :data:`TASKS_PER_WORKER` tasks (a guard against leaks in Blender).
+- Failures are recorded with their stage: ``translate`` (the diagnostics), ``compile``
+  (Cycles' OSL compiler rejected the OSL), ``render``, ``timeout`` (the render ran past
+  ``timeout`` seconds: the worker is stopped and replaced) and ``crash`` (the worker
+  died: the task is tried once more on a fresh worker first).
+- ``resume``: a task whose record says done, whose image exists and whose translation key
+  is the current one (the shader, its includes and options did not change) is skipped
+  and counted as done; everything else runs (temporaries of the killed run are removed
+  first). Without ``resume`` every task runs again.
+- Progress goes to stderr, one line per finished task: ``[n/N]``, the task, its time,
+  done/failed/left and an estimate of the time left; at the end a summary table on
+  stdout, and results.json, results.csv and contact_sheet.png (rsl_bridge.batch.report).
+"""
+
+from __future__ import annotations
+
+import queue
+import sys
+import threading
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from . import store
+from .cache import Translated, translate_cached
+from .frametime import with_frame_time
+from .job import Job, Task, tasks
+
+#: A local worker process is replaced after this many tasks.
+TASKS_PER_WORKER = 200
+
+
+@dataclass
+class Progress:
+    """Counts and times of a running batch; prints one line per finished task."""
+
+    total: int
+    jobs: int = 1
+    done: int = 0
+    failed: int = 0
+    seconds: list[float] = field(default_factory=list)
+    start: float = field(default_factory=time.perf_counter)
+    lock: threading.Lock = field(default_factory=threading.Lock)
+    shown: set[str] = field(default_factory=set)  # shaders whose diagnostics were printed
+
+    def finish(self, task: Task, record: dict[str, Any], skipped: bool = False) -> None:
+        with self.lock:
+            ok = record.get("status") == "done"
+            self.done += ok
+            self.failed += not ok
+            took = record.get("task_seconds")
+            if not skipped and isinstance(took, float):
+                self.seconds.append(took)
+            n = self.done + self.failed
+            left = self.total - n
+            what = "kept" if skipped else ("done" if ok else f"FAILED ({record.get('stage')})")
+            timing = f" {took:.2f} s" if isinstance(took, float) and not skipped else ""
+            line = (f"[{n}/{self.total}] {what} {task.rel} ({_axes(task)}){timing} | "
+                    f"done {self.done}, failed {self.failed}, left {left}{self._eta(left)}")
+            print(line, file=sys.stderr, flush=True)
+            if not ok and record.get("diagnostics"):
+                if record["shader"] + record["mode"] not in self.shown:
+                    self.shown.add(record["shader"] + record["mode"])
+                    print(record["diagnostics"], file=sys.stderr, flush=True)
+            elif not ok:
+                print(f"  {record.get('error', '')}".rstrip()[:2000], file=sys.stderr, flush=True)
+
+    def _eta(self, left: int) -> str:
+        if not self.seconds or not left:
+            return ""
+        elapsed = time.perf_counter() - self.start
+        rate = len(self.seconds) / max(elapsed, 1e-9)  # tasks per second, all workers
+        return f" | about {left / rate:.0f} s left"
+
+
+def _axes(task: Task) -> str:
+    frame = f", frame {task.frame}" if task.frame is not None else ""
+    return f"{Path(task.scene).stem}, {task.mode}, {task.size}px, {task.spp} spp{frame}"
+
+
+# --- records ---------------------------------------------------------------------------------
+
+
+def base_record(task: Task, tr: Translated) -> dict[str, Any]:
+    """What a task's record holds before it renders."""
+    return {
+        "id": task.id, "shader": str(task.shader), "rel": task.rel, "scene": task.scene,
+        "mode": task.mode, "rig": str(task.rig) if task.rig else None, "size": task.size,
+        "spp": task.spp, "frame": task.frame, "image": task.image,
+        "translation_key": tr.key, "translate_seconds": round(tr.seconds, 4),
+        "translation_cached": tr.cached, "codes": tr.codes,
+    }
+
+
+def failed_record(task: Task, tr: Translated, stage: str, error: str) -> dict[str, Any]:
+    rec = base_record(task, tr)
+    rec.update(status="failed", stage=stage, error=error)
+    if stage == "translate":
+        rec["diagnostics"] = tr.diagnostics
+    return rec
+
+
+def record_path(out: Path, task: Task) -> Path:
+    return out / "records" / f"{task.id}.json"
+
+
+def kept_record(out: Path, task: Task, tr: Translated) -> dict[str, Any] | None:
+    """The record of a task finished by an earlier run (see ``resume``), else None."""
+    rec = store.read_record(record_path(out, task))
+    if store.finished(rec, out / task.image) and rec and rec.get("translation_key") == tr.key:
+        return rec
+    return None
+
+
+def render_request(out: Path, task: Task, tr: Translated) -> dict[str, Any]:
+    """The worker request of ``task`` (rsl_bridge.blender.serve), committing to ``out``."""
+    image = out / task.image
+    osl = with_frame_time(tr.osl or "") if task.frame is not None else tr.osl
+    return {
+        "op": "render", "osl_text": osl, "scene": task.scene, "rig": tr.rig_toml,
+        "resolution": task.size, "samples": task.spp, "frame": task.frame,
+        "png": str(image), "png_tmp": str(store.temporary_beside(image)),
+        "record": base_record(task, tr), "record_path": str(record_path(out, task)),
+        "events": str(out / "events.jsonl"),
+    }
+
+
+# --- the local engine ------------------------------------------------------------------------
+
+
+Group = tuple[list[Task], Translated]
+
+
+def _worker_loop(slot: int, work: queue.Queue[Group | None], job: Job,
+                 progress: Progress, records: dict[str, dict[str, Any]],
+                 stop: threading.Event) -> None:
+    from ..blender.client import Worker
+
+    worker = Worker(log_path=job.output / "logs" / f"worker-{slot}.log")
+    try:
+        while not stop.is_set():
+            item = work.get()
+            if item is None:
+                return
+            group, tr = item
+            for task in group:
+                if stop.is_set():
+                    return
+                if worker.tasks >= TASKS_PER_WORKER:
+                    worker.close()
+                rec = render_local(worker, job, task, tr)
+                records[task.id] = rec
+                progress.finish(task, rec)
+    finally:
+        worker.close()
+
+
+def render_local(worker: Any, job: Job, task: Task, tr: Translated) -> dict[str, Any]:
+    """Render ``task`` on a local Worker; returns its record (failures recorded too)."""
+    from ..blender.client import RenderError
+
+    start = time.perf_counter()
+    req = render_request(job.output, task, tr)
+    for attempt in (1, 2):
+        try:
+            reply = worker.request(req, job.timeout)
+        except RenderError as exc:
+            if exc.kind == "crash" and attempt == 1:
+                continue  # the worker died under this task: once more on a fresh one
+            rec = failed_record(task, tr, exc.kind, str(exc))
+            break
+        if reply.get("ok"):
+            rec = store.read_record(req["record_path"]) or {}
+            rec["task_seconds"] = time.perf_counter() - start
+            return rec
+        rec = failed_record(task, tr, reply.get("kind", "render"), reply.get("error", ""))
+        break
+    store.write_json_atomically(req["record_path"], rec)
+    rec["task_seconds"] = time.perf_counter() - start
+    return rec
+
+
+def groups_of(all_tasks: list[Task]) -> list[list[Task]]:
+    """Tasks grouped by (shader, mode, rig, scene), in the tasks' order."""
+    out: dict[tuple[str, str, str, str], list[Task]] = {}
+    for task in all_tasks:
+        out.setdefault(task.group, []).append(task)
+    return list(out.values())
+
+
+def translate_groups(job: Job, all_tasks: list[Task], resume: bool, progress: Progress,
+                     records: dict[str, dict[str, Any]]):
+    """Yield (tasks to render, translation) per group; failed translations and tasks kept
+    from an earlier run are recorded and reported here."""
+    cache_dir = job.output / ".cache" / "translate"
+    for group in groups_of(all_tasks):
+        first = group[0]
+        tr = translate_cached(first.shader, first.mode, job.defines, job.include,
+                              first.rig, cache_dir)
+        todo = []
+        for task in group:
+            kept = kept_record(job.output, task, tr) if resume else None
+            if kept is not None:
+                records[task.id] = kept
+                progress.finish(task, kept, skipped=True)
+            elif not tr.ok:
+                rec = failed_record(task, tr, "translate", "the shader did not translate")
+                store.write_json_atomically(record_path(job.output, task), rec)
+                records[task.id] = rec
+                progress.finish(task, rec)
+            else:
+                todo.append(task)
+        if todo:
+            yield todo, tr
+
+
+def run_local(job: Job, all_tasks: list[Task], resume: bool, progress: Progress,
+              records: dict[str, dict[str, Any]]) -> None:
+    """Render with ``job.jobs`` persistent local workers (see the module docstring)."""
+    work: queue.Queue[Group | None] = queue.Queue()
+    stop = threading.Event()
+    threads = [threading.Thread(target=_worker_loop, name=f"batch-worker-{i}", daemon=True,
+                                args=(i, work, job, progress, records, stop))
+               for i in range(job.jobs)]
+    for t in threads:
+        t.start()
+    try:
+        for item in translate_groups(job, all_tasks, resume, progress, records):
+            work.put(item)
+        for _ in threads:
+            work.put(None)
+        for t in threads:
+            while t.is_alive():
+                t.join(0.2)
+    except BaseException:
+        stop.set()
+        raise
+
+
+# --- the whole job ---------------------------------------------------------------------------
+
+
+def prepare_output(job: Job) -> str | None:
+    """Create the output folder and remove a killed run's temporaries; an error message
+    when it cannot be written."""
+    try:
+        (job.output / "records").mkdir(parents=True, exist_ok=True)
+        (job.output / "logs").mkdir(exist_ok=True)
+        probe = job.output / f".probe{store.TMP_MARK}"
+        probe.write_bytes(b"")
+        probe.unlink()
+    except OSError as exc:
+        return f"cannot write the output folder '{job.output}': {exc.strerror or exc}"
+    store.sweep_temporaries(job.output)
+    return None
+
+
+def run_job(job: Job, resume: bool = False) -> int:
+    """Run ``job`` (see the module docstring); returns the exit code."""
+    from .report import write_report
+
+    problem = prepare_output(job)
+    if problem:
+        print(f"rsl-bridge: error: {problem}", file=sys.stderr)
+        return 2
+    all_tasks = tasks(job)
+    progress = Progress(len(all_tasks), job.jobs)
+    records: dict[str, dict[str, Any]] = {}
+    print(f"batch: {len(all_tasks)} task(s) of {len(job.shaders)} shader(s) -> {job.output}"
+          f" ({'Dask ' + job.dask if job.dask else f'{job.jobs} worker(s)'})",
+          file=sys.stderr, flush=True)
+    if job.dask:
+        from .dask_engine import run_dask
+
+        run_dask(job, all_tasks, resume, progress, records)
+    else:
+        run_local(job, all_tasks, resume, progress, records)
+    ordered = [records[t.id] for t in all_tasks if t.id in records]
+    write_report(job, ordered, time.perf_counter() - progress.start)
+    return 1 if progress.failed or len(ordered) < len(all_tasks) else 0
