@@ -194,11 +194,12 @@ def render_local(worker: Any, job: Job, task: Task, tr: Translated) -> dict[str,
 
 
 def groups_of(all_tasks: list[Task]) -> list[list[Task]]:
-    """Tasks grouped by (shader, mode, rig, scene), in the tasks' order."""
+    """Tasks grouped by (shader, mode, rig, scene), the groups of one scene and rig
+    together (a worker then keeps its scene), else in the tasks' order."""
     out: dict[tuple[str, str, str, str], list[Task]] = {}
     for task in all_tasks:
         out.setdefault(task.group, []).append(task)
-    return list(out.values())
+    return sorted(out.values(), key=lambda g: (g[0].scene, str(g[0].rig or "")))
 
 
 def translate_groups(job: Job, all_tasks: list[Task], resume: bool, progress: Progress,
@@ -206,10 +207,14 @@ def translate_groups(job: Job, all_tasks: list[Task], resume: bool, progress: Pr
     """Yield (tasks to render, translation) per group; failed translations and tasks kept
     from an earlier run are recorded and reported here."""
     cache_dir = job.output / ".cache" / "translate"
+    seen: dict[tuple[str, str, str], Translated] = {}
     for group in groups_of(all_tasks):
         first = group[0]
-        tr = translate_cached(first.shader, first.mode, job.defines, job.include,
-                              first.rig, cache_dir)
+        key = first.group[:3]
+        if key not in seen:
+            seen[key] = translate_cached(first.shader, first.mode, job.defines, job.include,
+                                         first.rig, cache_dir)
+        tr = seen[key]
         todo = []
         for task in group:
             kept = kept_record(job.output, task, tr) if resume else None

@@ -103,6 +103,9 @@ class Session:
         self.scene = open_scene(scene, rig)
         self.obj = shaded_object(self.scene)
         self.originals = [slot.material for slot in self.obj.material_slots]
+        for material in self.originals:  # unused while a task's material is on: keep them
+            if material is not None:
+                material.use_fake_user = True
         self.key = key
         return False
 
@@ -118,6 +121,7 @@ class Session:
             return (*self.materials[digest], True)
         self.count += 1
         material, node = make_script_material(f"RSL {self.count}", osl_text, kind)
+        material.use_fake_user = True  # kept by the cache, not by the purge below
         self.materials[digest] = (material, node)
         while len(self.materials) > MATERIAL_CACHE:
             _, (old, old_node) = self.materials.popitem(last=False)
