@@ -14,6 +14,7 @@ Job file (every key optional but ``shaders``; paths relative to the file's folde
     include = ["include/"]           # -I folders
     defines = {QUALITY = "2"}        # -D macros
     output = "out/"                  # the job's output folder
+    exr = false                      # also keep each render's float EXR (all passes)
     jobs = 2                         # local worker processes
     timeout = 300                    # seconds per render
     dask = "tcp://host:8786"         # run on this Dask scheduler instead
@@ -46,7 +47,7 @@ from ..scenes import SCENE_NAMES
 
 MODES = ("exact", "physical")
 _KEYS = {"shaders", "scenes", "modes", "spp", "sizes", "frames", "rigs", "include",
-         "defines", "output", "jobs", "timeout", "dask"}
+         "defines", "output", "exr", "jobs", "timeout", "dask"}
 
 
 class JobError(ValueError):
@@ -67,6 +68,7 @@ class Job:
     include: list[Path] = field(default_factory=list)
     defines: dict[str, str] = field(default_factory=dict)
     output: Path = Path("batch_out")
+    exr: bool = False
     jobs: int = 1
     timeout: float = 300.0
     dask: str | None = None
@@ -181,6 +183,9 @@ def make_job(raw: dict[str, Any]) -> Job:
         raise JobError("defines: expected a table NAME = VALUE")
     job.defines = {str(k): str(v) for k, v in defines.items()}
     job.output = root / str(raw.get("output", "batch_out"))
+    if not isinstance(raw.get("exr", False), bool):
+        raise JobError("exr: expected true or false")
+    job.exr = bool(raw.get("exr", False))
     job.jobs = _positive(_as_list(raw.get("jobs", 1), "jobs", int), "jobs")[0]
     timeout = raw.get("timeout", 300.0)
     if not isinstance(timeout, int | float) or isinstance(timeout, bool) or timeout <= 0:

@@ -125,17 +125,23 @@ def kept_record(out: Path, task: Task, tr: Translated) -> dict[str, Any] | None:
     return None
 
 
-def render_request(out: Path, task: Task, tr: Translated) -> dict[str, Any]:
+def render_request(out: Path, task: Task, tr: Translated, exr: bool = False
+                   ) -> dict[str, Any]:
     """The worker request of ``task`` (rsl_bridge.blender.serve), committing to ``out``."""
     image = out / task.image
     osl = with_frame_time(tr.osl or "") if task.frame is not None else tr.osl
-    return {
+    req = {
         "op": "render", "osl_text": osl, "scene": task.scene, "rig": tr.rig_toml,
         "resolution": task.size, "samples": task.spp, "frame": task.frame,
         "png": str(image), "png_tmp": str(store.temporary_beside(image)),
         "record": base_record(task, tr), "record_path": str(record_path(out, task)),
         "events": str(out / "events.jsonl"),
     }
+    if exr:
+        final = image.with_suffix(".exr")
+        req.update(exr=str(final), exr_tmp=str(store.temporary_beside(final)))
+        req["record"]["exr"] = task.image[:-4] + ".exr"
+    return req
 
 
 # --- the local engine ------------------------------------------------------------------------
@@ -173,7 +179,7 @@ def render_local(worker: Any, job: Job, task: Task, tr: Translated) -> dict[str,
     from ..blender.client import RenderError
 
     start = time.perf_counter()
-    req = render_request(job.output, task, tr)
+    req = render_request(job.output, task, tr, job.exr)
     for attempt in (1, 2):
         try:
             reply = worker.request(req, job.timeout)

@@ -88,8 +88,12 @@ def read_record(path: str | Path) -> dict[str, Any] | None:
 
 
 def finished(record: dict[str, Any] | None, image: str | Path) -> bool:
-    """Whether a task is finished: its record says done and its image is in place."""
-    return bool(record) and record.get("status") == "done" and Path(image).is_file()
+    """Whether a task is finished: its record says done and its image (and the EXR the
+    record names, relative to the image's folder) are in place."""
+    if not record or record.get("status") != "done" or not Path(image).is_file():
+        return False
+    exr = record.get("exr")
+    return not exr or (Path(image).parent / Path(exr).name).is_file()
 
 
 def sweep_temporaries(folder: str | Path) -> int:

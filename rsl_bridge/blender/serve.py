@@ -14,9 +14,10 @@ reply is ``{"ready": true, "pid": PID}``. Requests::
      "png": "/abs/a.png", "record": {...}, "record_path": "/abs/r.json", "events": "..."}
     {"op": "quit"}
 
-A render writes the 8-bit sRGB PNG of Combined (RGB) to ``png_tmp``; with ``record_path``
-it then commits (:func:`rsl_bridge.batch.store.commit`: the record with the render's
-fields added, then ``png_tmp`` renamed to ``png``). The reply is ``{"ok": true, "seconds"
+A render writes the 8-bit sRGB PNG of Combined (RGB) to ``png_tmp`` (and, with
+``exr_tmp``, the float multilayer EXR there); with ``record_path`` it then commits
+(:func:`rsl_bridge.batch.store.commit`: the record with the render's fields added, then
+``exr_tmp`` renamed to ``exr``, then ``png_tmp`` to ``png``). The reply is ``{"ok": true, "seconds"
 (Cycles' render), "compile_seconds", "setup_seconds", "total_seconds", "mean",
 "reused_scene", "reused_material", "rss_mb"}`` or ``{"ok": false, "kind": "compile" |
 "job" | "render", "error"}``.
@@ -187,7 +188,12 @@ def render_task(session: Session, req: dict[str, Any]) -> dict[str, Any]:
     scenes.render(exr, session.scene)
     seconds = time.perf_counter() - t0
     rgb = scenes.read_passes(exr)["Combined"][..., :3]
-    exr.unlink(missing_ok=True)
+    files = {str(png_tmp): str(req.get("png"))}
+    if req.get("exr_tmp"):
+        os.replace(exr, req["exr_tmp"])
+        files[str(req["exr_tmp"])] = str(req["exr"])
+    else:
+        exr.unlink(missing_ok=True)
     save_png(png_tmp, rgb)
     result = {"ok": True, "seconds": seconds, "setup_seconds": setup,
               "mean": float(np.mean(rgb)), "width": int(rgb.shape[1]),
@@ -197,7 +203,7 @@ def render_task(session: Session, req: dict[str, Any]) -> dict[str, Any]:
         from ..batch.store import commit
 
         record = dict(req.get("record") or {}, status="done", **_render_fields(result))
-        commit(record, req["record_path"], {str(png_tmp): str(req["png"])}, req.get("events"))
+        commit(record, req["record_path"], files, req.get("events"))
     result["rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     return result
 
