@@ -11,13 +11,18 @@ settings (``--samples`` and ``--resolution`` override them) to an 8-bit PNG.
 
 Options: --blend FILE  --mode exact|physical  -I DIR  -D NAME[=VALUE]  --shader NAME
          --object NAME (repeatable)  --samples N  --resolution N (square)
+A displacement shader's material gets a grey diffuse surface (alone it renders black).
+The PNG is rendered to a temporary name beside OUT.png and renamed into place; a render
+whose pixels are all one colour gets a warning.
 Exit status: 0 rendered, 1 the shader did not translate/compile or the render failed,
-2 usage or I/O error (a missing file). Messages go to stderr, the output path to stdout.
+2 usage or I/O error (a missing file, an output that cannot be written). Messages go to
+stderr, the output path to stdout.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 from pathlib import Path
@@ -80,6 +85,48 @@ def pick_objects(names: list[str]) -> list:
     return selected or [shaded_object(scene)]
 
 
+def give_surfaces(objects: list) -> int:
+    """A grey diffuse surface for each material of ``objects`` whose Material Output has
+    a displacement but no surface (a displacement shader alone renders black); returns
+    how many were given one."""
+    from rsl_bridge.blender.render import add_grey_surface, material_output
+
+    count = 0
+    materials = {slot.material for obj in objects for slot in obj.material_slots
+                 if slot.material is not None}
+    for material in materials:
+        out = material_output(material.node_tree)
+        if out.inputs["Displacement"].is_linked and not out.inputs["Surface"].is_linked:
+            add_grey_surface(material)
+            count += 1
+    return count
+
+
+def writable_target(output: Path) -> Path:
+    """The temporary file the render goes to, beside ``output`` (renamed into place when
+    the render wrote it). Raises OSError when the folder cannot be written."""
+    output.parent.mkdir(parents=True, exist_ok=True)
+    if output.is_dir():
+        raise IsADirectoryError(21, "is a folder", str(output))
+    tmp = output.with_name(f".{output.stem}.{os.getpid()}.tmp{output.suffix}")
+    tmp.write_bytes(b"")
+    return tmp
+
+
+def uniform_image(path: Path) -> bool:
+    """Whether every pixel of the PNG at ``path`` has the same colour (an all-black render
+    is a broken material, not a picture). Read with the OpenImageIO bundled with bpy."""
+    import numpy as np
+
+    from rsl_bridge.blender.render import setup_osl_path
+
+    setup_osl_path()
+    import OpenImageIO
+
+    pixels = np.asarray(OpenImageIO.ImageBuf(str(path)).get_pixels(OpenImageIO.FLOAT))
+    return pixels.size > 0 and float(np.ptp(pixels[..., :3])) == 0.0
+
+
 def render_png(scene, output: Path) -> float:
     import bpy
 
@@ -130,11 +177,26 @@ def run(opts: argparse.Namespace) -> int:
     if opts.resolution:
         scene.render.resolution_x = scene.render.resolution_y = opts.resolution
         scene.render.resolution_percentage = 100
+    if give_surfaces(objects):
+        print("batch_render: a displacement shader: the material gets a grey diffuse surface",
+              file=sys.stderr)
     output = Path(opts.output).resolve()
-    output.parent.mkdir(parents=True, exist_ok=True)
-    seconds = render_png(scene, output)
-    if not output.is_file():
-        return fail(f"the render wrote no {output}", EXIT_FAILED)
+    try:
+        tmp = writable_target(output)
+    except OSError as exc:
+        return fail(f"cannot write {output}: {exc.strerror or exc}", EXIT_USAGE)
+    try:
+        seconds = render_png(scene, tmp)
+        if not tmp.is_file() or tmp.stat().st_size == 0:
+            return fail(f"the render wrote no {output}", EXIT_FAILED)
+        if uniform_image(tmp):
+            print(f"batch_render: warning: every pixel of {output.name} has the same colour",
+                  file=sys.stderr)
+        os.replace(tmp, output)
+    except OSError as exc:
+        return fail(f"cannot write {output}: {exc.strerror or exc}", EXIT_USAGE)
+    finally:
+        tmp.unlink(missing_ok=True)
     print(f"batch_render: {source.name} on '{scene.name}' -> {output} in {seconds:.2f} s",
           file=sys.stderr)
     print(output)
