@@ -94,3 +94,14 @@ def test_compare_writes_report_and_picture(tmp_path: Path, capsys) -> None:
         assert key in report
     assert report["passes"]
     assert (tmp_path / "compare.png").stat().st_size > 1000
+
+
+@pytest.mark.bpy
+def test_render_stops_at_its_timeout(tmp_path: Path, capsys) -> None:
+    spin = tmp_path / "spin.sl"
+    spin.write_text("surface spin() { float i = 0; while (1) { i += 1; } Ci = i; }\n")
+    out = tmp_path / "spin.png"
+    assert rsl_bridge_main(["render", str(spin), "--scene", "plane", "--size", "8",
+                            "--timeout", "3", "-o", str(out)]) == 1
+    assert "did not finish in 3 s" in capsys.readouterr().err
+    assert not out.exists()

@@ -10,7 +10,8 @@ Contract:
   once (rsl_bridge.batch.cache, by content) and queues it; ``jobs`` threads each drive
   one persistent bpy worker (rsl_bridge.blender.client.Worker), which keeps the scene
   and the compiled shader across a group's sizes, sample counts and frames. A worker is
-  replaced after :data:`TASKS_PER_WORKER` tasks (a guard against leaks in Blender).
+  replaced after :data:`TASKS_PER_WORKER` tasks or past :data:`WORKER_MAX_MB` of peak
+  memory (guards against leaks in Blender).
 - Failures are recorded with their stage: ``translate`` (the diagnostics), ``compile``
   (Cycles' OSL compiler rejected the OSL), ``render``, ``timeout`` (the render ran past
   ``timeout`` seconds: the worker is stopped and replaced) and ``crash`` (the worker
@@ -39,8 +40,10 @@ from .cache import Translated, translate_cached
 from .frametime import with_frame_time
 from .job import Job, Task, tasks
 
-#: A local worker process is replaced after this many tasks.
+#: A local worker process is replaced after this many tasks, or when its peak memory
+#: passes this many MB (guards against leaks in Blender).
 TASKS_PER_WORKER = 200
+WORKER_MAX_MB = 4096.0
 
 
 @dataclass
@@ -168,6 +171,8 @@ def _worker_loop(slot: int, work: queue.Queue[Group | None], job: Job,
                 if worker.tasks >= TASKS_PER_WORKER:
                     worker.close()
                 rec = render_local(worker, job, task, tr)
+                if rec.pop("_rss_mb", 0.0) > WORKER_MAX_MB:
+                    worker.close()
                 records[task.id] = rec
                 progress.finish(task, rec)
     finally:
@@ -191,6 +196,7 @@ def render_local(worker: Any, job: Job, task: Task, tr: Translated) -> dict[str,
         if reply.get("ok"):
             rec = store.read_record(req["record_path"]) or {}
             rec["task_seconds"] = time.perf_counter() - start
+            rec["_rss_mb"] = float(reply.get("rss_mb") or 0.0)
             return rec
         rec = failed_record(task, tr, reply.get("kind", "render"), reply.get("error", ""))
         break

@@ -26,8 +26,8 @@ Persistent mode (``rsl_bridge.blender.client.Worker``, the batch engine)::
 
 renders many tasks in one process (see :mod:`rsl_bridge.blender.serve`): one JSON request
 per line on stdin, one JSON reply per line on the original stdout (Blender's own output
-goes to stderr). It dies with its parent (Linux ``PR_SET_PDEATHSIG`` and a watch of the
-parent id) and ends at the end of its stdin.
+goes to stderr) and ends at the end of its stdin. Both modes die with their parent
+(Linux ``PR_SET_PDEATHSIG`` and a watch of the parent id).
 """
 
 from __future__ import annotations
@@ -107,6 +107,9 @@ def main(argv: list[str]) -> int:
         from .serve import serve
 
         return serve()
+    from .serve import die_with_parent
+
+    die_with_parent()
     if len(argv) != 1:
         print("usage: python -m rsl_bridge.blender.render_worker JOB.json | --serve", file=sys.stderr)
         return EXIT_BAD_JOB
