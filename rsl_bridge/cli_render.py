@@ -92,6 +92,8 @@ def _batch_arguments(p) -> None:
     p.add_argument("--dask", metavar="ADDRESS", help="run on this Dask scheduler")
     p.add_argument("--exr", action="store_true", default=None,
                    help="also keep each render's float multilayer EXR")
+    p.add_argument("--compare", action="store_true", default=None,
+                   help="measure each render against the reference evaluator")
     p.add_argument("-I", dest="include", action="append", default=[], metavar="DIR")
     p.add_argument("-D", dest="define", action="append", default=[], metavar="NAME[=VAL]")
     p.add_argument("-o", dest="out", metavar="DIR", help="the output folder")
@@ -183,7 +185,8 @@ def batch_table(args) -> dict:
         raw = {"shaders": list(args.files), "root": Path.cwd()}
     flags = {"scenes": args.scene, "modes": args.mode, "spp": args.spp, "sizes": args.size,
              "frames": args.frames, "rigs": args.lights, "jobs": args.jobs,
-             "timeout": args.timeout, "dask": args.dask, "exr": args.exr}
+             "timeout": args.timeout, "dask": args.dask, "exr": args.exr,
+             "compare": args.compare}
     raw.update({k: v for k, v in flags.items() if v is not None})
     if args.lights:
         raw["rigs"] = [str(Path(r).resolve()) for r in args.lights]

@@ -1,6 +1,7 @@
 """Animation in a batch: RSL ``time`` follows the frame (time = frame / fps, 24 fps on the
 built-in scenes; rsl_bridge.batch.frametime) and the picture changes as the reference
-evaluator, given the same ``time``, predicts."""
+evaluator, given the same ``time``, predicts (checked here and by the batch's
+``--compare``)."""
 
 from __future__ import annotations
 
@@ -64,13 +65,14 @@ def test_three_frames_follow_time_as_the_reference_predicts(tmp_path: Path) -> N
     out = tmp_path / "out"
     size = 24
     assert rsl_bridge_main(["batch", str(shader), "--scene", "plane", "--frames", "1,13,25",
-                            "--size", str(size), "--exr", "-o", str(out)]) == 0
+                            "--size", str(size), "--compare", "-o", str(out)]) == 0
     recs = json.loads((out / "results.json").read_text())["results"]
     assert [r["frame"] for r in recs] == list(FRAMES)
     tr = translate_text(TIMEY, "timey.sl")
     pictures = []
     for frame, rec in zip(FRAMES, recs, strict=True):
         assert rec["image"] == f"images/timey.f{frame:04d}.png"
+        assert rec["compared"] and rec["max_abs_error"] < 2e-3  # the batch's own check
         got = _exr(out / rec["exr"])
         want, hit = _reference(tr, frame / 24.0, size)
         inner = hit & np.roll(hit, 1, 0) & np.roll(hit, -1, 0) & np.roll(hit, 1, 1) & np.roll(

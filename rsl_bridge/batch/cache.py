@@ -37,6 +37,7 @@ class Translated:
     seconds: float = 0.0
     cached: bool = False
     key: str = ""
+    translation: Any = None  # the api.Translation, when a comparison needs the IR (not cached)
 
 
 @lru_cache(maxsize=1)

@@ -33,7 +33,7 @@ from typing import Any
 from . import store
 from .cache import Translated
 from .job import Job, Task
-from .run import Progress, failed_record, render_request, translate_groups
+from .run import Progress, add_comparison, failed_record, render_request, translate_groups
 
 _LOCAL = threading.local()
 
@@ -106,7 +106,7 @@ def run_dask(job: Job, all_tasks: list[Task], resume: bool, progress: Progress,
     with Client(job.dask, timeout=60) as client:
         pending: dict[Any, tuple[list[Task], list[dict[str, Any]], Translated]] = {}
         for group, tr in translate_groups(job, all_tasks, resume, progress, records):
-            reqs = [render_request(job.output, t, tr, job.exr) for t in group]
+            reqs = [render_request(job.output, t, tr, job.exr or job.compare) for t in group]
             future = client.submit(render_group, reqs, job.timeout, pure=False, retries=1)
             pending[future] = (group, reqs, tr)
         for future in as_completed(list(pending)):
@@ -117,6 +117,7 @@ def run_dask(job: Job, all_tasks: list[Task], resume: bool, progress: Progress,
                 replies = [{"ok": False, "kind": "crash", "error": f"Dask: {exc}"}] * len(reqs)
             for task, req, reply in zip(group, reqs, replies, strict=True):
                 rec = commit_reply(job, task, req, reply, tr)
+                add_comparison(job, task, tr, rec)
                 rec["task_seconds"] = reply.get("total_seconds")
                 records[task.id] = rec
                 progress.finish(task, rec)

@@ -15,6 +15,7 @@ Job file (every key optional but ``shaders``; paths relative to the file's folde
     defines = {QUALITY = "2"}        # -D macros
     output = "out/"                  # the job's output folder
     exr = false                      # also keep each render's float EXR (all passes)
+    compare = false                  # measure each render against the reference evaluator
     jobs = 2                         # local worker processes
     timeout = 300                    # seconds per render
     dask = "tcp://host:8786"         # run on this Dask scheduler instead
@@ -47,7 +48,7 @@ from ..scenes import SCENE_NAMES
 
 MODES = ("exact", "physical")
 _KEYS = {"shaders", "scenes", "modes", "spp", "sizes", "frames", "rigs", "include",
-         "defines", "output", "exr", "jobs", "timeout", "dask"}
+         "defines", "output", "exr", "compare", "jobs", "timeout", "dask"}
 
 
 class JobError(ValueError):
@@ -69,6 +70,7 @@ class Job:
     defines: dict[str, str] = field(default_factory=dict)
     output: Path = Path("batch_out")
     exr: bool = False
+    compare: bool = False
     jobs: int = 1
     timeout: float = 300.0
     dask: str | None = None
@@ -186,6 +188,9 @@ def make_job(raw: dict[str, Any]) -> Job:
     if not isinstance(raw.get("exr", False), bool):
         raise JobError("exr: expected true or false")
     job.exr = bool(raw.get("exr", False))
+    if not isinstance(raw.get("compare", False), bool):
+        raise JobError("compare: expected true or false")
+    job.compare = bool(raw.get("compare", False))
     job.jobs = _positive(_as_list(raw.get("jobs", 1), "jobs", int), "jobs")[0]
     timeout = raw.get("timeout", 300.0)
     if not isinstance(timeout, int | float) or isinstance(timeout, bool) or timeout <= 0:

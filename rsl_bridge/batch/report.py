@@ -10,7 +10,8 @@ A record (rsl_bridge.batch.run): id, shader, rel, scene, mode, rig, size, spp, f
 image (relative to the folder), status (done | failed), stage and error when failed,
 diagnostics (rendered text) and codes, translate_seconds, translation_cached,
 render_seconds (Cycles), render_setup_seconds, render_compile_seconds,
-render_total_seconds (inside the worker), task_seconds (as the engine saw it), mean.
+render_total_seconds (inside the worker), task_seconds (as the engine saw it), mean;
+with ``compare``: compared, rmse, max_abs_error, reference_passes (or compare_note).
 results.csv has one row per task with :data:`CSV_COLUMNS`.
 
 The contact sheet: one cell per task (at most :data:`SHEET_LIMIT`), the image scaled to
@@ -33,7 +34,8 @@ from .store import temporary_beside, write_json_atomically
 
 CSV_COLUMNS = ("id", "status", "stage", "rel", "scene", "mode", "size", "spp", "frame",
                "image", "codes", "translate_seconds", "translation_cached", "render_seconds",
-               "render_total_seconds", "task_seconds", "error")
+               "render_total_seconds", "task_seconds", "compared", "rmse", "max_abs_error",
+               "reference_passes", "error")
 CELL = 128
 LABEL = 30
 SHEET_LIMIT = 400
@@ -41,15 +43,17 @@ SHEET_LIMIT = 400
 
 def summary_table(records: list[dict[str, Any]]) -> str:
     """A plain-text table of the tasks (one line each) and the totals."""
-    rows = [("status", "shader", "scene", "mode", "frame", "render s", "image / error")]
+    rows = [("status", "shader", "scene", "mode", "frame", "render s", "max err",
+             "image / error")]
     for r in records:
         err = (r.get("error") or "").splitlines()
         what = r["image"] if r.get("status") == "done" else f"{r.get('stage')}: " + (
             err[0][:60] if err else "")
-        sec = r.get("render_seconds")
+        sec, err_max = r.get("render_seconds"), r.get("max_abs_error")
         rows.append((r.get("status", "?"), r["rel"], Path(r["scene"]).stem, r["mode"],
                      "" if r.get("frame") is None else str(r["frame"]),
-                     f"{sec:.3f}" if isinstance(sec, float) else "", what))
+                     f"{sec:.3f}" if isinstance(sec, float) else "",
+                     f"{err_max:.2g}" if isinstance(err_max, float) else "", what))
     widths = [max(len(row[i]) for row in rows) for i in range(len(rows[0]) - 1)]
     lines = ["  ".join(c.ljust(w) for c, w in zip(row, widths, strict=False)) + "  " + row[-1]
              for row in rows]

@@ -23,6 +23,8 @@ Contract:
 - Progress goes to stderr, one line per finished task: ``[n/N]``, the task, its time,
   done/failed/left and an estimate of the time left; at the end a summary table on
   stdout, and results.json, results.csv and contact_sheet.png (rsl_bridge.batch.report).
+- ``compare``: each rendered task on a built-in scene is measured against the reference
+  evaluator (rsl_bridge.batch.reference_check); the EXR is kept for it.
 """
 
 from __future__ import annotations
@@ -184,7 +186,7 @@ def render_local(worker: Any, job: Job, task: Task, tr: Translated) -> dict[str,
     from ..blender.client import RenderError
 
     start = time.perf_counter()
-    req = render_request(job.output, task, tr, job.exr)
+    req = render_request(job.output, task, tr, job.exr or job.compare)
     for attempt in (1, 2):
         try:
             reply = worker.request(req, job.timeout)
@@ -197,6 +199,7 @@ def render_local(worker: Any, job: Job, task: Task, tr: Translated) -> dict[str,
             rec = store.read_record(req["record_path"]) or {}
             rec["task_seconds"] = time.perf_counter() - start
             rec["_rss_mb"] = float(reply.get("rss_mb") or 0.0)
+            add_comparison(job, task, tr, rec)
             return rec
         rec = failed_record(task, tr, reply.get("kind", "render"), reply.get("error", ""))
         break
@@ -227,6 +230,8 @@ def translate_groups(job: Job, all_tasks: list[Task], resume: bool, progress: Pr
             seen[key] = translate_cached(first.shader, first.mode, job.defines, job.include,
                                          first.rig, cache_dir)
         tr = seen[key]
+        if job.compare and tr.ok and tr.translation is None:
+            tr.translation = full_translation(job, first)
         todo = []
         for task in group:
             kept = kept_record(job.output, task, tr) if resume else None
@@ -242,6 +247,26 @@ def translate_groups(job: Job, all_tasks: list[Task], resume: bool, progress: Pr
                 todo.append(task)
         if todo:
             yield todo, tr
+
+
+def full_translation(job: Job, task: Task) -> Any:
+    """The api.Translation of ``task``'s shader (for the reference's IR)."""
+    from ..api import Options, translate_file
+
+    opts = Options(include_dirs=list(job.include), defines=dict(job.defines), mode=task.mode)
+    return translate_file(task.shader, opts, lights=str(task.rig) if task.rig else None)
+
+
+def add_comparison(job: Job, task: Task, tr: Translated, rec: dict[str, Any]) -> None:
+    """With ``job.compare``, measure a rendered task against the reference and store the
+    fields in its record (rsl_bridge.batch.reference_check)."""
+    if not job.compare or rec.get("status") != "done" or not rec.get("exr"):
+        return
+    from .reference_check import check
+
+    rec.update(check(tr.translation, task, job.output / rec["exr"]))
+    saved = {k: v for k, v in rec.items() if k not in ("task_seconds", "_rss_mb")}
+    store.write_json_atomically(record_path(job.output, task), saved)
 
 
 def run_local(job: Job, all_tasks: list[Task], resume: bool, progress: Progress,
