@@ -84,6 +84,8 @@ def _batch_arguments(p) -> None:
                    help="image sizes in pixels (default 256)")
     p.add_argument("--frames", metavar="1-48", help="frames: 1-48, 1-48x4, 1,13,25 (RSL "
                    "time = frame / fps: see docs/batch.md)")
+    p.add_argument("--turntable", action="store_true", default=None,
+                   help="turn the shaded object 360 degrees about world Z over the frames")
     p.add_argument("--lights", action="append", metavar="RIG.toml", help="light rig(s)")
     p.add_argument("--jobs", type=positive_int, help="local worker processes (default 1)")
     p.add_argument("--timeout", type=positive_seconds, help="seconds per render (300)")
@@ -186,7 +188,7 @@ def batch_table(args) -> dict:
     flags = {"scenes": args.scene, "modes": args.mode, "spp": args.spp, "sizes": args.size,
              "frames": args.frames, "rigs": args.lights, "jobs": args.jobs,
              "timeout": args.timeout, "dask": args.dask, "exr": args.exr,
-             "compare": args.compare}
+             "compare": args.compare, "turntable": args.turntable}
     raw.update({k: v for k, v in flags.items() if v is not None})
     if args.lights:
         raw["rigs"] = [str(Path(r).resolve()) for r in args.lights]

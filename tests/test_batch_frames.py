@@ -83,3 +83,20 @@ def test_three_frames_follow_time_as_the_reference_predicts(tmp_path: Path) -> N
     reds = [p[:, 0].mean() for p in pictures]
     assert reds[0] < reds[1] < reds[2]  # time moved the picture, as predicted
     assert reds[2] - reds[0] == pytest.approx(24 / 24 * 0.5, abs=2e-3)
+
+
+@pytest.mark.bpy
+def test_a_turntable_is_one_command(tmp_path: Path) -> None:
+    import OpenImageIO as oiio
+
+    out = tmp_path / "out"
+    band = Path(__file__).parent / "seed" / "band.sl"
+    assert rsl_bridge_main(["batch", str(band), "--frames", "1-4", "--turntable", "--size",
+                            "24", "--compare", "-o", str(out)]) == 0
+    recs = json.loads((out / "results.json").read_text())["results"]
+    assert [r["angle"] for r in recs] == [0.0, 90.0, 180.0, 270.0]
+    assert recs[0]["compared"] and recs[0]["reference_passes"]  # frame 1 is not turned
+    assert all("turned" in r["compare_note"] for r in recs[1:])
+    pictures = [np.asarray(oiio.ImageBuf(str(out / r["image"])).get_pixels(oiio.FLOAT))
+                for r in recs]
+    assert np.abs(pictures[0] - pictures[2]).max() > 0.3  # half a turn shows the other side

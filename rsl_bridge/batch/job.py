@@ -10,6 +10,8 @@ Job file (every key optional but ``shaders``; paths relative to the file's folde
     spp = [1]                        # samples per pixel (default: 1 exact, 32 physical)
     sizes = [256]                    # square image sizes in pixels
     frames = "1-48"                  # "1-48", "1-48x4" (every 4th), "1,13,25", [1, 13]
+    turntable = false                # the shaded object turns 360 degrees about world Z
+                                     # over the frames (frame i of n: 360 * i / n)
     rigs = ["key_fill.toml"]         # light rigs (default: the built-in rig)
     include = ["include/"]           # -I folders
     defines = {QUALITY = "2"}        # -D macros
@@ -48,7 +50,7 @@ from ..scenes import SCENE_NAMES
 
 MODES = ("exact", "physical")
 _KEYS = {"shaders", "scenes", "modes", "spp", "sizes", "frames", "rigs", "include",
-         "defines", "output", "exr", "compare", "jobs", "timeout", "dask"}
+         "defines", "output", "exr", "compare", "turntable", "jobs", "timeout", "dask"}
 
 
 class JobError(ValueError):
@@ -65,6 +67,7 @@ class Job:
     spp: list[int] | None = None
     sizes: list[int] = field(default_factory=lambda: [256])
     frames: list[int] | None = None
+    turntable: bool = False
     rigs: list[Path | None] = field(default_factory=lambda: [None])
     include: list[Path] = field(default_factory=list)
     defines: dict[str, str] = field(default_factory=dict)
@@ -91,6 +94,7 @@ class Task:
     spp: int
     frame: int | None
     image: str  # relative to the output folder
+    angle: float | None = None  # turntable: the object's turn about world Z, in degrees
 
     @property
     def group(self) -> tuple[str, str, str, str]:
@@ -177,6 +181,11 @@ def make_job(raw: dict[str, Any]) -> Job:
     if "sizes" in raw:
         job.sizes = _positive(_as_list(raw["sizes"], "sizes", int), "sizes")
     job.frames = parse_frames(raw.get("frames"))
+    if not isinstance(raw.get("turntable", False), bool):
+        raise JobError("turntable: expected true or false")
+    job.turntable = bool(raw.get("turntable", False))
+    if job.turntable and not job.frames:
+        raise JobError("turntable: needs frames (for example frames = \"1-48\")")
     if raw.get("rigs"):
         job.rigs = [_file(r, root, "rigs") for r in _as_list(raw["rigs"], "rigs", str)]
     job.include = [root / d for d in _as_list(raw.get("include", []), "include", str)]
@@ -283,14 +292,15 @@ def tasks(job: Job) -> list[Task]:
     for shader, scene, mode, rig, size, spp, frame in product(
         job.shaders, job.scenes, job.modes, job.rigs, job.sizes, spps, frames
     ):
+        angle = 360.0 * frames.index(frame) / len(frames) if job.turntable else None
         key = (rel[shader], Path(scene).name, mode, Path(rig).name if rig else "", size, spp,
-               frame)
+               frame) + (("turntable", angle) if angle is not None else ())
         parts = [axes["scene"][scene], axes["mode"][mode], axes["rig"][rig],
                  axes["size"][size], axes["spp"][spp], axes["frame"][frame]]
         image = ".".join(["images/" + rel[shader], *[p for p in parts if p]]) + ".png"
         out.append(Task(id=_digest(repr(key))[:12], shader=shader, rel=rel[shader],
                         scene=scene, mode=mode, rig=rig, size=size,
-                        spp=spp or default_spp(mode), frame=frame, image=image))
+                        spp=spp or default_spp(mode), frame=frame, image=image, angle=angle))
     if len({t.image for t in out}) < len(out):  # labels with dots can meet: add the ids
         out = [replace(t, image=t.image[:-4] + f".{t.id}.png") for t in out]
     return out

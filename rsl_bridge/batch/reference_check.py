@@ -6,7 +6,8 @@ analytic shading points (rsl_bridge.scenes.shade_scene), with RSL ``time`` = the
 time (rsl_bridge.batch.frametime) when the task has a frame, and
 :func:`rsl_bridge.compare.metrics` measures the render's float EXR against it (the
 ``compare`` command's tolerance). A .blend scene is not compared (its shading points
-would need Cycles' passes): the record says so. Reference errors (a construct the
+would need Cycles' passes), nor a turntable frame with the object turned: the record
+says so. Reference errors (a construct the
 evaluator does not support) are recorded, not raised.
 """
 
@@ -50,6 +51,8 @@ def check(translation: Any, task: Task, exr: Path) -> dict[str, Any]:
     """The comparison fields of a task's record (see the module docstring)."""
     if task.scene not in SCENE_NAMES:
         return {"compared": False, "compare_note": "not compared: a .blend scene"}
+    if task.angle:
+        return {"compared": False, "compare_note": "not compared: a turned object"}
     if translation is None or getattr(translation, "shader", None) is None:
         return {"compared": False, "compare_note": "not compared: no IR shader"}
     try:

@@ -104,7 +104,7 @@ def base_record(task: Task, tr: Translated) -> dict[str, Any]:
     return {
         "id": task.id, "shader": str(task.shader), "rel": task.rel, "scene": task.scene,
         "mode": task.mode, "rig": str(task.rig) if task.rig else None, "size": task.size,
-        "spp": task.spp, "frame": task.frame, "image": task.image,
+        "spp": task.spp, "frame": task.frame, "angle": task.angle, "image": task.image,
         "translation_key": tr.key, "translate_seconds": round(tr.seconds, 4),
         "translation_cached": tr.cached, "codes": tr.codes,
     }
@@ -138,7 +138,7 @@ def render_request(out: Path, task: Task, tr: Translated, exr: bool = False
     req = {
         "op": "render", "osl_text": osl, "scene": task.scene, "rig": tr.rig_toml,
         "resolution": task.size, "samples": task.spp, "frame": task.frame,
-        "png": str(image), "png_tmp": str(store.temporary_beside(image)),
+        "turntable_degrees": task.angle, "png": str(image), "png_tmp": str(store.temporary_beside(image)),
         "record": base_record(task, tr), "record_path": str(record_path(out, task)),
         "events": str(out / "events.jsonl"),
     }

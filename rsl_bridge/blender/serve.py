@@ -28,8 +28,10 @@ samples, frame and material, and the mesh's original materials are put back firs
 Compiled materials are kept by OSL text (OSL compiled once per shader) for the last
 :data:`MATERIAL_CACHE` shaders; older ones are removed with their text blocks and the
 orphan data purged. A task that raises drops the scene, so the next one starts clean.
-Frames: ``frame`` sets ``scene.frame_set(frame)`` (animated lights of a .blend follow) and,
-when the OSL has the inputs of :mod:`rsl_bridge.batch.frametime`, RSL time and dtime.
+Frames: ``frame`` sets ``scene.frame_set(frame)`` (a .blend's animated objects follow)
+and, when the OSL has the inputs of :mod:`rsl_bridge.batch.frametime`, RSL time and
+dtime. ``turntable_degrees`` turns the shaded object about world Z from its own rotation
+(which every task puts back first).
 """
 
 from __future__ import annotations
@@ -37,6 +39,7 @@ from __future__ import annotations
 import ctypes
 import hashlib
 import json
+import math
 import os
 import resource
 import signal
@@ -84,6 +87,7 @@ class Session:
         self.scene: Any = None
         self.obj: Any = None
         self.originals: list[Any] = []
+        self.rotation: tuple[float, float, float] = (0.0, 0.0, 0.0)
         self.materials: OrderedDict[str, tuple[Any, Any]] = OrderedDict()
         self.count = 0
 
@@ -104,6 +108,7 @@ class Session:
         self.scene = open_scene(scene, rig)
         self.obj = shaded_object(self.scene)
         self.originals = [slot.material for slot in self.obj.material_slots]
+        self.rotation = tuple(self.obj.rotation_euler)
         for material in self.originals:  # unused while a task's material is on: keep them
             if material is not None:
                 material.use_fake_user = True
@@ -167,6 +172,10 @@ def _prepare(session: Session, req: dict[str, Any]) -> dict[str, Any]:
     if not reused_material:
         link_uv_maps(material, node, [obj])
     _set_frame(scene, node, req.get("frame"))
+    obj.rotation_mode = "XYZ"
+    obj.rotation_euler = session.rotation  # a turntable turns it again below
+    if req.get("turntable_degrees"):
+        obj.rotation_euler[2] = session.rotation[2] + math.radians(req["turntable_degrees"])
     return {"reused_scene": reused_scene, "reused_material": reused_material,
             "compile_seconds": compile_seconds}
 
