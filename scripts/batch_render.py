@@ -2,6 +2,7 @@
 
     blender -b scene.blend --python scripts/batch_render.py -- [options] FILE.sl OUT.png
     python scripts/batch_render.py -- --blend scene.blend [options] FILE.sl OUT.png
+    blender -b --python scripts/batch_render.py -- --job JOB.toml [--resume]
 
 The second form uses the ``bpy`` module (pip install bpy) instead of a Blender binary.
 The shader is translated with the scene's own lights (exact mode: the lights drive its
@@ -11,6 +12,10 @@ settings (``--samples`` and ``--resolution`` override them) to an 8-bit PNG.
 
 Options: --blend FILE  --mode exact|physical  -I DIR  -D NAME[=VALUE]  --shader NAME
          --object NAME (repeatable)  --samples N  --resolution N (square)
+
+``--job JOB.toml`` runs a batch job (docs/batch.md, the same as ``rsl-bridge batch
+JOB.toml``) inside this Blender process: one task after another, no per-render timeout
+(there is no worker process to stop); ``--jobs`` and ``dask`` are not used here.
 A displacement shader's material gets a grey diffuse surface (alone it renders black).
 The PNG is rendered to a temporary name beside OUT.png and renamed into place; a render
 whose pixels are all one colour gets a warning.
@@ -34,6 +39,29 @@ EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
 def script_args(argv: list[str]) -> list[str]:
     """The arguments after ``--`` (Blender passes its own before it), else all but argv[0]."""
     return argv[argv.index("--") + 1:] if "--" in argv else argv[1:]
+
+
+def run_job_file(args: list[str]) -> int | None:
+    """``--job JOB.toml [--resume]``: the batch job in this process; None for other uses."""
+    if "--job" not in args:
+        return None
+    p = argparse.ArgumentParser(prog="batch_render.py --job")
+    p.add_argument("--job", required=True, metavar="JOB.toml")
+    p.add_argument("--resume", action="store_true")
+    try:
+        opts = p.parse_args(args)
+    except SystemExit as exc:
+        return EXIT_USAGE if exc.code else EXIT_OK
+    if str(ROOT) not in sys.path:
+        sys.path.insert(0, str(ROOT))
+    from rsl_bridge.batch.job import JobError, make_job, read_toml
+    from rsl_bridge.batch.run import run_job
+
+    try:
+        job = make_job(read_toml(opts.job))
+    except JobError as exc:
+        return fail(str(exc), EXIT_USAGE)
+    return run_job(job, resume=opts.resume, in_process=True)
 
 
 def parse(args: list[str]) -> argparse.Namespace:
@@ -204,6 +232,9 @@ def run(opts: argparse.Namespace) -> int:
 
 
 def main(argv: list[str]) -> int:
+    job_code = run_job_file(script_args(argv))
+    if job_code is not None:
+        return job_code
     try:
         opts = parse(script_args(argv))
     except SystemExit as exc:

@@ -43,3 +43,24 @@ def test_an_unwritable_output_is_exit_2_without_a_traceback(tmp_path: Path) -> N
                 blocker / "out.png")
     assert proc.returncode == 2
     assert "cannot write" in proc.stderr and "Traceback" not in proc.stderr
+
+
+def test_a_job_runs_inside_the_blender_process(tmp_path: Path) -> None:
+    seed = ROOT / "tests" / "seed"
+    job = tmp_path / "job.toml"
+    job.write_text(f'shaders = ["{seed / "ramp.sl"}", "{seed / "errors" / "ward_c1.sl"}"]\n'
+                   f'scenes = ["plane", "{ROOT / "sample_blends" / "sphere.blend"}"]\n'
+                   'sizes = [24]\noutput = "out"\n')
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    proc = subprocess.run([sys.executable, str(SCRIPT), "--", "--job", str(job)],
+                          capture_output=True, text=True, timeout=300, cwd=tmp_path, env=env)
+    assert proc.returncode == 1, proc.stderr[-3000:]  # ward_c1 does not translate
+    assert "Traceback" not in proc.stderr and "error[E3001]" in proc.stderr
+    import json
+
+    recs = json.loads((tmp_path / "out" / "results.json").read_text())["results"]
+    assert [r["status"] for r in recs].count("done") == 2
+    for rec in recs:
+        if rec["status"] == "done":
+            assert rec["render_seconds"] > 0 and (tmp_path / "out" / rec["image"]).is_file()
+    assert (tmp_path / "out" / "contact_sheet.png").is_file()

@@ -18,7 +18,8 @@ The contact sheet: one cell per task (at most :data:`SHEET_LIMIT`), the image sc
 :data:`CELL` pixels, the shader's relative name and the task's axes under it, and its
 status (a red cell with the failed stage for a failure). Images are read and written with
 the PyPI OpenImageIO (no bpy in this process); without it the sheet is skipped with a
-message.
+message. In a bpy process (scripts/batch_render.py --job) the OpenImageIO bundled with
+bpy is used, which has no fonts: that sheet has no labels (stderr says so).
 """
 
 from __future__ import annotations
@@ -98,7 +99,25 @@ def write_report(job: Any, records: list[dict[str, Any]], seconds: float) -> Non
           f"{out / 'results.json'}", file=sys.stderr)
 
 
-def _cell(oiio: Any, out: Path, rec: dict[str, Any]) -> Any:
+class _Text:
+    """Text on an image; an OpenImageIO built without FreeType (the one bundled with bpy)
+    draws none: then the sheet has no labels and says so once."""
+
+    def __init__(self, oiio: Any) -> None:
+        self.oiio = oiio
+        self.works = True
+
+    def __call__(self, buf: Any, x: int, y: int, text: str, size: int,
+                 colour: tuple[float, float, float]) -> None:
+        if self.works and not self.oiio.ImageBufAlgo.render_text(buf, x, y, text, size, "",
+                                                                 colour):
+            self.works = False
+            buf.geterror()
+            print("batch: the contact sheet has no labels (this OpenImageIO has no fonts)",
+                  file=sys.stderr)
+
+
+def _cell(oiio: Any, out: Path, rec: dict[str, Any], text: _Text) -> Any:
     """One contact-sheet cell: the image (or red) above two lines of text."""
     spec = oiio.ImageSpec(CELL, CELL + LABEL, 3, oiio.FLOAT)
     cell = oiio.ImageBuf(spec)
@@ -109,14 +128,13 @@ def _cell(oiio: Any, out: Path, rec: dict[str, Any]) -> Any:
         oiio.ImageBufAlgo.paste(cell, 0, 0, 0, 0, small)
     else:
         oiio.ImageBufAlgo.fill(cell, (0.45, 0.05, 0.05), roi=oiio.ROI(0, CELL, 0, CELL))
-        oiio.ImageBufAlgo.render_text(cell, 6, CELL // 2, f"FAILED: {rec.get('stage')}", 13,
-                                      "", (1, 1, 1))
+        text(cell, 6, CELL // 2, f"FAILED: {rec.get('stage')}", 13, (1, 1, 1))
     frame = f" f{rec['frame']}" if rec.get("frame") is not None else ""
     name = rec["rel"] if len(rec["rel"]) <= 20 else "..." + rec["rel"][-17:]
     colour = (1, 1, 1) if ok else (1, 0.4, 0.4)
-    oiio.ImageBufAlgo.render_text(cell, 3, CELL + 12, name, 12, "", colour)
+    text(cell, 3, CELL + 12, name, 12, colour)
     axes = f"{Path(rec['scene']).stem} {rec['mode']}{frame} {'ok' if ok else 'FAILED'}"
-    oiio.ImageBufAlgo.render_text(cell, 3, CELL + 26, axes, 11, "", colour)
+    text(cell, 3, CELL + 26, axes, 11, colour)
     return cell
 
 
@@ -133,10 +151,11 @@ def contact_sheet(out: Path, records: list[dict[str, Any]], path: Path) -> Path 
     width, height = cols * (CELL + pad) + pad, rows * (CELL + LABEL + pad) + pad
     sheet = oiio.ImageBuf(oiio.ImageSpec(width, height, 3, oiio.FLOAT))
     oiio.ImageBufAlgo.fill(sheet, (0.12, 0.12, 0.12))
+    text = _Text(oiio)
     for i, rec in enumerate(shown):
         x = pad + (i % cols) * (CELL + pad)
         y = pad + (i // cols) * (CELL + LABEL + pad)
-        oiio.ImageBufAlgo.paste(sheet, x, y, 0, 0, _cell(oiio, out, rec))
+        oiio.ImageBufAlgo.paste(sheet, x, y, 0, 0, _cell(oiio, out, rec, text))
     tmp = temporary_beside(path)
     sheet.set_write_format(oiio.UINT8)
     if not sheet.write(str(tmp)):

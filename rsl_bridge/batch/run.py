@@ -292,6 +292,30 @@ def run_local(job: Job, all_tasks: list[Task], resume: bool, progress: Progress,
         raise
 
 
+def run_inprocess(job: Job, all_tasks: list[Task], resume: bool, progress: Progress,
+                  records: dict[str, dict[str, Any]]) -> None:
+    """Render in this process, which must have bpy (inside Blender: scripts/
+    batch_render.py --job); the same session code as a worker, but no timeout."""
+    from ..blender.serve import Session, handle
+
+    session = Session()
+    for group, tr in translate_groups(job, all_tasks, resume, progress, records):
+        for task in group:
+            start = time.perf_counter()
+            req = render_request(job.output, task, tr, job.exr or job.compare)
+            reply = handle(session, req)
+            if reply.get("ok"):
+                rec = store.read_record(req["record_path"]) or {}
+                add_comparison(job, task, tr, rec)
+            else:
+                rec = failed_record(task, tr, reply.get("kind", "render"),
+                                    reply.get("error", ""))
+                store.write_json_atomically(req["record_path"], rec)
+            rec["task_seconds"] = time.perf_counter() - start
+            records[task.id] = rec
+            progress.finish(task, rec)
+
+
 # --- the whole job ---------------------------------------------------------------------------
 
 
@@ -310,8 +334,9 @@ def prepare_output(job: Job) -> str | None:
     return None
 
 
-def run_job(job: Job, resume: bool = False) -> int:
-    """Run ``job`` (see the module docstring); returns the exit code."""
+def run_job(job: Job, resume: bool = False, in_process: bool = False) -> int:
+    """Run ``job`` (see the module docstring); returns the exit code. ``in_process``:
+    render in this bpy process (:func:`run_inprocess`) instead of worker processes."""
     from .report import write_report
 
     problem = prepare_output(job)
@@ -321,13 +346,16 @@ def run_job(job: Job, resume: bool = False) -> int:
     all_tasks = tasks(job)
     progress = Progress(len(all_tasks), job.jobs)
     records: dict[str, dict[str, Any]] = {}
+    engine = ("Dask " + job.dask if job.dask else "this process" if in_process
+              else f"{job.jobs} worker(s)")
     print(f"batch: {len(all_tasks)} task(s) of {len(job.shaders)} shader(s) -> {job.output}"
-          f" ({'Dask ' + job.dask if job.dask else f'{job.jobs} worker(s)'})",
-          file=sys.stderr, flush=True)
+          f" ({engine})", file=sys.stderr, flush=True)
     if job.dask:
         from .dask_engine import run_dask
 
         run_dask(job, all_tasks, resume, progress, records)
+    elif in_process:
+        run_inprocess(job, all_tasks, resume, progress, records)
     else:
         run_local(job, all_tasks, resume, progress, records)
     ordered = [records[t.id] for t in all_tasks if t.id in records]

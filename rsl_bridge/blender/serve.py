@@ -98,8 +98,9 @@ class Session:
     def open(self, scene: str, rig_text: str | None) -> bool:
         """Make ``scene`` current (rebuilt unless it is the one kept); True when kept."""
         from ..rig import Rig
-        from .render import open_scene, shaded_object
+        from .render import open_scene, setup_osl_path, shaded_object
 
+        setup_osl_path()  # before the first scene (else Cycles complains at exit)
         key = (scene, rig_text or "")
         if key == self.key and self.scene is not None:
             return True
