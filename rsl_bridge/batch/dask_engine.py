@@ -33,7 +33,14 @@ from typing import Any
 from . import store
 from .cache import Translated
 from .job import Job, Task
-from .run import Progress, add_comparison, failed_record, render_request, translate_groups
+from .run import (
+    EngineError,
+    Progress,
+    add_comparison,
+    failed_record,
+    render_request,
+    translate_groups,
+)
 
 _LOCAL = threading.local()
 
@@ -101,9 +108,16 @@ def commit_reply(job: Job, task: Task, req: dict[str, Any], reply: dict[str, Any
 def run_dask(job: Job, all_tasks: list[Task], resume: bool, progress: Progress,
              records: dict[str, dict[str, Any]]) -> None:
     """Render on the Dask scheduler at ``job.dask`` (see the module docstring)."""
-    from distributed import Client, as_completed
-
-    with Client(job.dask, timeout=60) as client:
+    try:
+        from distributed import Client, as_completed
+    except ImportError:
+        raise EngineError("--dask needs the 'distributed' package (pip install "
+                          "'rsl_bridge[dask]')") from None
+    try:
+        client = Client(job.dask, timeout=15)
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise EngineError(f"cannot reach the Dask scheduler {job.dask}: {exc}") from None
+    with client:
         pending: dict[Any, tuple[list[Task], list[dict[str, Any]], Translated]] = {}
         for group, tr in translate_groups(job, all_tasks, resume, progress, records):
             reqs = [render_request(job.output, t, tr, job.exr or job.compare) for t in group]

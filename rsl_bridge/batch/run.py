@@ -155,6 +155,10 @@ def render_request(out: Path, task: Task, tr: Translated, exr: bool = False
 Group = tuple[list[Task], Translated]
 
 
+class EngineError(RuntimeError):
+    """The engine cannot run at all (no Dask, no scheduler): a usage/IO error, exit 2."""
+
+
 def _worker_loop(slot: int, work: queue.Queue[Group | None], job: Job,
                  progress: Progress, records: dict[str, dict[str, Any]],
                  stop: threading.Event) -> None:
@@ -350,14 +354,28 @@ def run_job(job: Job, resume: bool = False, in_process: bool = False) -> int:
               else f"{job.jobs} worker(s)")
     print(f"batch: {len(all_tasks)} task(s) of {len(job.shaders)} shader(s) -> {job.output}"
           f" ({engine})", file=sys.stderr, flush=True)
-    if job.dask:
-        from .dask_engine import run_dask
+    try:
+        if job.dask:
+            from .dask_engine import run_dask
 
-        run_dask(job, all_tasks, resume, progress, records)
-    elif in_process:
-        run_inprocess(job, all_tasks, resume, progress, records)
-    else:
-        run_local(job, all_tasks, resume, progress, records)
+            run_dask(job, all_tasks, resume, progress, records)
+        elif in_process:
+            run_inprocess(job, all_tasks, resume, progress, records)
+        else:
+            run_local(job, all_tasks, resume, progress, records)
+    except EngineError as exc:
+        print(f"rsl-bridge: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"batch: interrupted after {progress.done + progress.failed} of "
+              f"{len(all_tasks)} task(s); the same command with --resume goes on",
+              file=sys.stderr)
+        raise
     ordered = [records[t.id] for t in all_tasks if t.id in records]
-    write_report(job, ordered, time.perf_counter() - progress.start)
+    try:
+        write_report(job, ordered, time.perf_counter() - progress.start)
+    except OSError as exc:
+        print(f"rsl-bridge: error: cannot write the results in '{job.output}': "
+              f"{exc.strerror or exc}", file=sys.stderr)
+        return 2
     return 1 if progress.failed or len(ordered) < len(all_tasks) else 0
