@@ -213,6 +213,6 @@ def run_batch(args) -> int:
     try:
         job = make_job(batch_table(args))
     except JobError as exc:
-        _err(str(exc))
+        print(f"rsl-bridge: error[E0003]: {exc}", file=sys.stderr)
         return 2
     return run_job(job, resume=args.resume)

@@ -184,11 +184,12 @@ def test_job_errors_are_usage_errors(tmp_path: Path, capsys) -> None:
     job = tmp_path / "job.toml"
     job.write_text('shaders = ["x.sl"]\nspeed = 3\n')
     assert rsl_bridge_main(["batch", str(job)]) == 2
-    assert "unknown key(s) speed" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "error[E0003]" in err and "unknown key(s) speed" in err
 
 
 def test_an_unwritable_output_folder_is_exit_2(tmp_path: Path, capsys) -> None:
     blocker = tmp_path / "file"
     blocker.write_text("")
     assert rsl_bridge_main(["batch", str(SEED / "ramp.sl"), "-o", str(blocker / "out")]) == 2
-    assert "cannot write the output folder" in capsys.readouterr().err
+    assert "error[E0002]: cannot write" in capsys.readouterr().err

@@ -333,7 +333,7 @@ def prepare_output(job: Job) -> str | None:
         probe.write_bytes(b"")
         probe.unlink()
     except OSError as exc:
-        return f"cannot write the output folder '{job.output}': {exc.strerror or exc}"
+        return f"cannot write '{job.output}': {exc.strerror or exc}"
     store.sweep_temporaries(job.output)
     return None
 
@@ -345,7 +345,7 @@ def run_job(job: Job, resume: bool = False, in_process: bool = False) -> int:
 
     problem = prepare_output(job)
     if problem:
-        print(f"rsl-bridge: error: {problem}", file=sys.stderr)
+        print(f"rsl-bridge: error[E0002]: {problem}", file=sys.stderr)
         return 2
     all_tasks = tasks(job)
     progress = Progress(len(all_tasks), job.jobs)
@@ -364,7 +364,7 @@ def run_job(job: Job, resume: bool = False, in_process: bool = False) -> int:
         else:
             run_local(job, all_tasks, resume, progress, records)
     except EngineError as exc:
-        print(f"rsl-bridge: error: {exc}", file=sys.stderr)
+        print(f"rsl-bridge: error[E0003]: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print(f"batch: interrupted after {progress.done + progress.failed} of "
@@ -375,7 +375,7 @@ def run_job(job: Job, resume: bool = False, in_process: bool = False) -> int:
     try:
         write_report(job, ordered, time.perf_counter() - progress.start)
     except OSError as exc:
-        print(f"rsl-bridge: error: cannot write the results in '{job.output}': "
+        print(f"rsl-bridge: error[E0002]: cannot write '{job.output}': "
               f"{exc.strerror or exc}", file=sys.stderr)
         return 2
     return 1 if progress.failed or len(ordered) < len(all_tasks) else 0
