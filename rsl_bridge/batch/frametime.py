@@ -20,6 +20,8 @@ from __future__ import annotations
 
 import re
 
+from ..osl.assemble import GLOBAL_INIT
+
 TIME_INPUT = "rsl_time_in"
 DTIME_INPUT = "rsl_dtime_in"
 _INITS = {"time": TIME_INPUT, "dtime": DTIME_INPUT}
@@ -30,7 +32,7 @@ _DEFAULT = {"time": "0.5", "dtime": "0"}
 
 def uses_time(osl: str) -> bool:
     """Whether the generated shader reads RSL ``time`` or ``dtime``."""
-    return any(f"g.{name} = {name};" in osl for name in _INITS)
+    return any(GLOBAL_INIT[name] in osl for name in _INITS)
 
 
 def with_frame_time(osl: str) -> str:
@@ -41,7 +43,7 @@ def with_frame_time(osl: str) -> str:
         return osl
     params = []
     for name, socket in _INITS.items():
-        init = f"g.{name} = {name};"
+        init = GLOBAL_INIT[name]  # the writer's own line, e.g. "g.time = time;"
         if init in osl:
             osl = osl.replace(init, f"g.{name} = {socket};  // the frame's (rsl_bridge.batch)")
             params.append(f'    float {socket} = {_DEFAULT[name]} [[ string label = '
