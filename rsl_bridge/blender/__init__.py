@@ -6,7 +6,8 @@ Importing this package imports nothing from Blender, so bpy-free processes can u
 properties, menus, the FileHandler, preferences) on first use.
 
 Modules (bpy unless marked): render.py (Script node + exact renders), render_worker.py
-(the child-process renderer), client.py (its caller; no bpy), exr.py (EXR/PNG helpers; no
+(the child-process renderer), serve.py (its persistent mode: many tasks per process),
+client.py (its caller; no bpy), exr.py (EXR/PNG helpers; no
 bpy), scenes.py (built-in scenes), lights.py (the light rig from the scene, drivers),
 light_map.py (driver recipes; no bpy), shader_node.py (text block + Script node, reload),
 importer.py (the import flow), addon.py / operators.py / ui.py / properties.py /
