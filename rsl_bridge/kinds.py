@@ -56,6 +56,10 @@ OUTPUT_SOCKETS: dict[str, tuple[str, ...]] = {
     "light": (CLOSURE_SOCKET,),
     "displacement": (DISPLACEMENT_SOCKET, NORMAL_SOCKET),
 }
+#: RSL ``time`` and ``dtime`` (Cycles' own are the ray's time in the shutter, 0.5 in a
+#: still): inputs the add-on drives from the frame and batch renders set per frame.
+TIME_SOCKET = "rsl_time_in"
+DTIME_SOCKET = "rsl_dtime_in"
 #: The Material Output input each output socket is linked to.
 MATERIAL_INPUT: dict[str, str] = {CLOSURE_SOCKET: "Surface",
                                   DISPLACEMENT_SOCKET: "Displacement"}

@@ -127,7 +127,7 @@ def test_groups_are_parameters_then_lights_then_inputs(session) -> None:
                                                                   for r in key["rows"])
     assert all(r["driven"] for r in key["rows"] if r["identifier"] == "key_from")
     inputs = rows(session["fresh"], "Inputs")
-    assert set(inputs) <= {"rsl_uv_in", "rsl_st_in", "rsl_N_in", "rsl_time"} and inputs
+    assert set(inputs) <= {"rsl_uv_in", "rsl_st_in", "rsl_N_in", "rsl_time_in"} and inputs
 
 
 @pytest.mark.bpy

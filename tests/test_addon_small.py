@@ -6,7 +6,7 @@ bpy session (a child process; this one never imports bpy):
   after opening fills its material, no orphan);
 - the extension and a source checkout registered together: disabling either never raises;
 - area lights in exact mode give a visible warning (import log and the node's panel);
-- RSL ``time`` follows the frame (the node's ``rsl_time`` input is driven);
+- RSL ``time`` follows the frame (the node's ``rsl_time_in`` input is driven);
 - the world: exact mode takes its colour as RSL's ambient light; physical mode lets the
   world light the closures and the ambient term is 0 (rendered both ways).
 """
@@ -34,9 +34,9 @@ surface ambdiff(float Kd = 1)
 }
 """
 TIME_OSL = """\
-shader timed(float rsl_time = 0, output closure color Cout = 0)
+shader timed(float rsl_time_in = 0, output closure color Cout = 0)
 {
-    Cout = color(rsl_time, 0.25, 0) * emission();
+    Cout = color(rsl_time_in, 0.25, 0) * emission();
 }
 """
 
@@ -108,7 +108,7 @@ out["area_import"] = op(bpy.ops.rsl_bridge.import_shader, filepath=SEED + "/plas
 out["notes_exact"] = ui.mode_notes(bpy.context.scene, "exact")
 out["notes_physical"] = ui.mode_notes(bpy.context.scene, "physical")
 
-# RSL time follows the frame: a node with the rsl_time input, driven
+# RSL time follows the frame: a node with the rsl_time_in input, driven
 bpy.ops.wm.open_mainfile(filepath=ROOT + "/sample_blends/plane.blend")
 scene = bpy.context.scene
 scene.render.resolution_x = scene.render.resolution_y = 16
@@ -117,9 +117,9 @@ node = apply_osl(plane.active_material, open(TMP + "/timed.osl").read(), "surfac
 out["time_driven"] = drive_time(plane.active_material, node)
 scene.render.fps, scene.render.fps_base = 24, 1.0
 scene.frame_set(12)
-out["time_12"] = [node.inputs["rsl_time"].default_value, hit_mean("time12")]
+out["time_12"] = [node.inputs["rsl_time_in"].default_value, hit_mean("time12")]
 scene.frame_set(36)
-out["time_36"] = [node.inputs["rsl_time"].default_value, hit_mean("time36")]
+out["time_36"] = [node.inputs["rsl_time_in"].default_value, hit_mean("time36")]
 
 # the ambient rule: the key light off, the world 0.05; exact then physical
 for mode in ("exact", "physical"):

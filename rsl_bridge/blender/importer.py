@@ -12,7 +12,7 @@ the light rig of the current scene (lights.py), then:
    nodes unless ``replace`` asks for it; updates the Script node that already translates
    this file there, or adds one beside the other nodes (shader_node.py);
 3. drives the light sockets from the lights (light_map.py; in physical mode the world's
-   ambient light is 0: light_map.AMBIENT_RULE) and an ``rsl_time`` input from the frame,
+   ambient light is 0: light_map.AMBIENT_RULE) and an ``rsl_time_in`` input from the frame,
    assigns the material to the selected objects (a later file of a multi-file import in a
    new slot), warns about area lights in exact mode, and switches the scene to Cycles +
    CPU + OSL, logging each change; the source and include paths are stored ``//``-relative

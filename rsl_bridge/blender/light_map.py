@@ -36,6 +36,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from ..kinds import TIME_SOCKET as KIND_TIME_SOCKET
+
 FOUR_PI_SQUARED_TEXT = repr(4.0 * math.pi * math.pi)
 PI_TEXT = repr(math.pi)
 #: Components of -Z of R = Rz Ry Rx (Blender's XYZ Euler), added to the location.
@@ -101,7 +103,7 @@ class Binding:
 #: The Script-node input that stands for RSL ``time`` when a translated shader has one:
 #: driven with the frame's time in seconds (frame * fps_base / fps), so ``time`` follows
 #: the frame in the viewport and in animation renders.
-TIME_SOCKET = "rsl_time"
+TIME_SOCKET = KIND_TIME_SOCKET  # the translator's RSL time input
 
 
 def time_spec() -> DriverSpec:

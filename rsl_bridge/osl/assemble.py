@@ -23,7 +23,7 @@ from ..diagnostics import Reporter
 from ..ir import nodes as N
 from ..ir.lights import LightShader, coerce, fold, reaching
 from ..ir.walk import assigned_vars, captured_vars, walk_stmts
-from ..kinds import NORMAL_SOCKET, ShaderKind
+from ..kinds import DTIME_SOCKET, NORMAL_SOCKET, TIME_SOCKET, ShaderKind
 from ..sema.builtins import global_var
 from ..sema.types import STRING, Type
 from . import physical, prelude
@@ -46,8 +46,8 @@ GLOBAL_INIT = {
     "Os": "g.Os = color(1);",
     "dPdu": "g.dPdu = dPdu;  // replaced below from the UV map when it is connected",
     "dPdv": "g.dPdv = dPdv;",
-    "time": "g.time = time;",
-    "dtime": "g.dtime = dtime;",
+    "time": f"g.time = {TIME_SOCKET};  // RSL time: the frame's, set from outside",
+    "dtime": f"g.dtime = {DTIME_SOCKET};",
     "dPdtime": "g.dPdtime = dPdtime;",
     "ncomps": "g.ncomps = 3;",
     "Ci": "g.Ci = color(0);",
@@ -335,6 +335,13 @@ def shader_declaration(w: Writer, params: list[str], used: set[str]) -> list[str
         out.extend(UV_PARAMS)
     if "N" in used and w.sh.kind == ShaderKind.SURFACE:
         out.append(N_PARAM)
+    if "time" in used:  # 0.5: what Cycles' time is in a still render
+        out.append(f'    float {TIME_SOCKET} = 0.5 [[ string label = "time (RSL)", string help = '
+                   '"RSL time in seconds: the add-on drives it from the frame (frame / fps); '
+                   'batch renders set it per frame" ]],')
+    if "dtime" in used:
+        out.append(f'    float {DTIME_SOCKET} = 0 [[ string label = "dtime (RSL)", string help = '
+                   '"RSL dtime: the shutter length in seconds" ]],')
     out.append(output_param(w.sh))
     return out
 
