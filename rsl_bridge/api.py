@@ -87,9 +87,8 @@ def translate_front(fe: FrontEnd, options: Options, lights=None,
     if rig is None:
         return tr
     tr.rig = rig
-    base = Path(str(lights)).parent if isinstance(lights, str | Path) else None
     needs = chosen.uses_lights or "ambient" in chosen.builtins or generic
-    used = light_shaders(rig, rep, base) if needs else []
+    used = light_shaders(rig, rep) if needs else []  # rig files hold absolute paths
     if rep.has_errors:
         return tr
     source_name = fe.source.name if fe.source is not None else "<string>"

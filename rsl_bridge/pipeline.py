@@ -155,12 +155,23 @@ def standard_lights() -> dict[str, N.Shader]:
 
 
 def light_file_shaders(path: Path, reporter: Reporter) -> dict[str, N.Shader]:
-    """The light shaders of an .sl file; its errors go to ``reporter``."""
+    """The light shaders of an .sl file; its diagnostics (errors and warnings) go to
+    ``reporter``, located in the light's own file (they would otherwise be rendered
+    against the source map of the surface being translated)."""
     fe = front_end_path(path)
-    reporter.extend([d for d in fe.diagnostics if d.is_error])
-    if not fe.ok or fe.checked is None:
-        return {}
-    return {sh.name: sh for sh in lower_front(fe, Reporter()) if sh.kind == "light"}
+    shaders = lower_front(fe) if fe.ok and fe.checked is not None else []
+    reporter.extend([_in_own_file(d, fe.smap) for d in fe.diagnostics])
+    return {sh.name: sh for sh in shaders if sh.kind == "light"}
+
+
+def _in_own_file(d: Diagnostic, smap: SourceMap | None) -> Diagnostic:
+    """``d`` with its span resolved to a position in its original file (``origin``)."""
+    if d.span is None or smap is None or d.origin is not None or d.where is not None:
+        return d
+    start, width = smap.locate_span(d.span)
+    if start is not None:
+        d.origin, d.span = (start.file, start.offset, width), None
+    return d
 
 
 def light_shaders(rig: Rig, reporter: Reporter,

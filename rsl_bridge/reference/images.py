@@ -104,8 +104,7 @@ def evaluate_scene(translation_or_path: Any, scene_name: str, width: int = 64,
         rig = load_rig(lights, rep)
     if rig is None:
         rig = scene.rig
-    base = Path(str(lights)).parent if isinstance(lights, str | Path) else None
-    used = light_shaders(rig, rep, base) if not rep.has_errors else []
+    used = light_shaders(rig, rep) if not rep.has_errors else []  # rig files: absolute paths
     if rep.has_errors:
         raise EvalError(rep.errors)
     points = shade_scene(scene, width, height)

@@ -81,12 +81,12 @@ def test_translation_compiles_with_cycles(path: Path) -> None:
 
 
 def _rig(path: Path, tmp_path: Path) -> Path:
-    """The test's rig with the light shader's absolute path (a relative one is resolved
-    against the rig's folder twice today: tests/compat/tests/compat/...)."""
-    text = (HERE / f"{path.stem}.toml").read_text()
-    tmp_path.mkdir(parents=True, exist_ok=True)
-    rig = tmp_path / "rig.toml"
-    rig.write_text(text.replace(f'"{path.name}"', f'"{path.resolve().as_posix()}"'))
+    """The test's rig file beside the light shader ``path``: the rig names the shader by
+    a path relative to the rig's own folder."""
+    if path.parent == HERE:
+        return HERE / f"{path.stem}.toml"
+    rig = path.parent / "rig.toml"
+    rig.write_text((HERE / f"{path.stem}.toml").read_text())
     return rig
 
 
@@ -105,10 +105,20 @@ def test_cycles_matches_the_reference(path: Path, tmp_path: Path) -> None:
 
 
 def test_light_warnings_come_from_the_light_file() -> None:
-    """The rig tests above render the lights; their warnings are the light file's own."""
+    """The rig tests above render the lights; their warnings are the light file's own,
+    and translating a surface under that rig reports them against the light's file and
+    line (they were dropped, and an error was printed against the surface's lines)."""
+    from rsl_bridge.diagnostics.render import render_all_text
+
     for stem, code in (("ambient_L", "W3008"), ("light_L_assign", "W3009")):
         tr = translate_file(HERE / f"{stem}.sl")
         assert [d.code for d in tr.diagnostics] == [code]
+        lit = translate_file(MATTE, lights=HERE / f"{stem}.toml")
+        assert lit.ok and [d.code for d in lit.diagnostics] == [code]
+        text = render_all_text(lit.diagnostics, lit.smap)
+        line = next(n for n, t in enumerate((HERE / f"{stem}.sl").read_text().splitlines(), 1)
+                    if "expect:" in t and code in t)
+        assert f"{stem}.sl:{line}:" in text and "matte.sl" not in text, text
 
 
 @pytest.mark.bpy
