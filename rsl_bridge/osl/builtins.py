@@ -10,7 +10,8 @@ built-in", lists the other places a new built-in touches.
 An entry (:class:`Impl`) is one of
 - ``native(osl)``: the OSL function of that name takes the same arguments in the same
   order and means the same under this project's mapping of globals and spaces;
-  ``cast=True`` names the result type (OSL picks ``noise``'s return type by a cast);
+  ``cast=True`` names the result type (OSL picks ``noise``'s return type from the
+  context, and an argument of another call is no context: ``(float)noise(P)``);
   ``nest=True`` nests a variadic call into two-argument calls (``min(a, b, c)``);
 - ``helper(name)``: the prelude helper ``name`` (``osl_templates/``), same arguments;
 - ``emit(fn, helpers=...)``: code written by ``fn(writer, call) -> (text, precedence)``

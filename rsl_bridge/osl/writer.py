@@ -363,7 +363,7 @@ class Writer(LightLoopMixin):
                 text = f"{impl.osl}({text}, {a})"
             return text, 9
         call = f"{impl.osl}({', '.join(args)})"
-        if impl.cast and not e.ty.is_float:
+        if impl.cast:  # OSL picks noise()'s result type from the context: name it always
             return f"({self.type_name(e.ty)}){call}", 8
         return call, 9
 
