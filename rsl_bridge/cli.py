@@ -23,6 +23,7 @@ from pathlib import Path
 from .diagnostics import Diagnostic, Reporter
 from .diagnostics.render import render_all_text, render_json
 from .kinds import DEFAULT_MODE, MODES
+from .profiles import DEFAULT_PROFILE, PROFILES
 from .source import SourceMap
 
 EXIT_OK, EXIT_INPUT, EXIT_USAGE, EXIT_INTERNAL = 0, 1, 2, 3
@@ -50,6 +51,9 @@ def _rsl2osl_parser() -> argparse.ArgumentParser:
     p.add_argument("--mode", choices=MODES, default=DEFAULT_MODE,
                    help="lighting mode (default: exact)")
     p.add_argument("--lights", metavar="RIG.toml", help="the light rig (default: built-in)")
+    p.add_argument("--profile", choices=sorted(PROFILES), default=DEFAULT_PROFILE,
+                   help="the renderer the shader was tuned on (default: rispec; see "
+                        "docs/compat.md)")
     p.add_argument("--check", action="store_true",
                    help="preprocess, parse and check only; write nothing")
     p.add_argument("--compile", action="store_true",
@@ -101,7 +105,7 @@ def run_rsl2osl(argv: list[str]) -> int:
               file=sys.stderr)
         return EXIT_USAGE
     options = api.Options(include_dirs=[Path(d) for d in args.include], defines=defines,
-                          mode=args.mode)
+                          mode=args.mode, profile=args.profile)
     if args.check:
         fe = api.check_file(args.file, options)
         emit_diagnostics(fe.diagnostics, fe.smap, args.diagnostics)

@@ -25,6 +25,7 @@ from .ir import nodes as N
 from .ir.lower import Definitions, lower
 from .kinds import DEFAULT_MODE, KIND_PRIORITY
 from .preprocess import PreprocessResult, preprocess
+from .profiles import DEFAULT_PROFILE
 from .rig import Light, Rig, RigError, default_rig
 from .sema.typecheck import Checked, check
 from .source import SourceFile, SourceMap
@@ -40,6 +41,7 @@ class Options:
     mode: str = DEFAULT_MODE  # kinds.MODES
     # parameter values that replace the RSL defaults (socket defaults in the OSL)
     params: Mapping[str, object] = field(default_factory=dict)
+    profile: str = DEFAULT_PROFILE  # profiles.PROFILES: the renderer a shader was tuned on
 
 
 @dataclass
@@ -51,6 +53,7 @@ class FrontEnd:
     pre: PreprocessResult | None = None
     program: A.Program | None = None
     checked: Checked | None = None
+    options: Options = field(default_factory=lambda: Options())
 
     @property
     def ok(self) -> bool:
@@ -80,7 +83,7 @@ def front_end(source: SourceFile, options: Options | None = None,
     """Preprocess, parse and check one source file."""
     options = options or Options()
     rep = reporter or Reporter()
-    fe = FrontEnd(source, rep)
+    fe = FrontEnd(source, rep, options=options)
     fe.pre = preprocess(source, rep, options.include_dirs, options.defines)
     if rep.has_errors:
         return fe
@@ -128,7 +131,8 @@ def definitions() -> Definitions:
 def lower_front(fe: FrontEnd, reporter: Reporter | None = None) -> list[N.Shader]:
     """Lower a front end's checked program (reporting to its reporter by default)."""
     assert fe.checked is not None
-    return lower(fe.checked, reporter or fe.reporter, fe.smap, definitions())
+    return lower(fe.checked, reporter or fe.reporter, fe.smap, definitions(),
+                 fe.options.profile)
 
 
 def choose_shader(shaders: list[N.Shader], name: str | None = None) -> N.Shader:

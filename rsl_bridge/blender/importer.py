@@ -93,7 +93,7 @@ def translate(settings: ImportSettings, rig: Rig, search: SearchPaths) -> Transl
     if Path(path).parent.is_dir():
         includes.append(str(Path(path).parent))
     options = Options(include_dirs=[Path(p) for p in includes], defines=dict(settings.defines),
-                      mode=settings.mode)
+                      mode=settings.mode, profile=settings.profile)
     text = bpy.data.texts.get(settings.source_text) if settings.source_text else None
     if text is not None:
         return translate_text(text.as_string(), path, options, lights=rig,
@@ -258,6 +258,7 @@ def _store_settings(node: bpy.types.Node, settings: ImportSettings, source: str)
     base = _blend_dir()
     st.filepath = blend_relative(source, base)
     st.mode = settings.mode
+    st.profile = settings.profile
     st.include_dirs = ";".join(blend_relative(bpy.path.abspath(p), base)
                                for p in settings.include_dirs)
     st.defines = format_defines(settings.defines)
@@ -387,6 +388,7 @@ def node_settings(node: bpy.types.Node) -> ImportSettings:
     return ImportSettings(
         filepath=st.filepath,
         mode=st.mode,
+        profile=st.profile,
         include_dirs=split_paths(st.include_dirs),
         defines=parse_defines(st.defines),
         shader=st.shader or None,

@@ -24,7 +24,7 @@ import bpy
 from bpy.props import BoolProperty, CollectionProperty, EnumProperty, IntProperty, StringProperty
 from bpy_extras.io_utils import ImportHelper
 
-from .properties import MODE_ITEMS
+from .properties import MODE_ITEMS, PROFILE_ITEMS
 
 TARGET_ITEMS = [
     ("AUTO", "Active or New", "The active object's active material when it has one (the "
@@ -60,6 +60,8 @@ class RSL_OT_import_shader(bpy.types.Operator, ImportHelper):
     files: CollectionProperty(type=bpy.types.OperatorFileListElement,
                               options={"SKIP_SAVE", "HIDDEN"})
     mode: EnumProperty(name="Mode", items=MODE_ITEMS, default="exact")
+    profile: EnumProperty(name="Profile", items=PROFILE_ITEMS, default="rispec",
+                          description="The renderer the shader was tuned on")
     include_dirs: StringProperty(name="Include Paths",
                                  description="Folders for #include, separated by ';'")
     defines: StringProperty(name="Defines", description="-D defines: NAME or NAME=VALUE, "
@@ -94,7 +96,7 @@ class RSL_OT_import_shader(bpy.types.Operator, ImportHelper):
     def draw(self, context: bpy.types.Context) -> None:
         layout = self.layout
         layout.use_property_split = True
-        for prop in ("mode", "shader", "include_dirs", "defines", "target", "replace",
+        for prop in ("mode", "profile", "shader", "include_dirs", "defines", "target", "replace",
                      "setup_scene"):
             layout.prop(self, prop)
 
@@ -115,7 +117,8 @@ class RSL_OT_import_shader(bpy.types.Operator, ImportHelper):
         done = 0
         for path in paths:
             settings = ImportSettings(
-                filepath=path, mode=self.mode, include_dirs=split_paths(self.include_dirs),
+                filepath=path, mode=self.mode, profile=self.profile,
+                include_dirs=split_paths(self.include_dirs),
                 defines=defines, shader=self.shader or None, target=self.target,
                 replace=self.replace, setup_scene=self.setup_scene,
                 material=self.material or None, new_slot=done > 0)

@@ -26,12 +26,16 @@ from bpy.props import (
     StringProperty,
 )
 
+from ..profiles import DEFAULT_PROFILE, PROFILES  # noqa: E402
+
 MODE_ITEMS = [
     ("exact", "Exact", "RSL lighting runs inside the shader over the scene's lights (emission); "
      "matches RenderMan at 1 sample"),
     ("physical", "Physical", "Lighting calls become Cycles closures, lit by Cycles (global "
      "illumination, many samples)"),
 ]
+PROFILE_ITEMS = [(p.name, p.name.upper() if p.name != "rispec" else "RISpec", p.description)
+                 for p in PROFILES.values()]
 PARAM_KINDS = [(k, k, f"RSL {k}") for k in ("float", "color", "point", "vector", "normal",
                                            "string")]
 
@@ -42,6 +46,9 @@ class RSLNodeSettings(bpy.types.PropertyGroup):
                              description="The RenderMan shader (.sl) this node translates "
                              "('//' = relative to the .blend)")
     mode: EnumProperty(name="Mode", items=MODE_ITEMS, default="exact")
+    profile: EnumProperty(name="Profile", items=PROFILE_ITEMS, default=DEFAULT_PROFILE,
+                          description="The renderer the shader was tuned on: where "
+                          "renderers disagreed (specular()'s exponent), use its meaning")
     include_dirs: StringProperty(name="Include Paths",
                                  options={"PATH_SUPPORTS_BLEND_RELATIVE"},
                                  description="Folders for #include, separated by ';' "

@@ -33,6 +33,7 @@ class ImportSettings:
 
     filepath: str
     mode: str = "exact"
+    profile: str = "rispec"  # profiles.PROFILES
     include_dirs: list[str] = field(default_factory=list)
     defines: dict[str, str] = field(default_factory=dict)
     shader: str | None = None

@@ -107,6 +107,7 @@ def draw_rsl_panel(layout: bpy.types.UILayout, context: bpy.types.Context) -> No
         col.label(text=f"{material.name}: {node.label or node.name}", icon="NODE")
         col.prop(st, "filepath", text="")
         col.prop(st, "mode")
+        col.prop(st, "profile")
         for line in mode_notes(context.scene, st.mode):
             col.label(text=line, icon="ERROR" if line.startswith("area") else "INFO")
         col.prop(st, "shader")

@@ -20,6 +20,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from ..diagnostics import Reporter
+from ..profiles import get_profile
 from ..sema import builtins as B
 from ..sema.scopes import FunctionSym, Symbol
 from ..sema.typecheck import Checked, ShaderInfo
@@ -41,10 +42,11 @@ class Definitions:
 
 class Lowerer:
     def __init__(self, reporter: Reporter, smap: SourceMap | None,
-                 definitions: Definitions | None = None) -> None:
+                 definitions: Definitions | None = None, profile: str | None = None) -> None:
         self.rep = reporter
         self.smap = smap
         self.std = definitions or Definitions()
+        self.profile = get_profile(profile)
         self.implicit: set[str] = set()  # globals the shader body's built-ins read
         self.vars: dict[int, N.Var] = {}  # Symbol.uid -> Var (globals: per shader)
         self.globals: dict[str, N.Var] = {}
@@ -462,7 +464,10 @@ class Lowerer:
                 self.rep.report("E4001", e.name_span or e.span, construct=f"{e.name}()",
                                 mode="this", hint="its RSL definition is missing")
                 return N.Const(ERROR, False, 0.0)
-            return self.call_user(e, std)
+            call = self.call_user(e, std)
+            if e.name == "specular" and self.profile.specular_exponent != 1.0:
+                self.profile_specular(call)
+            return call
         self.note_reads(sig.reads)
         args: list[N.Expr] = []
         channel = None
@@ -478,6 +483,14 @@ class Lowerer:
                 args.append(self.convert(self.expr(arg, want), want) if want else
                             self.expr(arg, None))
         return N.Call(e.ty, e.varying, e.name, args, sig, channel)
+
+    def profile_specular(self, call: N.Expr) -> None:
+        """A renderer profile's ``specular()`` exponent, k / roughness: roughness / k
+        passed to RISpec's definition (profiles.py)."""
+        if isinstance(call, N.CallUser) and len(call.args) == 3:
+            rough = call.args[2]
+            k = N.Const(FLOAT, False, self.profile.specular_exponent)
+            call.args[2] = N.Binary(FLOAT, rough.varying, "/", rough, k)
 
     def note_reads(self, names: frozenset[str]) -> None:
         """A built-in that reads globals implicitly: the code calling it reads them."""
@@ -521,11 +534,13 @@ def _binary_type(op: str, a: Type, b: Type) -> Type:
 
 
 def lower(checked: Checked, reporter: Reporter, smap: SourceMap | None,
-          definitions: Definitions | None = None) -> list[N.Shader]:
+          definitions: Definitions | None = None, profile: str | None = None
+          ) -> list[N.Shader]:
     """Lower every shader of a checked program (see the module docstring).
     ``definitions``: the checked ``ir/stdlib.sl`` (``pipeline.definitions()``); a call of
-    a ``lowered`` built-in without them is E4001."""
-    lw = Lowerer(reporter, smap, definitions)
+    a ``lowered`` built-in without them is E4001. ``profile``: a renderer profile's
+    meaning of built-ins (``profiles.py``; None = RISpec)."""
+    lw = Lowerer(reporter, smap, definitions, profile)
     shaders = []
     for info in checked.shaders:
         lw.funcs = {}
