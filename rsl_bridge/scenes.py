@@ -53,10 +53,27 @@ I           P - E (not normalised); E: the eye (camera position), broadcast
 u, v        surface parameters (UVMap); s, t: texture coordinates (st map, else u, v)
 dPdu, dPdv  dP/du, dP/dv of the triangle's (u, v) parametrisation (constant per triangle)
 du, dv      pixel footprint in u, v: sqrt(Dx(u)^2 + Dy(u)^2) (OSL's filterwidth(u))
-dPdx, dPdy  Cycles' Dx(P), Dy(P): change of P per pixel right / per pixel UP, from the
-            linearised ray differentials on the triangle's plane
+du, dv      pixel footprint in u, v: sqrt(Dx(u)^2 + Dy(u)^2) (OSL's filterwidth(u)) with
+            Cycles' Dx, Dy (DxP, DyP below)
+dPdx, dPdy  the true footprint of one pixel: change of P per pixel right / per pixel UP,
+            from the linearised ray differentials on the triangle's plane
+DxP, DyP    what Cycles' OSL gives as Dx(P), Dy(P) (see "Cycles' derivatives" below)
+Dxuvst,     (H, W, 4): Dx and Dy of u, v, s, t with the same frame (each attribute is
+Dyuvst      linear on a triangle, so this is its gradient in the triangle's plane . DxP)
 triangle    int index into Mesh.triangles() (-1 where missed)
 ==========  ===============================================================================
+
+Cycles' derivatives (bpy 5.0.1; Cycles' kernel/util/differential.h and camera.h): a camera
+ray carries a *compact* (cone) differential, the scalar
+``dD = (|n(D + dx) - n(D)| + |n(D + dy) - n(D)|) / 2`` (``n`` = normalise, ``dx``, ``dy``
+one pixel on the image plane); at the hit it becomes ``dP = |P - E| dD``, and OSL's
+``Dx(P)``, ``Dy(P)`` are ``dP`` times the two orthonormal tangents that Cycles'
+``make_orthonormals`` builds around the viewer-facing geometric normal (a diagonal frame
+on a plane seen square on). The derivatives of u, v and the UV maps follow from that frame
+on the triangle. So Cycles' footprint is a disc of radius ``dP`` in the tangent plane,
+whatever the viewing angle (the true footprint, dPdx/dPdy, stretches by 1/cos at grazing
+angles); every derivative-based built-in the prelude uses is independent of the frame's
+rotation (filterwidth, |Dx x Dy|, the least-squares Deriv, Du/Dv).
 
 Non-goals: displacement (the evaluator displaces), motion blur, depth of field, instancing.
 """
@@ -464,9 +481,12 @@ def shade_scene(scene: Scene, width: int, height: int) -> dict[str, np.ndarray]:
     uv, st = interp(mesh.uv), interp(mesh.st_or_uv)
     E = np.broadcast_to(np.asarray(cam.location, float), P.shape).copy()
     dpdu, dpdv, grad_u, grad_v = _param_frame(tri_pos, mesh.uv[tris])
+    _, _, grad_s, grad_t = _param_frame(tri_pos, mesh.st_or_uv[tris])
     dPdx, dPdy = _footprint(cam, dirs, P - E, Ng, width, height)
-    dudx, dudy = (np.sum(grad_u[k] * d, axis=-1) for d in (dPdx, dPdy))
-    dvdx, dvdy = (np.sum(grad_v[k] * d, axis=-1) for d in (dPdx, dPdy))
+    DxP, DyP = cycles_derivatives(cam, dirs, P - E, Ng, width)
+    grads = [g[k] for g in (grad_u, grad_v, grad_s, grad_t)]
+    Dx = np.stack([np.sum(g * DxP, axis=-1) for g in grads], axis=-1)
+    Dy = np.stack([np.sum(g * DyP, axis=-1) for g in grads], axis=-1)
     m3, m1 = hit[..., None], hit
     return {
         "hit": hit,
@@ -481,10 +501,14 @@ def shade_scene(scene: Scene, width: int, height: int) -> dict[str, np.ndarray]:
         "t": st[..., 1],
         "dPdu": dpdu[k] * m3,
         "dPdv": dpdv[k] * m3,
-        "du": np.hypot(dudx, dudy) * m1,
-        "dv": np.hypot(dvdx, dvdy) * m1,
+        "du": np.hypot(Dx[..., 0], Dy[..., 0]) * m1,
+        "dv": np.hypot(Dx[..., 1], Dy[..., 1]) * m1,
         "dPdx": dPdx * m3,
         "dPdy": dPdy * m3,
+        "DxP": DxP * m3,
+        "DyP": DyP * m3,
+        "Dxuvst": Dx * m3,
+        "Dyuvst": Dy * m3,
         "triangle": np.where(hit, tri, -1),
     }
 
@@ -505,3 +529,32 @@ def _footprint(
         dp = t * d_dir + dt * dirs
         out.append(np.where(np.isfinite(dp), dp, 0.0))
     return out[0], out[1]
+
+
+def make_orthonormals(n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Cycles' make_orthonormals (util/math_float3.h) per row of ``n`` (unit normals):
+    ``a = normalize((1,1,1) x n)`` (``(-1,1,1) x n`` when all components are equal),
+    ``b = n x a``."""
+    x, y, z = n[..., 0], n[..., 1], n[..., 2]
+    same = (x == y) & (x == z)
+    a = np.stack([z - y, np.where(same, x + z, x - z), np.where(same, -y - x, y - x)], axis=-1)
+    length = np.linalg.norm(a, axis=-1, keepdims=True)
+    a = np.where(length > 0, a / np.where(length > 0, length, 1.0), 0.0)
+    return a, np.cross(n, a)
+
+
+def cycles_derivatives(
+    cam: Camera, dirs: np.ndarray, rel: np.ndarray, ng: np.ndarray, width: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """Cycles' OSL ``Dx(P)``, ``Dy(P)`` (the module docstring's "Cycles' derivatives"):
+    the compact cone differential ``|P - E| dD`` on the orthonormal tangents of the
+    viewer-facing geometric normal. ``dirs``: the rays (forward of length 1), ``rel``:
+    P - E, ``ng``: the unit geometric normal in RSL orientation."""
+    right, up, _ = cam.basis()
+    step = 2.0 * math.tan(cam.fov / 2.0) / width
+    d0 = _unit(dirs)
+    dd = 0.5 * sum(np.linalg.norm(_unit(dirs + step * axis) - d0, axis=-1) for axis in (right, up))
+    dp = (np.linalg.norm(rel, axis=-1) * dd)[..., None]
+    facing = np.where(np.sum(ng * rel, axis=-1, keepdims=True) > 0, -ng, ng)
+    a, b = make_orthonormals(facing)
+    return a * dp, b * dp

@@ -611,19 +611,37 @@ PROBES["misc"] = Probe((
 ))
 
 
+# Derivatives: Cycles' Dx/Dy are its compact cone differential on a diagonal frame in the
+# tangent plane (scenes.py, "Cycles' derivatives"); the reference carries them on
+# derivative lanes (reference/derivs.py). On the plane x = s = u, and y = t k - band.
+PROBES["derivatives"] = Probe((
+    # Du, Dv of floats (Du(x) = 1, Dv(y) = 6 bands); of a triple
+    R("c = color(Du(x * x), Dv(y * y) / 12, 2 + Du(sin(6 * x)) + Dv(cos(5 * y)) / 6);"),
+    R("vector d = Du(vector(x * x, y, x * y)) + Dv(vector(y, x * y * y, 0.5)) / 6;\n"
+      "c = color(xcomp(d), ycomp(d), zcomp(d));"),
+    # Deriv: the least-squares chain rule; d y / d x = 0 (y depends on t only)
+    R("c = color(Deriv(x * x, x), 2 + Deriv(sin(3 * y), y), 1 + Deriv(y, x));"),
+    # area, calculatenormal of P (= Ng) and of a rippled P (the bump normal)
+    R("normal n = calculatenormal(P + 0.02 * sin(20 * x) * N);\n"
+      "normal m = calculatenormal(P);\n"
+      "c = color(area(P) * 1000 + zcomp(m), 1 + xcomp(n), zcomp(n));"),
+    # the globals du, dv (filterwidth of the UV map) and dPdu, dPdv from the UV map
+    R("c = color(du * 20, dv * 20, length(dPdu) + length(dPdv) + xcomp(dPdu) - ycomp(dPdv));"),
+    # two-value filterstep (box filter over filterwidth(s), times "width")
+    R("c = color(filterstep(0.5, x), filterstep(0.3, x + 0.01 * y, \"width\", 4),\n"
+      "          filterstep(0.6, y, \"width\", 0.5));"),
+    # filterwidth-style antialiasing and the derivative of noise (OSL's analytic one)
+    R("float fw = abs(Du(x * 10) * du) + abs(Dv(x * 10) * dv);\n"
+      "c = color(fw * 5, 1 + Du(noise(P * 3)) * 0.2, 1 + Dv(noise(x * 4, y)) * 0.05);"),
+))
+
+
 # ------------------------------------------------------------------ not compared
 
 #: Built-ins the comparison cannot reach, by name: the reason names the side that rejects
 #: each and its code (E4001: the OSL writer; E5002: the reference evaluator). The probe in
 #: :data:`REJECTION_CALLS` calls it; ``test_not_compared_is_rejected`` checks the codes.
 NOT_COMPARED: dict[str, str] = {
-    "Du": "derivatives along u: reference E5002 (the writer solves them from Cycles' "
-          "screen derivatives of P and of the UV map)",
-    "Dv": "derivatives along v: reference E5002",
-    "Deriv": "derivatives: reference E5002 (the writer's least-squares screen-space "
-             "chain rule has no counterpart there)",
-    "area": "derivatives of P: reference E5002",
-    "calculatenormal": "derivatives of P: reference E5002",
     "texture": "texture maps: writer E4001, reference E5002",
     "environment": "environment maps: writer E4001, reference E5002",
     "shadow": "shadow maps: writer E4001 (Cycles has none), reference E5002",
@@ -657,8 +675,6 @@ NOT_COMPARED: dict[str, str] = {
 #: Single overloads that are not compared, although their name is (the key is the
 #: signature as ``sema.builtins.Signature.__str__`` writes it).
 NOT_COMPARED_FORMS: dict[str, str] = {
-    "float filterstep(float edge, float s1, ...pairs)":
-        "needs the derivative of s1: reference E5002",
     "matrix rotate(matrix m, float angle, vector axis)":
         "matrix rotation: writer E4001 (no prelude helper rsl_rotate)",
     "string shadername(string shadertype)": "other shaders' names: reference E5002",
@@ -666,8 +682,6 @@ NOT_COMPARED_FORMS: dict[str, str] = {
 
 #: RSL statements that call each entry of NOT_COMPARED and NOT_COMPARED_FORMS.
 REJECTION_CALLS: dict[str, str] = {
-    "Du": "float r = Du(s);", "Dv": "float r = Dv(s);", "Deriv": "float r = Deriv(s, t);",
-    "area": "float r = area(P);", "calculatenormal": "normal r = calculatenormal(P);",
     "texture": 'float r = texture("grid.tx");',
     "environment": 'color r = environment("sky.tx", I);',
     "shadow": 'float r = shadow("key.shad", P);',
@@ -696,7 +710,6 @@ REJECTION_CALLS: dict[str, str] = {
     "hasmethod": 'shader h = getshader("other"); float r = hasmethod(h, "surface");',
     "translate": "matrix r = translate(matrix 1, vector(1, 2, 3));",
     "scale": "matrix r = scale(matrix 1, point(1, 2, 3));",
-    "float filterstep(float edge, float s1, ...pairs)": "float r = filterstep(0.5, s);",
     "matrix rotate(matrix m, float angle, vector axis)":
         "matrix r = rotate(matrix 1, 0.5, vector(0, 0, 1));",
     "string shadername(string shadertype)": 'string r = shadername("surface");',

@@ -443,7 +443,7 @@ def test_matrix_spaces_and_matrix_transforms() -> None:
 
 
 def test_unsupported_builtins_are_e5002_with_the_line() -> None:
-    sh = ir('surface t() {\n  Ci = 0;\n  Ci = texture("x.tx");\n  Oi = Du(s);\n}')
+    sh = ir('surface t() {\n  Ci = 0;\n  Ci = texture("x.tx");\n  Oi = trace(P, N);\n}')
     rep = Reporter()
     with pytest.raises(EvalError) as info:
         evaluate(sh, [], {"P": point(0, 0, 0)}, reporter=rep)

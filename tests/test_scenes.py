@@ -46,9 +46,11 @@ def test_keys_and_shapes() -> None:
     g = shade_points("plane", 16, 8)
     scalar = {"hit", "u", "v", "s", "t", "du", "dv", "triangle"}
     for key, value in g.items():
-        assert value.shape == ((8, 16) if key in scalar else (8, 16, 3)), key
+        width = 4 if key in ("Dxuvst", "Dyuvst") else 3  # Dx, Dy of u, v, s, t
+        assert value.shape == ((8, 16) if key in scalar else (8, 16, width)), key
     assert g["hit"].dtype == bool
-    assert set(g) == scalar | {"P", "N", "Ng", "I", "E", "dPdu", "dPdv", "dPdx", "dPdy"}
+    assert set(g) == scalar | {"P", "N", "Ng", "I", "E", "dPdu", "dPdv", "dPdx", "dPdy",
+                               "DxP", "DyP", "Dxuvst", "Dyuvst"}
 
 
 def test_plane_is_analytic() -> None:
@@ -66,7 +68,10 @@ def test_plane_is_analytic() -> None:
     # camera 5 above, horizontal fov 2 atan(18/50): one pixel is 2 * 5 * 0.36 / 64 wide
     pixel = 2 * 5 * 0.36 / 64
     assert np.allclose(g["dPdx"][hit], (pixel, 0, 0)) and np.allclose(g["dPdy"][hit], (0, pixel, 0))
-    assert np.allclose(g["du"][hit], pixel / 2) and np.allclose(g["dv"][hit], pixel / 2)
+    # du, dv: filterwidth(u) with Cycles' derivatives (a disc of |DxP|; u = (x + 1) / 2)
+    disc = np.linalg.norm(g["DxP"][hit], axis=-1)
+    assert np.allclose(g["du"][hit], disc / 2) and np.allclose(g["dv"][hit], disc / 2)
+    assert disc.max() == pytest.approx(pixel, rel=2e-3) and disc.min() > 0.9 * pixel
     # row 0 is the top of the picture: world y decreases down the rows
     rows = np.nonzero(hit.any(axis=1))[0]
     assert g["P"][rows[0], 32, 1] > 0.9 and g["P"][rows[-1], 32, 1] < -0.9

@@ -8,8 +8,7 @@ Contract
   A kernel returns the call's value (None for void); output arguments are written with
   ``m.store(e.args[i], value)``. The machine casts results to its dtype.
 - :func:`unsupported` tells, before anything runs, why a call cannot be evaluated (the
-  machine reports E5002 then): derivatives (``Du``, ``Dv``, ``Deriv``, ``area``,
-  ``calculatenormal``, two-value ``filterstep``), texture and shadow maps, ``trace``,
+  machine reports E5002 then): texture and shadow maps, ``trace``,
   message passing, attribute queries, resizable arrays and co-shaders.
 - Semantics are those of ``mathlib`` (its ``SEMANTICS`` table) and of the OSL prelude
   (``osl_templates/rsl_prelude.osl.h``), which agree: safe division (0), clamped
@@ -38,7 +37,7 @@ from .values import fl, to_triple
 Kernel = Callable[[Any, Any, list], Any]
 KERNELS: dict[str, Kernel] = {}
 
-DERIVATIVES = frozenset(("Du", "Dv", "Deriv", "area", "calculatenormal"))
+DERIVATIVES: frozenset[str] = frozenset()  # derivs.py evaluates them
 NOT_HERE = {
     "trace": "ray-traced colour lookups", "texture": "texture maps",
     "environment": "environment maps", "shadow": "shadow maps (use the rig's shadows)",
@@ -59,10 +58,6 @@ def unsupported(e: Any) -> str | None:
     name = e.name
     if name in DERIVATIVES:
         return f"{name}() (derivatives are not evaluated yet)"
-    # by the arguments, not e.sig: the type checker may resolve a three-value call to the
-    # two-value overload (whose "...pairs" then swallow s2), as the OSL writer also does
-    if name == "filterstep" and (len(e.args) < 3 or e.args[2].ty.base == "string"):
-        return "filterstep(edge, s) (it needs the derivative of s; the three-value form works)"
     if name == "shadername" and e.args:
         return "shadername(shadertype)"
     if name in NOT_HERE:

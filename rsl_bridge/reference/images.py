@@ -37,7 +37,7 @@ from .machine import EvalError, Machine, Options, evaluate
 from .spaces import SceneInfo
 
 POINT_KEYS = ("P", "N", "Ng", "I", "E", "s", "t", "u", "v", "du", "dv", "dPdu", "dPdv",
-              "Cs", "Os", "triangle")
+              "Cs", "Os", "triangle", "DxP", "DyP", "Dxuvst", "Dyuvst")
 
 
 def flatten(points: dict[str, np.ndarray]) -> tuple[dict[str, np.ndarray], np.ndarray]:

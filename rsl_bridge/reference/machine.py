@@ -29,8 +29,12 @@ Contract
 - What cannot run is reported as E5002 before anything runs (``analysis.py``); a loop
   that does not end within ``Options.max_iterations`` iterations is E5003.
 
-Non-goals: derivatives (``Du``, ``Deriv``, ``calculatenormal``, ``area``, 2-value
-``filterstep``), texture/shadow maps, ``trace``, message passing, co-shaders.
+- Derivatives (``Du``, ``Dv``, ``Deriv``, ``area``, ``calculatenormal``, two-value
+  ``filterstep``): a shader that takes one runs on derivative lanes (``derivs.py``),
+  seeded from the inputs ``DxP``, ``DyP``, ``Dxuvst``, ``Dyuvst`` (Cycles' screen
+  derivatives of P and of u, v, s, t; zero when not given), in float64.
+
+Non-goals: texture/shadow maps, ``trace``, message passing, co-shaders.
 """
 
 from __future__ import annotations
@@ -45,7 +49,7 @@ from ..diagnostics import CompileError, Diagnostic, Reporter
 from ..ir import nodes as N
 from ..ir.lights import LightShader
 from ..sema.types import Type
-from . import analysis
+from . import analysis, derivs
 from . import mathlib as ml
 from .builtins_np import KERNELS, apply_space, color_to_rgb, dot, sdiv
 from .lighting import LightingMixin
@@ -98,8 +102,12 @@ class Machine(LightingMixin):
                  reporter: Reporter | None = None, options: Options | None = None) -> None:
         self.sh = shader
         self.lights = list(lights)
-        self.n = int(n)
-        self.dtype = np.dtype(dtype).type
+        self.groups = derivs.GROUPS if derivs.needs_derivatives(
+            [shader] + [u.shader for u in self.lights]) else 1
+        self.n = int(n) * self.groups
+        self.out_dtype = np.dtype(dtype).type
+        self.dtype = np.float64 if self.groups > 1 else self.out_dtype
+        self.uv_derivs: tuple = (0.0, 0.0, 0.0, 0.0)
         self.spaces = scene or SceneInfo()
         self.rep = reporter if reporter is not None else Reporter()
         self.options = options or Options()
@@ -154,12 +162,18 @@ class Machine(LightingMixin):
     def outputs(self) -> dict[str, np.ndarray]:
         names = ("P", "N", "Ci", "Oi") if self.sh.kind == "displacement" else ("Ci", "Oi")
         out = {}
+        n = self.n // self.groups
         for name in names:
             v = np.asarray(self.g.get(name, zero(_T3)), dtype=self.dtype)
-            out[name] = finite(np.ascontiguousarray(np.broadcast_to(v, (self.n, 3))))
+            v = np.broadcast_to(v, (self.n, 3))[:n].astype(self.out_dtype)
+            out[name] = finite(np.ascontiguousarray(v))
         return out
 
     def setup_globals(self, inputs: dict[str, Any]) -> None:
+        if self.groups > 1:
+            n = self.n // self.groups
+            self.uv_derivs = derivs.uv_seeds(inputs, n)
+            inputs = derivs.seed_inputs(inputs, n)
         g = self.g
         d = self.dtype
         for name, value in DEFAULTS.items():
@@ -185,6 +199,8 @@ class Machine(LightingMixin):
             raise ValueError(f"shader '{self.sh.name}' has no parameter "
                              f"{', '.join(repr(u) for u in unknown)} (it has "
                              f"{', '.join(sorted(names)) or 'none'})")
+        if self.groups > 1:
+            params = derivs.seed_inputs(params, self.n // self.groups)
         for p in self.sh.params:
             var = p.var
             self.mask, self.stmt = None, N.Stmt(p.line, self.sh.source)
