@@ -15,7 +15,13 @@ for a .blend file Cycles' own passes at 1 spp with a tiny filter
 the reference sees back-facing surfaces with N flipped toward the eye (RSL keeps the
 surface's own orientation): compare back-facing views on the built-in scenes.
 
-Tolerance (OSL's test suite, DESIGN.md): a comparison passes when at most 0.02% of the
+Pixel filter: at 1 spp Cycles renders with a 0.01-pixel filter (its one sample at the
+pixel centre, compared exactly with the reference at the centres); above 1 spp with
+Cycles' own Blackman-Harris filter (``--filter-width``, default 1.5), and the reference
+integrates each pixel over the same filter from ``--supersample`` squared sub-samples
+(``reference/pixelfilter.py``), so the error falls as the samples grow.
+
+Tolerance (OSL's test suite): a comparison passes when at most 0.02% of the
 pixel values differ by more than 0.004 and none by more than 0.01.
 """
 
@@ -31,6 +37,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from .reference import pixelfilter as pf
 
 FAIL_THRESHOLD = 0.004
 FAIL_FRACTION = 0.0002
@@ -70,14 +78,24 @@ def metrics(a: np.ndarray, b: np.ndarray, mask: np.ndarray | None = None) -> dic
 
 def compare(path: str | Path, scene: str = "plane", mode: str = "exact", spp: int = 1,
             size: int = 64, lights: Any = None, out_dir: str | Path | None = None,
-            options: Any = None, shader: str | None = None) -> Comparison:
-    """Render ``path`` with Cycles and evaluate it with the reference; see module doc."""
+            options: Any = None, shader: str | None = None,
+            filter_width: float | None = None,
+            supersample: int = pf.DEFAULT_SUPERSAMPLE) -> Comparison:
+    """Render ``path`` with Cycles and evaluate it with the reference; see module doc.
+    ``filter_width``: Cycles' pixel filter width (default: 0.01, the pixel centre, at 1
+    spp; Cycles' own 1.5 above); the reference integrates over the same filter with
+    ``supersample`` x ``supersample`` sub-samples per pixel (built-in scenes)."""
     from .api import Options, translate_file
     from .blender.client import render_subprocess
     from .diagnostics import CompileError, Reporter
     from .ir.lights import light_shaders
     from .reference.images import evaluate_image, flatten, inputs_from_passes, scene_info
     from .scenes import get_scene, shade_scene
+
+    blend = str(scene).endswith(".blend")
+    if filter_width is None:
+        filter_width = pf.EXACT_WIDTH if spp <= 1 or blend else pf.DEFAULT_WIDTH
+    filtered = not blend and pf.needs_supersampling(filter_width, supersample)
 
     opts = dataclasses.replace(options, mode=mode) if options is not None else Options(mode=mode)
     t0 = time.perf_counter()
@@ -87,12 +105,13 @@ def compare(path: str | Path, scene: str = "plane", mode: str = "exact", spp: in
         raise CompileError([d for d in tr.diagnostics if d.is_error])
     work = Path(out_dir) if out_dir is not None else Path(".")
     rendered = render_subprocess(tr.osl, scene, tr.rig, resolution=size, samples=spp,
-                                 out_dir=work / "render", passes=True)
+                                 out_dir=work / "render", passes=True,
+                                 filter_width=filter_width)
     cycles = np.asarray(rendered["combined"], np.float64)[..., :3]
     rep = Reporter()
     used = light_shaders(tr.rig, rep) if tr.rig is not None else []
     t1 = time.perf_counter()
-    if str(scene).endswith(".blend"):
+    if blend:
         from .reference.spaces import SceneInfo
         from .scenes import Camera
 
@@ -110,14 +129,23 @@ def compare(path: str | Path, scene: str = "plane", mode: str = "exact", spp: in
         points = shade_scene(sc, size, size)
         info = scene_info(sc, size, size)
     params = dict(opts.params) if getattr(opts, "params", None) else None
-    images = evaluate_image(tr.shader, used, points, scene=info, reporter=rep, params=params)
+    if filtered:
+        fine = shade_scene(sc, size, size, supersample=supersample)
+        images = evaluate_image(tr.shader, used, fine, scene=info, reporter=rep,
+                                params=params)
+        reference = pf.filter_image(images["Ci"], supersample, filter_width)
+    else:
+        images = evaluate_image(tr.shader, used, points, scene=info, reporter=rep,
+                                params=params)
+        reference = np.asarray(images["Ci"], np.float64)
     reference_s = time.perf_counter() - t1
-    reference = np.asarray(images["Ci"], np.float64)
     _, hit = flatten(points)
     report = metrics(cycles, reference)
     report.update({
         "shader": tr.shader.name, "file": str(path), "scene": str(scene), "mode": mode,
         "spp": spp, "size": size, "hit_pixels": int(hit.sum()),
+        "filter_width": filter_width,
+        "reference_supersample": supersample if filtered else 1,
         "render_seconds": rendered.get("seconds"),
         "render_wall_seconds": rendered.get("wall_seconds"),
         "translate_seconds": translate_s, "reference_seconds": reference_s,
@@ -179,6 +207,11 @@ def add_arguments(p) -> None:
     p.add_argument("--mode", choices=("exact", "physical"), default="exact")
     p.add_argument("--spp", type=int, default=1, help="samples per pixel (default 1)")
     p.add_argument("--size", type=int, default=64, help="image size in pixels (default 64)")
+    p.add_argument("--filter-width", type=float, default=None, metavar="PX",
+                   help="Cycles' pixel filter width (default: 0.01 = the pixel centre at "
+                        "1 spp, Cycles' 1.5 above); the reference integrates the same filter")
+    p.add_argument("--supersample", type=int, default=pf.DEFAULT_SUPERSAMPLE, metavar="K",
+                   help="the reference's sub-samples per pixel and axis for a wide filter")
     p.add_argument("--lights", metavar="RIG.toml", help="the light rig (default: the scene's)")
     p.add_argument("-I", dest="include", action="append", default=[], metavar="DIR")
     p.add_argument("-D", dest="define", action="append", default=[], metavar="NAME[=VAL]")
@@ -210,7 +243,8 @@ def run(args) -> int:
           f"({args.mode}, {args.spp} spp) ...", file=sys.stderr)
     try:
         cmp = compare(args.file, args.scene, args.mode, args.spp, args.size, args.lights,
-                      out, opts)
+                      out, opts, filter_width=args.filter_width,
+                      supersample=args.supersample)
     except CompileError as exc:
         print(render_all_text(exc.diagnostics, None), file=sys.stderr)
         io = any(d.code in ("E0001", "E0002", "E0005") for d in exc.diagnostics)

@@ -454,11 +454,17 @@ def shade_points(
     return shade_scene(get_scene(scene_name), width, width if height is None else height)
 
 
-def shade_scene(scene: Scene, width: int, height: int) -> dict[str, np.ndarray]:
-    """:func:`shade_points` for any :class:`Scene`."""
+def shade_scene(
+    scene: Scene, width: int, height: int, supersample: int = 1
+) -> dict[str, np.ndarray]:
+    """:func:`shade_points` for any :class:`Scene`. ``supersample`` = K > 1: the shading
+    points of K x K sub-pixel centres per pixel (arrays of K height x K width), whose
+    derivatives are still those of one pixel of the ``width`` x ``height`` picture (the
+    reference's pixel filter, ``reference/pixelfilter.py``)."""
     mesh, cam = scene.mesh, scene.camera
     tris = mesh.triangles()
-    dirs = cam.ray_directions(width, height)
+    k = max(1, int(supersample))
+    dirs = cam.ray_directions(width * k, height * k)
     tri, b1, b2 = _hits(scene, dirs, mesh, tris)
     hit = tri >= 0
     k = np.where(hit, tri, 0)
@@ -482,7 +488,7 @@ def shade_scene(scene: Scene, width: int, height: int) -> dict[str, np.ndarray]:
     E = np.broadcast_to(np.asarray(cam.location, float), P.shape).copy()
     dpdu, dpdv, grad_u, grad_v = _param_frame(tri_pos, mesh.uv[tris])
     _, _, grad_s, grad_t = _param_frame(tri_pos, mesh.st_or_uv[tris])
-    dPdx, dPdy = _footprint(cam, dirs, P - E, Ng, width, height)
+    dPdx, dPdy = _footprint(cam, dirs, P - E, Ng, width)
     DxP, DyP = cycles_derivatives(cam, dirs, P - E, Ng, width)
     grads = [g[k] for g in (grad_u, grad_v, grad_s, grad_t)]
     Dx = np.stack([np.sum(g * DxP, axis=-1) for g in grads], axis=-1)
@@ -514,7 +520,7 @@ def shade_scene(scene: Scene, width: int, height: int) -> dict[str, np.ndarray]:
 
 
 def _footprint(
-    cam: Camera, dirs: np.ndarray, rel: np.ndarray, ng: np.ndarray, width: int, height: int
+    cam: Camera, dirs: np.ndarray, rel: np.ndarray, ng: np.ndarray, width: int
 ) -> tuple[np.ndarray, np.ndarray]:
     """Linearised ray differentials transferred to the hit plane: dP per pixel right and
     per pixel up (Cycles' Dx, Dy)."""

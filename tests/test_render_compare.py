@@ -178,3 +178,17 @@ def test_lightsource_in_an_expression(tmp_path: Path) -> None:
     values = {tuple(np.round(v, 6)) for v in cmp.reference[hit]}
     # lit by "key" (intensity 50): found; elsewhere no light reaches; never the missing one
     assert values == {(0.5, 0.25, 0.0), (0.0, 0.25, 0.0)}
+
+
+def test_matte_error_falls_with_samples(tmp_path: Path) -> None:
+    """With Cycles' pixel filter on both sides (Blackman-Harris, width 1.5) the error of
+    a small sphere's matte picture falls at every step from 1 to 64 spp (at 1 spp Cycles
+    has one sample at the pixel centre, the reference the filtered pixel)."""
+    errors = []
+    for spp in (1, 4, 16, 64):
+        cmp = compare(TESTS / "shaders" / "matte.sl", "sphere", "exact", spp, 32,
+                      out_dir=tmp_path / str(spp), filter_width=1.5)
+        assert cmp.report["filter_width"] == 1.5 and cmp.report["reference_supersample"] > 1
+        errors.append(cmp.report["rmse"])
+    assert all(b < 0.8 * a for a, b in zip(errors, errors[1:], strict=False)), errors
+    assert errors[-1] < 0.006, errors

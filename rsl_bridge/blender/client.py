@@ -104,10 +104,12 @@ def render_subprocess(
     shader_kind: str | None = None,
     python: str | None = None,
     timeout: float = 300.0,
+    filter_width: float | None = None,
 ) -> dict[str, Any]:
     """Render ``osl_text`` on ``scene`` (a built-in scene name or a .blend) in a child
     process; files go to ``out_dir`` (shader.osl, job.json, render.exr, result.json and,
-    with ``png``, render.png). Returns {"combined", "Position", "Normal", "UV", "Depth",
+    with ``png``, render.png). ``filter_width``: Cycles' pixel filter width in pixels
+    (Blackman-Harris; None keeps the exact-comparison 0.01). Returns {"combined", "Position", "Normal", "UV", "Depth",
     "seconds", "compile_seconds", "setup_seconds", "total_seconds", "wall_seconds",
     "exr", "png"}. Raises :class:`RenderError`."""
     start = time.perf_counter()
@@ -126,6 +128,7 @@ def render_subprocess(
         "png": str(out / "render.png") if png else None,
         "passes": passes,
         "kind": shader_kind,
+        "filter_width": filter_width,
     }
     result = run_worker(job, out, python, timeout)
     layers = read_exr(result["exr"])

@@ -341,19 +341,23 @@ def render_osl(
     shader_kind: str | None = None,
     material_name: str = "RSL shader",
     prepare: Callable[[bpy.types.Scene, bpy.types.Object], None] | None = None,
+    filter_width: float | None = None,
 ) -> dict[str, Any]:
     """Render ``osl_text`` on a scene (see the module docstring).
 
     Returns ``{"combined": (H, W, 4), "Position", "Normal", "UV", "Depth": (H, W, C)
     (when ``passes``), "seconds": the render's wall time, "compile_seconds",
     "setup_seconds", "path": the EXR}``. ``out_path`` defaults to a temporary file that
-    is kept. ``prepare(scene, obj)`` runs just before rendering (tests move lights)."""
+    is kept. ``prepare(scene, obj)`` runs just before rendering (tests move lights).
+    ``filter_width``: the pixel filter's width in pixels (None: the exact 0.01)."""
     from . import scenes
 
     start = time.perf_counter()
     setup_osl_path()
     scene = open_scene(scene_name_or_blend, rig, resolution)
     scene.cycles.samples = max(1, int(samples))
+    if filter_width is not None:
+        scene.cycles.filter_width = float(filter_width)
     set_passes(scene, passes)
     obj = shaded_object(scene)
     compiled = time.perf_counter()

@@ -13,6 +13,7 @@ JOB.json::
      "png": "render.png",        # optional: also an 8-bit sRGB PNG of Combined
      "passes": true,             # optional: Position, Normal, UV, Depth passes
      "kind": null,               # optional: surface | displacement (default: from the OSL)
+     "filter_width": 1.5,        # optional: pixel filter width (default 0.01, exact)
      "result": "result.json"}    # optional (default: OUTPUT + ".json")
 
 The result JSON: ``{"ok": true, "exr", "png", "width", "height", "passes": [names],
@@ -73,6 +74,7 @@ def run_job(job: dict[str, Any]) -> dict[str, Any]:
         out_path=out,
         passes=bool(job.get("passes", True)),
         shader_kind=job.get("kind"),
+        filter_width=job.get("filter_width"),
     )
     png = job.get("png")
     if png:
