@@ -21,15 +21,24 @@ Cycles' own Blackman-Harris filter (``--filter-width``, default 1.5), and the re
 integrates each pixel over the same filter from ``--supersample`` squared sub-samples
 (``reference/pixelfilter.py``), so the error falls as the samples grow.
 
-Tolerance (OSL's test suite): a comparison passes when at most 0.02% of the
-pixel values differ by more than 0.004 and none by more than 0.01.
+Judging (``reference/judge.py``, docs/numerics.md): a comparison passes when at most
+0.02% of the pixel values are off by more than 0.004 and none by more than 0.01 (OSL's
+test suite), the error of a value being ``|cycles - reference| / max(1, |reference|)``:
+absolute up to 1, relative above. Edge pixels, where the float32 reference or the
+reference on float32-rounded inputs parts from the float64 one by more than 0.004 (a
+threshold falling the other way), are judged against the nearest of the three, counted
+in ``edge_pixels`` and shown cyan in compare.png; pixels where float32 overflowed (Cycles
+writes black) are named in ``float32_overflow_pixels`` and shown magenta. ``derivatives``
+says which derivative built-ins ran and from what seeds.
+
+A run first removes the folder's previous report.json and compare.png, so a failed run
+never leaves an old verdict beside new files.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import json
-import math
 import sys
 import time
 from dataclasses import dataclass
@@ -38,42 +47,33 @@ from typing import Any
 
 import numpy as np
 
+from .reference import judge as J
 from .reference import pixelfilter as pf
 
-FAIL_THRESHOLD = 0.004
-FAIL_FRACTION = 0.0002
-HARD_THRESHOLD = 0.01
-
+FAIL_THRESHOLD = J.FAIL_THRESHOLD
+FAIL_FRACTION = J.FAIL_FRACTION
+HARD_THRESHOLD = J.HARD_THRESHOLD
+metrics = J.metrics
 
 @dataclass
 class Comparison:
     cycles: np.ndarray  # (H, W, 3)
-    reference: np.ndarray  # (H, W, 3)
+    reference: np.ndarray  # (H, W, 3), float64
     report: dict[str, Any]
+    edge: np.ndarray | None = None  # (H, W) edge pixels (reference/judge.py)
+    overflow: np.ndarray | None = None  # (H, W) float32 overflow pixels
+    error: np.ndarray | None = None  # (H, W) the judged error (worst channel)
 
 
-def metrics(a: np.ndarray, b: np.ndarray, mask: np.ndarray | None = None) -> dict[str, Any]:
-    """Error statistics of ``a`` against ``b`` (over ``mask``'s pixels when given)."""
-    diff = np.abs(np.asarray(a, np.float64) - np.asarray(b, np.float64))
-    if mask is not None:
-        diff = diff[mask]
-    diff = diff.reshape(-1)
-    if diff.size == 0:
-        return {"rmse": 0.0, "max_abs_error": 0.0, "psnr": math.inf,
-                "fraction_over_tolerance": 0.0, "values": 0, "passes": True}
-    rmse = float(np.sqrt(np.mean(diff ** 2)))
-    over = float(np.mean(diff > FAIL_THRESHOLD))
-    worst = float(diff.max())
-    return {
-        "rmse": rmse,
-        "max_abs_error": worst,
-        "mean_abs_error": float(diff.mean()),
-        "psnr": float(20 * math.log10(1.0 / rmse)) if rmse > 0 else math.inf,
-        "fraction_over_tolerance": over,
-        "fraction_over_hard": float(np.mean(diff > HARD_THRESHOLD)),
-        "values": int(diff.size),
-        "passes": bool(over <= FAIL_FRACTION and worst <= HARD_THRESHOLD),
-    }
+@dataclass
+class ReferencePictures:
+    """The float64 picture (the judge), the float32 and rounded-input variants, and the
+    pixels where float32 overflowed."""
+
+    ref64: np.ndarray
+    variants: list[np.ndarray]
+    overflow: np.ndarray
+    layers: int = 1  # surfaces shaded along the eye rays (transparency)
 
 
 def compare(path: str | Path, scene: str = "plane", mode: str = "exact", spp: int = 1,
@@ -89,14 +89,12 @@ def compare(path: str | Path, scene: str = "plane", mode: str = "exact", spp: in
     from .blender.client import render_subprocess
     from .diagnostics import CompileError, Reporter
     from .ir.lights import light_shaders
-    from .reference.images import evaluate_image, flatten, inputs_from_passes, scene_info
-    from .scenes import get_scene, shade_scene
+    from .reference.images import flatten
 
     blend = str(scene).endswith(".blend")
     if filter_width is None:
         filter_width = pf.EXACT_WIDTH if spp <= 1 or blend else pf.DEFAULT_WIDTH
-    filtered = not blend and pf.needs_supersampling(filter_width, supersample)
-
+    k = supersample if not blend and pf.needs_supersampling(filter_width, supersample) else 1
     opts = dataclasses.replace(options, mode=mode) if options is not None else Options(mode=mode)
     t0 = time.perf_counter()
     tr = translate_file(path, opts, lights=lights, shader=shader)
@@ -111,50 +109,119 @@ def compare(path: str | Path, scene: str = "plane", mode: str = "exact", spp: in
     rep = Reporter()
     used = light_shaders(tr.rig, rep) if tr.rig is not None else []
     t1 = time.perf_counter()
-    if blend:
-        from .reference.spaces import SceneInfo
-        from .scenes import Camera
-
-        cam = rendered.get("camera")
-        if not cam:
-            from .blender.client import RenderError
-
-            raise RenderError(f"{scene} has no camera", kind="job")
-        camera = Camera(tuple(cam["location"]), tuple(cam["direction"]), tuple(cam["up"]),
-                        cam["lens_mm"], cam["sensor_mm"])
-        points = inputs_from_passes(rendered, camera)
-        info = SceneInfo(camera, size, size)
-    else:
-        sc = get_scene(str(scene))
-        points = shade_scene(sc, size, size)
-        info = scene_info(sc, size, size)
+    points, fine, info, behind = _shading_points(scene, size, rendered, k)
     params = dict(opts.params) if getattr(opts, "params", None) else None
-    if filtered:
-        fine = shade_scene(sc, size, size, supersample=supersample)
-        images = evaluate_image(tr.shader, used, fine, scene=info, reporter=rep,
-                                params=params)
-        reference = pf.filter_image(images["Ci"], supersample, filter_width)
-    else:
-        images = evaluate_image(tr.shader, used, points, scene=info, reporter=rep,
-                                params=params)
-        reference = np.asarray(images["Ci"], np.float64)
+    pics = reference_pictures(tr.shader, used, fine, info, params, rep, k, filter_width,
+                              behind)
     reference_s = time.perf_counter() - t1
     _, hit = flatten(points)
-    report = metrics(cycles, reference)
+    verdict = J.judge(cycles, pics.ref64, pics.variants, pics.overflow)
+    report = J.metrics(cycles, pics.ref64, diff=verdict.diff)
+    report.update(verdict.report())
     report.update({
         "shader": tr.shader.name, "file": str(path), "scene": str(scene), "mode": mode,
         "spp": spp, "size": size, "hit_pixels": int(hit.sum()),
-        "filter_width": filter_width,
-        "reference_supersample": supersample if filtered else 1,
+        "filter_width": filter_width, "reference_supersample": k, "layers": pics.layers,
+        "float64_only": {key: v for key, v in J.metrics(cycles, pics.ref64).items()
+                         if key in ("rmse", "max_abs_error", "fraction_over_tolerance",
+                                    "passes")},
+        "derivatives": derivative_report(tr.shader, used, points),
         "render_seconds": rendered.get("seconds"),
         "render_wall_seconds": rendered.get("wall_seconds"),
         "translate_seconds": translate_s, "reference_seconds": reference_s,
         "tolerance": {"value": FAIL_THRESHOLD, "fraction": FAIL_FRACTION,
-                      "hard": HARD_THRESHOLD},
+                      "hard": HARD_THRESHOLD, "relative_above": 1.0},
         "warnings": [f"{d.code}: {d.message}" for d in tr.diagnostics + rep.items
                      if not d.is_error],
     })
-    return Comparison(cycles, reference, report)
+    return Comparison(cycles, pics.ref64, report, verdict.edge, verdict.overflow,
+                      verdict.diff.max(axis=-1))
+
+
+def _shading_points(scene: Any, size: int, rendered: dict, k: int
+                    ) -> tuple[dict, dict, Any, Any]:
+    """(pixel-centre points, the points the reference shades (K x K per pixel when
+    filtered), SceneInfo, the next surfaces behind given points or None) for a built-in
+    scene or a .blend's passes (which hold the first surface only)."""
+    from .reference.images import inputs_from_passes, scene_info
+    from .scenes import get_scene, shade_scene
+
+    if not str(scene).endswith(".blend"):
+        sc = get_scene(str(scene))
+        points = shade_scene(sc, size, size)
+        fine = points if k == 1 else shade_scene(sc, size, size, supersample=k)
+
+        def behind(pts: dict) -> dict:
+            return shade_scene(sc, size, size, supersample=k, behind=pts)
+
+        return points, fine, scene_info(sc, size, size), behind
+    from .reference.spaces import SceneInfo
+    from .scenes import Camera
+
+    cam = rendered.get("camera")
+    if not cam:
+        from .blender.client import RenderError
+
+        raise RenderError(f"{scene} has no camera", kind="job")
+    camera = Camera(tuple(cam["location"]), tuple(cam["direction"]), tuple(cam["up"]),
+                    cam["lens_mm"], cam["sensor_mm"])
+    points = inputs_from_passes(rendered, camera)
+    return points, points, SceneInfo(camera, size, size), None
+
+
+def reference_pictures(shader: Any, used: list, points: dict, info: Any, params: Any,
+                       rep: Any, k: int = 1, width: float = pf.DEFAULT_WIDTH,
+                       behind: Any = None) -> ReferencePictures:
+    """The reference's float64 picture and its float32 / float32-input variants
+    (reference/judge.py), surfaces composited front to back where ``Oi`` < 1
+    (reference/composite.py, with ``behind`` giving the next surfaces), each filtered
+    over ``k`` x ``k`` sub-samples when ``k`` > 1."""
+    from .reference.composite import composite
+    from .reference.images import evaluate_image
+
+    def run(pts: dict, dtype: type, reporter: Any, rounded: bool = False
+            ) -> tuple[np.ndarray, np.ndarray, int]:
+        def shade(p: dict) -> dict:
+            return evaluate_image(shader, used, _rounded(p) if rounded else p, scene=info,
+                                  reporter=reporter, params=params, dtype=dtype)
+
+        img, layers = composite(shade, pts, behind or _nothing_behind)
+        ci, bad = img["Ci"], img["nonfinite"].astype(np.float64)
+        if k > 1:
+            ci, bad = pf.filter_image(ci, k, width), pf.filter_image(bad, k, width)
+        return ci, bad, layers
+
+    ref64, bad64, layers = run(points, np.float64, rep)
+    quiet = type(rep)()  # the variants' warnings repeat the float64 run's
+    ref32, bad32, _ = run(points, np.float32, quiet)
+    rounded, _, _ = run(points, np.float64, quiet, rounded=True)
+    return ReferencePictures(ref64, [ref32, rounded], (bad32 > 0) & ~(bad64 > 0), layers)
+
+
+def _nothing_behind(points: dict) -> dict:
+    return {**points, "hit": np.zeros_like(np.asarray(points["hit"], bool))}
+
+
+def _rounded(points: dict) -> dict:
+    """The shading points rounded to float32 (as Cycles holds them)."""
+    return {key: (np.asarray(v, np.float32).astype(np.float64)
+                  if isinstance(v, np.ndarray) and v.dtype.kind == "f" else v)
+            for key, v in points.items()}
+
+
+def derivative_report(shader: Any, used: list, points: dict) -> dict[str, Any]:
+    """report.json's ``derivatives``: which derivative built-ins run and their seeds."""
+    from .reference import derivs
+
+    calls = sorted(derivs.derivative_calls([shader] + [u.shader for u in used]))
+    seeded = all(key in points for key in derivs.SEED_KEYS)
+    return {
+        "used": bool(calls), "calls": calls,
+        "seeds": ("Cycles' compact ray differential on the scene (scenes.py)" if seeded
+                  else "none: shading points from render passes carry no derivatives, "
+                       "every derivative is 0"),
+        "method": f"derivative lanes, forward differences of {derivs.H} pixel, float64",
+    }
 
 
 def heat(err: np.ndarray, scale: float) -> np.ndarray:
@@ -164,20 +231,42 @@ def heat(err: np.ndarray, scale: float) -> np.ndarray:
                            np.clip(3 * x - 2, 0, 1)], axis=-1)
 
 
+EDGE_COLOUR = (0.0, 0.8, 0.9)
+OVERFLOW_COLOUR = (0.9, 0.0, 0.9)
+
+
+def error_map(cmp: Comparison) -> tuple[np.ndarray, float]:
+    """The heat map of the judged error, edge pixels cyan, overflow pixels magenta; and
+    its scale (the largest error outside those pixels, at least 0.01)."""
+    err = cmp.error if cmp.error is not None else \
+        np.abs(cmp.cycles - cmp.reference).max(axis=-1)
+    marked = np.zeros(err.shape, bool)
+    for m in (cmp.edge, cmp.overflow):
+        if m is not None:
+            marked |= m
+    rest = err[~marked]
+    scale = max(HARD_THRESHOLD, float(rest.max()) if rest.size else 0.0)
+    img = heat(err, scale)
+    for m, colour in ((cmp.edge, EDGE_COLOUR), (cmp.overflow, OVERFLOW_COLOUR)):
+        if m is not None:
+            img[m] = colour
+    return img, scale
+
+
 def write_picture(cmp: Comparison, path: Path) -> None:
-    """Cycles | reference | error heat map, with the heat map's scale under it."""
+    """Cycles | reference | error heat map (edge pixels cyan, float32 overflow magenta),
+    with the heat map's scale and the counts under it."""
     import OpenImageIO as oiio
 
     from .demo import label, save_png
 
-    err = np.abs(cmp.cycles - cmp.reference).max(axis=-1)
-    scale = max(HARD_THRESHOLD, float(err.max()))
-    h, w = err.shape
+    errmap, scale = error_map(cmp)
+    h, w = errmap.shape[:2]
     zoom = max(1, 192 // max(h, w))
-    tiles = [np.clip(cmp.cycles, 0, 1), np.clip(cmp.reference, 0, 1), heat(err, scale)]
+    tiles = [np.clip(cmp.cycles, 0, 1), np.clip(cmp.reference, 0, 1), errmap]
     tiles = [np.kron(t, np.ones((zoom, zoom, 1))) for t in tiles]
     th, tw = tiles[0].shape[:2]
-    pad, head, foot = 6, 24, 40
+    pad, head, foot = 6, 24, 58
     sheet = np.full((head + th + foot, 3 * tw + 4 * pad, 3), 0.1)
     for i, t in enumerate(tiles):
         x = pad + i * (tw + pad)
@@ -185,9 +274,15 @@ def write_picture(cmp: Comparison, path: Path) -> None:
     bar_x, bar_y = 2 * (tw + pad) + pad, head + th + 8
     ramp = heat(np.linspace(0, scale, tw)[None, :].repeat(10, 0), scale)
     sheet[bar_y:bar_y + 10, bar_x:bar_x + tw] = ramp
+    r = cmp.report
+    key_y = bar_y + 36
+    keys = ((EDGE_COLOUR, f"edge pixels: {r.get('edge_pixels', 0)}"),
+            (OVERFLOW_COLOUR, f"float32 overflow: {r.get('float32_overflow_pixels', 0)}"))
+    for i, (colour, _text) in enumerate(keys):
+        x = pad + i * (tw + pad)
+        sheet[key_y:key_y + 10, x:x + 10] = colour
     buf = oiio.ImageBuf(oiio.ImageSpec(sheet.shape[1], sheet.shape[0], 3, oiio.FLOAT))
     buf.set_pixels(oiio.ROI(), np.ascontiguousarray(sheet.astype(np.float32)))
-    r = cmp.report
     label(buf, pad, 17, f"Cycles ({r['mode']}, {r['spp']} spp)")
     label(buf, pad + tw + pad, 17, "reference (numpy)")
     label(buf, bar_x, 17, "|difference|")
@@ -195,6 +290,8 @@ def write_picture(cmp: Comparison, path: Path) -> None:
     verdict = "PASS" if r["passes"] else "differs"
     label(buf, pad, bar_y + 26, f"max {r['max_abs_error']:.2g}  rmse {r['rmse']:.2g}  "
           f"{verdict}")
+    for i, (_colour, text) in enumerate(keys):
+        label(buf, pad + i * (tw + pad) + 14, key_y + 10, text)
     save_png(path, buf.get_pixels(oiio.FLOAT))
 
 
@@ -232,6 +329,8 @@ def run(args) -> int:
     out = Path(args.out)
     try:
         out.mkdir(parents=True, exist_ok=True)
+        for stale in ("report.json", "compare.png"):  # never an old verdict beside new files
+            (out / stale).unlink(missing_ok=True)
     except OSError as exc:
         print(f"rsl-bridge compare: error[E0002]: cannot write '{out}': {exc.strerror}",
               file=sys.stderr)

@@ -372,9 +372,15 @@ def _project(scene: Scene, points: np.ndarray, width: int, height: int) -> np.nd
 
 
 def _cast(
-    origin: np.ndarray, dirs: np.ndarray, v0: np.ndarray, e1: np.ndarray, e2: np.ndarray
+    origin: np.ndarray,
+    dirs: np.ndarray,
+    v0: np.ndarray,
+    e1: np.ndarray,
+    e2: np.ndarray,
+    tmin: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Möller-Trumbore of R rays against T triangles: nearest (t, triangle, b1, b2)."""
+    """Möller-Trumbore of R rays against T triangles: nearest (t, triangle, b1, b2) with
+    t beyond ``tmin`` (per ray; default 1e-9)."""
     pvec = np.cross(dirs[:, None, :], e2[None])
     det = np.einsum("tk,rtk->rt", e1, pvec)
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -384,7 +390,8 @@ def _cast(
         qvec = np.cross(tvec, e1)
         b2 = np.einsum("rk,tk->rt", dirs, qvec) * inv
         t = np.einsum("tk,tk->t", e2, qvec)[None] * inv
-    ok = (np.abs(det) > 1e-14) & (b1 >= 0) & (b2 >= 0) & (b1 + b2 <= 1) & (t > 1e-9)
+    floor = 1e-9 if tmin is None else tmin[:, None]
+    ok = (np.abs(det) > 1e-14) & (b1 >= 0) & (b2 >= 0) & (b1 + b2 <= 1) & (t > floor)
     t = np.where(ok, t, np.inf)
     best = np.argmin(t, axis=1)
     rows = np.arange(len(dirs))
@@ -392,10 +399,10 @@ def _cast(
 
 
 def _hits(
-    scene: Scene, dirs: np.ndarray, mesh: Mesh, tris: np.ndarray
+    scene: Scene, dirs: np.ndarray, mesh: Mesh, tris: np.ndarray, tmin: np.ndarray | None = None
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Per pixel: (triangle index or -1, b1, b2) of the nearest hit, tiled and culled by
-    the triangles' screen bounding boxes."""
+    """Per pixel: (triangle index or -1, b1, b2) of the nearest hit beyond ``tmin`` ((H, W)
+    ray parameters, inf: none), tiled and culled by the triangles' screen bounding boxes."""
     height, width = dirs.shape[:2]
     verts = mesh.positions[mesh.corner_verts[tris]]  # (T, 3, 3)
     v0, e1, e2 = verts[:, 0], verts[:, 1] - verts[:, 0], verts[:, 2] - verts[:, 0]
@@ -416,7 +423,8 @@ def _hits(
             if len(sel) == 0:
                 continue
             d = dirs[r0:r1, c0:c1].reshape(-1, 3)
-            t, best, bb1, bb2 = _cast(origin, d, v0[sel], e1[sel], e2[sel])
+            lo_t = None if tmin is None else tmin[r0:r1, c0:c1].reshape(-1)
+            t, best, bb1, bb2 = _cast(origin, d, v0[sel], e1[sel], e2[sel], lo_t)
             shape = (r1 - r0, c1 - c0)
             found = np.isfinite(t)
             tri[r0:r1, c0:c1] = np.where(found, sel[best], -1).reshape(shape)
@@ -455,17 +463,24 @@ def shade_points(
 
 
 def shade_scene(
-    scene: Scene, width: int, height: int, supersample: int = 1
+    scene: Scene,
+    width: int,
+    height: int,
+    supersample: int = 1,
+    behind: dict[str, np.ndarray] | None = None,
 ) -> dict[str, np.ndarray]:
     """:func:`shade_points` for any :class:`Scene`. ``supersample`` = K > 1: the shading
     points of K x K sub-pixel centres per pixel (arrays of K height x K width), whose
     derivatives are still those of one pixel of the ``width`` x ``height`` picture (the
-    reference's pixel filter, ``reference/pixelfilter.py``)."""
+    reference's pixel filter, ``reference/pixelfilter.py``). ``behind``: an earlier result
+    of the same call: the next surface along each eye ray behind its hits (nothing where
+    it had none), for transparency (``reference/composite.py``)."""
     mesh, cam = scene.mesh, scene.camera
     tris = mesh.triangles()
     k = max(1, int(supersample))
     dirs = cam.ray_directions(width * k, height * k)
-    tri, b1, b2 = _hits(scene, dirs, mesh, tris)
+    tmin = None if behind is None else _ray_parameters(behind, dirs)
+    tri, b1, b2 = _hits(scene, dirs, mesh, tris, tmin)
     hit = tri >= 0
     k = np.where(hit, tri, 0)
     corners = tris[k]  # (H, W, 3) corner indices
@@ -564,3 +579,11 @@ def cycles_derivatives(
     facing = np.where(np.sum(ng * rel, axis=-1, keepdims=True) > 0, -ng, ng)
     a, b = make_orthonormals(facing)
     return a * dp, b * dp
+
+
+def _ray_parameters(points: dict[str, np.ndarray], dirs: np.ndarray) -> np.ndarray:
+    """The eye rays' parameters beyond ``points``' hits (inf where they had none), with a
+    margin that skips the same surface at a shared edge."""
+    rel = points["P"] - points["E"]
+    t = np.sum(rel * dirs, axis=-1) / np.sum(dirs * dirs, axis=-1)
+    return np.where(points["hit"], t * (1 + 1e-9) + 1e-7, np.inf)

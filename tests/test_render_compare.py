@@ -192,3 +192,45 @@ def test_matte_error_falls_with_samples(tmp_path: Path) -> None:
         errors.append(cmp.report["rmse"])
     assert all(b < 0.8 * a for a, b in zip(errors, errors[1:], strict=False)), errors
     assert errors[-1] < 0.006, errors
+
+
+def test_report_counts_edge_pixels_and_describes_derivatives(tmp_path: Path) -> None:
+    """A threshold that each pixel's rounding decides (step(s, (s * 3) / 3)): the pixels
+    where the float32 or rounded-input reference flips are edge pixels, counted in
+    report.json and drawn cyan in compare.png; ``derivatives`` names what ran."""
+    import json
+
+    from rsl_bridge.cli import rsl_bridge_main
+
+    out = tmp_path / "out"
+    assert rsl_bridge_main(["compare", str(TESTS / "shaders" / "rounding_edge.sl"),
+                            "--size", "48", "-o", str(out)]) == 0
+    r = json.loads((out / "report.json").read_text())
+    assert r["edge_pixels"] > 20 and 0 <= r["edge_pixels_unmatched"] <= r["edge_pixels"]
+    assert r["float64_only"]["fraction_over_tolerance"] >= r["fraction_over_tolerance"]
+    assert r["derivatives"]["used"] is False and r["float32_overflow_pixels"] == 0
+    import OpenImageIO as oiio
+
+    png = oiio.ImageBuf(str(out / "compare.png")).get_pixels(oiio.FLOAT)
+    cyan = (png[..., 0] < 0.02) & (png[..., 1] > 0.85) & (png[..., 2] > 0.9)  # sRGB
+    assert cyan.sum() >= r["edge_pixels"]
+    cmp = compare(TESTS / "shaders" / "aa_stripes.sl", "plane", "exact", 1, 32,
+                  out_dir=tmp_path / "d")
+    assert cmp.report["derivatives"]["used"] and "Du" in cmp.report["derivatives"]["calls"]
+    assert "compact" in cmp.report["derivatives"]["seeds"]
+
+
+def test_wire_mesh_screen_shows_both_sides_of_the_sphere(tmp_path: Path) -> None:
+    """A wire-mesh Oi shader (Oi = 0 between the wires): Cycles' eye ray goes through the
+    holes to the sphere's far side; the reference composites both layers."""
+    from rsl_bridge.reference.images import evaluate_scene
+
+    path = TESTS / "shaders" / "wire_screen.sl"
+    cmp = compare(path, "sphere", "exact", 1, 96, out_dir=tmp_path)
+    r = cmp.report
+    assert r["layers"] == 2
+    assert r["passes"] and r["float64_only"]["passes"], r
+    first_only = evaluate_scene(path, "sphere", 96)["Ci"]
+    seen_through = (cmp.reference - first_only).max(axis=-1) > 0.05
+    assert seen_through.sum() > 300, "the far side must show through the holes"
+    assert np.abs(cmp.cycles - first_only)[seen_through].max() > 0.05

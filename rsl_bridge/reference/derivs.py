@@ -66,15 +66,21 @@ def two_value_filterstep(e: N.Call) -> bool:
     return e.name == "filterstep" and (len(e.args) < 3 or e.args[2].ty.base == "string")
 
 
-def needs_derivatives(shaders: list[N.Shader]) -> bool:
-    """Whether any of ``shaders`` (with the functions they reach) takes a derivative."""
+def derivative_calls(shaders: list[N.Shader]) -> set[str]:
+    """The derivative built-ins that ``shaders`` (and the functions they reach) call."""
+    out: set[str] = set()
     for sh in shaders:
         for _st, root in expressions(sh):
             for e in walk_expr(root):
                 if isinstance(e, N.Call) and (e.name in DERIVATIVE_CALLS
                                               or two_value_filterstep(e)):
-                    return True
-    return False
+                    out.add(e.name)
+    return out
+
+
+def needs_derivatives(shaders: list[N.Shader]) -> bool:
+    """Whether any of ``shaders`` (with the functions they reach) takes a derivative."""
+    return bool(derivative_calls(shaders))
 
 
 def seed_inputs(inputs: dict[str, Any], n: int) -> dict[str, Any]:

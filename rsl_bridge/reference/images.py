@@ -3,8 +3,9 @@
 Contract
 - :func:`evaluate_image`: a shader on a picture's shading points (the layout of
   ``scenes.shade_points``: ``(H, W[, 3])`` arrays and a ``hit`` mask) -> ``{"Ci", "Oi"}``
-  as ``(H, W, 3)`` images (plus ``"P"``, ``"N"`` for displacement shaders) and ``"hit"``;
-  0 where nothing is hit. Only the hit pixels are evaluated.
+  as ``(H, W, 3)`` images (plus ``"P"``, ``"N"`` for displacement shaders), ``"hit"`` and
+  ``"nonfinite"`` (pixels whose outputs held inf/NaN, set to 0); 0 where nothing is hit.
+  Only the hit pixels are evaluated.
 - :func:`evaluate_scene`: the same on a built-in scene (``scenes.get_scene``), from a
   ``.sl`` path (front end + lowering here, no OSL writer: the evaluator does not depend
   on the OSL side) or from an ``api.Translation``. Lights: ``lights`` (a Rig, a TOML path)
@@ -71,9 +72,13 @@ def evaluate_image(shader: N.Shader, lights: list[LightShader],
         Machine(shader, lights, 0, dtype, scene, reporter, options).check()
         for name in names:
             out[name] = np.zeros(hit.shape + (3,), dtype)
+        out["nonfinite"] = np.zeros(hit.shape, bool)
         return out
+    bad: list = []
     got = evaluate(shader, lights, flat, dtype, params, scene=scene, reporter=reporter,
-                   options=options)
+                   options=options, nonfinite=bad)
+    out["nonfinite"] = np.zeros(hit.shape, bool)
+    out["nonfinite"][hit] = bad[0]
     for name in names:
         img = np.zeros(hit.shape + (3,), dtype)
         img[hit] = got[name]

@@ -108,6 +108,8 @@ class Machine(LightingMixin):
         self.out_dtype = np.dtype(dtype).type
         self.dtype = np.float64 if self.groups > 1 else self.out_dtype
         self.uv_derivs: tuple = (0.0, 0.0, 0.0, 0.0)
+        #: lanes whose outputs held inf or NaN before they were set to 0 (after a run)
+        self.nonfinite = np.zeros(int(n), bool)
         self.spaces = scene or SceneInfo()
         self.rep = reporter if reporter is not None else Reporter()
         self.options = options or Options()
@@ -163,9 +165,11 @@ class Machine(LightingMixin):
         names = ("P", "N", "Ci", "Oi") if self.sh.kind == "displacement" else ("Ci", "Oi")
         out = {}
         n = self.n // self.groups
+        self.nonfinite = np.zeros(n, bool)
         for name in names:
             v = np.asarray(self.g.get(name, zero(_T3)), dtype=self.dtype)
             v = np.broadcast_to(v, (self.n, 3))[:n].astype(self.out_dtype)
+            self.nonfinite |= ~np.isfinite(v).all(axis=1)
             out[name] = finite(np.ascontiguousarray(v))
         return out
 
@@ -688,7 +692,8 @@ def _root_name(e: N.Expr) -> str:
 def evaluate(shader_ir: N.Shader, lights: list[LightShader], inputs: dict[str, Any],
              dtype: type = np.float64, params: dict[str, Any] | None = None, *,
              scene: SceneInfo | None = None, reporter: Reporter | None = None,
-             options: Options | None = None) -> dict[str, np.ndarray]:
+             options: Options | None = None,
+             nonfinite: list | None = None) -> dict[str, np.ndarray]:
     """Run ``shader_ir`` at every point of ``inputs`` under ``lights``.
 
     ``inputs``: RSL globals as flat per-point arrays (``(N,)`` floats, ``(N, 3)``
@@ -699,10 +704,15 @@ def evaluate(shader_ir: N.Shader, lights: list[LightShader], inputs: dict[str, A
     Returns ``{"Ci", "Oi"}`` (``(N, 3)``; plus ``"P"``, ``"N"`` for a displacement
     shader). Raises EvalError (diagnostics E5xxx) when the shader cannot run; warnings go
     to ``reporter``. Raises ValueError for inputs or params of the wrong shape or name.
+    ``nonfinite``: a list that gets the ``(N,)`` mask of the points whose outputs held
+    inf or NaN (set to 0 in the result), e.g. float32 overflow.
     """
     n = _lane_count(inputs)
     m = Machine(shader_ir, lights, n, dtype, scene, reporter, options)
-    return m.run(inputs, params)
+    out = m.run(inputs, params)
+    if nonfinite is not None:
+        nonfinite.append(m.nonfinite)
+    return out
 
 
 def _lane_count(inputs: dict[str, Any]) -> int:
