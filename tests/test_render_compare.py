@@ -230,7 +230,9 @@ def test_wire_mesh_screen_shows_both_sides_of_the_sphere(tmp_path: Path) -> None
     r = cmp.report
     assert r["layers"] == 2
     assert r["passes"] and r["float64_only"]["passes"], r
-    first_only = evaluate_scene(path, "sphere", 96)["Ci"]
+    first_only = evaluate_scene(path, "sphere", 96, layers=1)["Ci"]
+    np.testing.assert_allclose(evaluate_scene(path, "sphere", 96)["Ci"], cmp.reference,
+                               atol=1e-12)  # the reference command composites too
     seen_through = (cmp.reference - first_only).max(axis=-1) > 0.05
     assert seen_through.sum() > 300, "the far side must show through the holes"
     assert np.abs(cmp.cycles - first_only)[seen_through].max() > 0.05

@@ -34,6 +34,7 @@ from ..ir import nodes as N
 from ..ir.lights import LightShader, light_shaders
 from ..rig import Rig
 from ..scenes import Camera, Scene, get_scene, shade_scene
+from .composite import TRANSPARENT_MAX_BOUNCES, composite
 from .machine import EvalError, Machine, Options, evaluate
 from .spaces import SceneInfo
 
@@ -95,9 +96,12 @@ def evaluate_scene(translation_or_path: Any, scene_name: str, width: int = 64,
                    height: int | None = None, *, lights: Rig | str | Path | None = None,
                    dtype: type = np.float64, params: dict[str, Any] | None = None,
                    options: Any = None, shader: str | None = None,
-                   reporter: Reporter | None = None) -> dict[str, np.ndarray]:
+                   reporter: Reporter | None = None,
+                   layers: int = TRANSPARENT_MAX_BOUNCES) -> dict[str, np.ndarray]:
     """Images (``(H, W, 3)``, 0 where not hit, and ``hit``) of a shader on a built-in
     scene. ``options``: ``pipeline.Options`` for a path (include dirs, defines).
+    ``layers``: a surface shader's ``Ci`` composites up to that many surfaces along each
+    eye ray where ``Oi`` < 1 (``composite.py``; 1: the first surface only, as ``Oi``).
     Raises EvalError with the diagnostics when the shader does not check or cannot run,
     KeyError for an unknown scene."""
     scene = get_scene(scene_name)
@@ -115,8 +119,19 @@ def evaluate_scene(translation_or_path: Any, scene_name: str, width: int = 64,
     if rep.has_errors:
         raise EvalError(rep.errors)
     points = shade_scene(scene, width, height)
-    return evaluate_image(sh, used, points, scene=scene_info(scene, width, height),
-                          dtype=dtype, params=params, reporter=rep)
+    info = scene_info(scene, width, height)
+
+    def shade(pts: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+        return evaluate_image(sh, used, pts, scene=info, dtype=dtype, params=params,
+                              reporter=rep)
+
+    out = shade(points)
+    if sh.kind == "surface" and layers > 1 and (out["Oi"][out["hit"]] < 1).any():
+        more, _ = composite(shade, points, lambda p: shade_scene(scene, width, height,
+                                                                 behind=p), layers)
+        out["Ci"] = more["Ci"].astype(out["Ci"].dtype)
+        out["nonfinite"] = more["nonfinite"]
+    return out
 
 
 def load_shader(source: Any, rep: Reporter, options: Any = None,
