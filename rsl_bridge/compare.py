@@ -101,6 +101,13 @@ def compare(path: str | Path, scene: str = "plane", mode: str = "exact", spp: in
     translate_s = time.perf_counter() - t0
     if not tr.ok or tr.osl is None or tr.shader is None:
         raise CompileError([d for d in tr.diagnostics if d.is_error])
+    if tr.shader.kind == "displacement":
+        # Cycles displaces the mesh and shades it with a grey diffuse material: no picture
+        # of the shader's own to compare (the reference gives P and N, no colour)
+        d = Reporter().report("E5002", construct="comparing a displacement shader's "
+                              "picture (Cycles shades the displaced mesh grey)")
+        d.where = (str(path), 1, 1)
+        raise CompileError([d])
     work = Path(out_dir) if out_dir is not None else Path(".")
     rendered = render_subprocess(tr.osl, scene, tr.rig, resolution=size, samples=spp,
                                  out_dir=work / "render", passes=True,

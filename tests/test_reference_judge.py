@@ -76,3 +76,15 @@ def test_a_failed_compare_removes_the_old_report(tmp_path: Path, capsys) -> None
     assert rsl_bridge_main(["compare", str(bad), "-o", str(out)]) == 1
     assert "E3001" in capsys.readouterr().err
     assert not (out / "report.json").exists() and not (out / "compare.png").exists()
+
+
+def test_compare_refuses_a_displacement_shader(tmp_path: Path, capsys) -> None:
+    """A displacement shader has no picture of its own to compare (Cycles shades the
+    displaced mesh grey): E5002 before anything renders."""
+    from rsl_bridge.cli import rsl_bridge_main
+
+    shader = Path(__file__).parent / "shaders" / "bumpy.sl"
+    assert rsl_bridge_main(["compare", str(shader), "-o", str(tmp_path)]) == 1
+    err = capsys.readouterr().err
+    assert "error[E5002]" in err and "displacement" in err
+    assert not (tmp_path / "render").exists()
