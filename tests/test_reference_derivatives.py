@@ -138,3 +138,14 @@ def test_calculatenormal_bump_agrees_with_cycles(tmp_path: Path) -> None:
     assert r["passes"], (r["max_abs_error"], r["fraction_over_tolerance"])
     flat = evaluate_scene(SHADERS / "ripple_bump.sl", "sphere", 96, params={"Km": 0.0})["Ci"]
     assert np.abs(flat - cmp.reference).max() > 0.1, "the bump must change the picture"
+
+
+def test_uniform_arguments_and_colour_forms() -> None:
+    ci, flat = _run("float k = 2;\n"
+                    "vector a = Du(vector(k, 1, 2)) + Deriv(vector(k), s);\n"
+                    "float b = Dv(k) + Deriv(s, k);\n"
+                    "color e = Du(color(s, t, 1)) + Dv(color(1, s * t, 0));\n"
+                    "Ci = color(xcomp(a) + ycomp(a) + zcomp(a) + b, 0, 0) + e;")
+    # constants have no derivatives; Du(s) = 1, Dv(s t) = s on the plane
+    np.testing.assert_allclose(ci, np.stack([np.ones_like(flat["s"]), flat["s"],
+                                             np.zeros_like(flat["s"])], -1), atol=1e-6)

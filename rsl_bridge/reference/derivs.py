@@ -161,35 +161,40 @@ def _safe(num: Any, den: Any, ok: Any) -> Any:
     return np.where(ok, q, 0.0)
 
 
+def _zero(triple: bool) -> Any:
+    """A uniform 0 of the call's type (no derivative: the same on every lane)."""
+    return np.zeros(3) if triple else 0.0
+
+
+def _per_lane(x: Any, n: int) -> np.ndarray:
+    return np.broadcast_to(np.asarray(x, np.float64), (n,))
+
+
 @kernel("Du", "Dv")
 def _du_dv(m, e, a):
-    triple = e.args[0].ty.is_triple
-    dxu, dyu, dxv, dyv = m.uv_derivs
-    dx, dy = diff(m, a[0], e.args[0].ty)
+    ty = e.args[0].ty
+    dx, dy = diff(m, a[0], ty)
+    if np.ndim(dx) == 0:
+        return _zero(ty.is_triple)
+    dxu, dyu, dxv, dyv = (_per_lane(x, len(dx)) for x in m.uv_derivs)
     det = dxu * dyv - dyu * dxv
-    ok = det != 0
     if e.name == "Du":
-        num = dx * _col(dyv, triple) - dy * _col(dxv, triple)
+        num = dx * _col(dyv, ty.is_triple) - dy * _col(dxv, ty.is_triple)
     else:
-        num = dy * _col(dxu, triple) - dx * _col(dyu, triple)
-    r = _safe(num, _col(det, triple), _col(ok, triple))
-    if triple and r.ndim == 1:
-        r = np.repeat(r[:, None], 3, axis=1)
-    return spread(m, r)
+        num = dy * _col(dxu, ty.is_triple) - dx * _col(dyu, ty.is_triple)
+    return spread(m, _safe(num, _col(det, ty.is_triple), _col(det != 0, ty.is_triple)))
 
 
 @kernel("Deriv")
 def _deriv(m, e, a):
-    triple = e.args[0].ty.is_triple
+    ty = e.args[0].ty
+    dxn, dyn = diff(m, a[0], ty)
     dxd, dyd = diff(m, a[1], e.args[1].ty)
-    dxn, dyn = diff(m, a[0], e.args[0].ty)
-    dd = np.asarray(dxd * dxd + dyd * dyd)
-    num = dxn * _col(dxd, triple) + dyn * _col(dyd, triple)
-    r = _safe(num, _col(dd, triple), _col(dd > 0, triple))
-    if triple and np.ndim(r) < 2:
-        r = np.broadcast_to(r, (m.n // GROUPS, 3)) if np.ndim(r) == 0 else \
-            np.repeat(np.asarray(r)[:, None], 3, axis=1)
-    return spread(m, np.asarray(r, np.float64))
+    if np.ndim(dxn) == 0 or np.ndim(dxd) == 0:
+        return _zero(ty.is_triple)
+    dd = dxd * dxd + dyd * dyd
+    num = dxn * _col(dxd, ty.is_triple) + dyn * _col(dyd, ty.is_triple)
+    return spread(m, _safe(num, _col(dd, ty.is_triple), _col(dd > 0, ty.is_triple)))
 
 
 def _cross_d(m, e, a) -> Any:
