@@ -20,6 +20,13 @@ def test_tolerance_is_relative_above_one() -> None:
     assert not J.metrics(small + 0.02, small)["passes"]  # absolute below 1
 
 
+def test_large_values_are_not_edge_pixels_for_their_rounding() -> None:
+    ref64 = np.full((4, 4, 3), 3e30)
+    ref32 = ref64 * (1 + 6e-8)  # float32's rounding of the same value
+    got = J.judge(ref32, ref64, [ref32, ref64])
+    assert not got.edge.any() and J.metrics(ref32, ref64, diff=got.diff)["passes"]
+
+
 def test_edge_pixels_are_judged_against_the_nearest_reference() -> None:
     ref64 = np.zeros((4, 4, 3))
     ref32 = ref64.copy()

@@ -107,7 +107,7 @@ def judge(cycles: np.ndarray, ref64: np.ndarray, variants: list[np.ndarray],
     overflow = overflow & (np.abs(ref64).max(axis=-1) > 0)
     edge = np.zeros(shape, bool)
     for v in variants:
-        edge |= np.abs(np.asarray(v, np.float64) - ref64).max(axis=-1) > FAIL_THRESHOLD
+        edge |= errors(v, ref64).max(axis=-1) > FAIL_THRESHOLD
     edge &= ~overflow
     best = base
     for v in variants:
