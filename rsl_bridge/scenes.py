@@ -53,10 +53,27 @@ I           P - E (not normalised); E: the eye (camera position), broadcast
 u, v        surface parameters (UVMap); s, t: texture coordinates (st map, else u, v)
 dPdu, dPdv  dP/du, dP/dv of the triangle's (u, v) parametrisation (constant per triangle)
 du, dv      pixel footprint in u, v: sqrt(Dx(u)^2 + Dy(u)^2) (OSL's filterwidth(u))
-dPdx, dPdy  Cycles' Dx(P), Dy(P): change of P per pixel right / per pixel UP, from the
-            linearised ray differentials on the triangle's plane
+du, dv      pixel footprint in u, v: sqrt(Dx(u)^2 + Dy(u)^2) (OSL's filterwidth(u)) with
+            Cycles' Dx, Dy (DxP, DyP below)
+dPdx, dPdy  the true footprint of one pixel: change of P per pixel right / per pixel UP,
+            from the linearised ray differentials on the triangle's plane
+DxP, DyP    what Cycles' OSL gives as Dx(P), Dy(P) (see "Cycles' derivatives" below)
+Dxuvst,     (H, W, 4): Dx and Dy of u, v, s, t with the same frame (each attribute is
+Dyuvst      linear on a triangle, so this is its gradient in the triangle's plane . DxP)
 triangle    int index into Mesh.triangles() (-1 where missed)
 ==========  ===============================================================================
+
+Cycles' derivatives (bpy 5.0.1; Cycles' kernel/util/differential.h and camera.h): a camera
+ray carries a *compact* (cone) differential, the scalar
+``dD = (|n(D + dx) - n(D)| + |n(D + dy) - n(D)|) / 2`` (``n`` = normalise, ``dx``, ``dy``
+one pixel on the image plane); at the hit it becomes ``dP = |P - E| dD``, and OSL's
+``Dx(P)``, ``Dy(P)`` are ``dP`` times the two orthonormal tangents that Cycles'
+``make_orthonormals`` builds around the viewer-facing geometric normal (a diagonal frame
+on a plane seen square on). The derivatives of u, v and the UV maps follow from that frame
+on the triangle. So Cycles' footprint is a disc of radius ``dP`` in the tangent plane,
+whatever the viewing angle (the true footprint, dPdx/dPdy, stretches by 1/cos at grazing
+angles); every derivative-based built-in the prelude uses is independent of the frame's
+rotation (filterwidth, |Dx x Dy|, the least-squares Deriv, Du/Dv).
 
 Non-goals: displacement (the evaluator displaces), motion blur, depth of field, instancing.
 """
@@ -355,9 +372,15 @@ def _project(scene: Scene, points: np.ndarray, width: int, height: int) -> np.nd
 
 
 def _cast(
-    origin: np.ndarray, dirs: np.ndarray, v0: np.ndarray, e1: np.ndarray, e2: np.ndarray
+    origin: np.ndarray,
+    dirs: np.ndarray,
+    v0: np.ndarray,
+    e1: np.ndarray,
+    e2: np.ndarray,
+    tmin: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Möller-Trumbore of R rays against T triangles: nearest (t, triangle, b1, b2)."""
+    """Möller-Trumbore of R rays against T triangles: nearest (t, triangle, b1, b2) with
+    t beyond ``tmin`` (per ray; default 1e-9)."""
     pvec = np.cross(dirs[:, None, :], e2[None])
     det = np.einsum("tk,rtk->rt", e1, pvec)
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -367,7 +390,8 @@ def _cast(
         qvec = np.cross(tvec, e1)
         b2 = np.einsum("rk,tk->rt", dirs, qvec) * inv
         t = np.einsum("tk,tk->t", e2, qvec)[None] * inv
-    ok = (np.abs(det) > 1e-14) & (b1 >= 0) & (b2 >= 0) & (b1 + b2 <= 1) & (t > 1e-9)
+    floor = 1e-9 if tmin is None else tmin[:, None]
+    ok = (np.abs(det) > 1e-14) & (b1 >= 0) & (b2 >= 0) & (b1 + b2 <= 1) & (t > floor)
     t = np.where(ok, t, np.inf)
     best = np.argmin(t, axis=1)
     rows = np.arange(len(dirs))
@@ -375,10 +399,10 @@ def _cast(
 
 
 def _hits(
-    scene: Scene, dirs: np.ndarray, mesh: Mesh, tris: np.ndarray
+    scene: Scene, dirs: np.ndarray, mesh: Mesh, tris: np.ndarray, tmin: np.ndarray | None = None
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Per pixel: (triangle index or -1, b1, b2) of the nearest hit, tiled and culled by
-    the triangles' screen bounding boxes."""
+    """Per pixel: (triangle index or -1, b1, b2) of the nearest hit beyond ``tmin`` ((H, W)
+    ray parameters, inf: none), tiled and culled by the triangles' screen bounding boxes."""
     height, width = dirs.shape[:2]
     verts = mesh.positions[mesh.corner_verts[tris]]  # (T, 3, 3)
     v0, e1, e2 = verts[:, 0], verts[:, 1] - verts[:, 0], verts[:, 2] - verts[:, 0]
@@ -399,7 +423,8 @@ def _hits(
             if len(sel) == 0:
                 continue
             d = dirs[r0:r1, c0:c1].reshape(-1, 3)
-            t, best, bb1, bb2 = _cast(origin, d, v0[sel], e1[sel], e2[sel])
+            lo_t = None if tmin is None else tmin[r0:r1, c0:c1].reshape(-1)
+            t, best, bb1, bb2 = _cast(origin, d, v0[sel], e1[sel], e2[sel], lo_t)
             shape = (r1 - r0, c1 - c0)
             found = np.isfinite(t)
             tri[r0:r1, c0:c1] = np.where(found, sel[best], -1).reshape(shape)
@@ -437,12 +462,25 @@ def shade_points(
     return shade_scene(get_scene(scene_name), width, width if height is None else height)
 
 
-def shade_scene(scene: Scene, width: int, height: int) -> dict[str, np.ndarray]:
-    """:func:`shade_points` for any :class:`Scene`."""
+def shade_scene(
+    scene: Scene,
+    width: int,
+    height: int,
+    supersample: int = 1,
+    behind: dict[str, np.ndarray] | None = None,
+) -> dict[str, np.ndarray]:
+    """:func:`shade_points` for any :class:`Scene`. ``supersample`` = K > 1: the shading
+    points of K x K sub-pixel centres per pixel (arrays of K height x K width), whose
+    derivatives are still those of one pixel of the ``width`` x ``height`` picture (the
+    reference's pixel filter, ``reference/pixelfilter.py``). ``behind``: an earlier result
+    of the same call: the next surface along each eye ray behind its hits (nothing where
+    it had none), for transparency (``reference/composite.py``)."""
     mesh, cam = scene.mesh, scene.camera
     tris = mesh.triangles()
-    dirs = cam.ray_directions(width, height)
-    tri, b1, b2 = _hits(scene, dirs, mesh, tris)
+    k = max(1, int(supersample))
+    dirs = cam.ray_directions(width * k, height * k)
+    tmin = None if behind is None else _ray_parameters(behind, dirs)
+    tri, b1, b2 = _hits(scene, dirs, mesh, tris, tmin)
     hit = tri >= 0
     k = np.where(hit, tri, 0)
     corners = tris[k]  # (H, W, 3) corner indices
@@ -464,9 +502,12 @@ def shade_scene(scene: Scene, width: int, height: int) -> dict[str, np.ndarray]:
     uv, st = interp(mesh.uv), interp(mesh.st_or_uv)
     E = np.broadcast_to(np.asarray(cam.location, float), P.shape).copy()
     dpdu, dpdv, grad_u, grad_v = _param_frame(tri_pos, mesh.uv[tris])
-    dPdx, dPdy = _footprint(cam, dirs, P - E, Ng, width, height)
-    dudx, dudy = (np.sum(grad_u[k] * d, axis=-1) for d in (dPdx, dPdy))
-    dvdx, dvdy = (np.sum(grad_v[k] * d, axis=-1) for d in (dPdx, dPdy))
+    _, _, grad_s, grad_t = _param_frame(tri_pos, mesh.st_or_uv[tris])
+    dPdx, dPdy = _footprint(cam, dirs, P - E, Ng, width)
+    DxP, DyP = cycles_derivatives(cam, dirs, P - E, Ng, width)
+    grads = [g[k] for g in (grad_u, grad_v, grad_s, grad_t)]
+    Dx = np.stack([np.sum(g * DxP, axis=-1) for g in grads], axis=-1)
+    Dy = np.stack([np.sum(g * DyP, axis=-1) for g in grads], axis=-1)
     m3, m1 = hit[..., None], hit
     return {
         "hit": hit,
@@ -481,16 +522,20 @@ def shade_scene(scene: Scene, width: int, height: int) -> dict[str, np.ndarray]:
         "t": st[..., 1],
         "dPdu": dpdu[k] * m3,
         "dPdv": dpdv[k] * m3,
-        "du": np.hypot(dudx, dudy) * m1,
-        "dv": np.hypot(dvdx, dvdy) * m1,
+        "du": np.hypot(Dx[..., 0], Dy[..., 0]) * m1,
+        "dv": np.hypot(Dx[..., 1], Dy[..., 1]) * m1,
         "dPdx": dPdx * m3,
         "dPdy": dPdy * m3,
+        "DxP": DxP * m3,
+        "DyP": DyP * m3,
+        "Dxuvst": Dx * m3,
+        "Dyuvst": Dy * m3,
         "triangle": np.where(hit, tri, -1),
     }
 
 
 def _footprint(
-    cam: Camera, dirs: np.ndarray, rel: np.ndarray, ng: np.ndarray, width: int, height: int
+    cam: Camera, dirs: np.ndarray, rel: np.ndarray, ng: np.ndarray, width: int
 ) -> tuple[np.ndarray, np.ndarray]:
     """Linearised ray differentials transferred to the hit plane: dP per pixel right and
     per pixel up (Cycles' Dx, Dy)."""
@@ -505,3 +550,40 @@ def _footprint(
         dp = t * d_dir + dt * dirs
         out.append(np.where(np.isfinite(dp), dp, 0.0))
     return out[0], out[1]
+
+
+def make_orthonormals(n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Cycles' make_orthonormals (util/math_float3.h) per row of ``n`` (unit normals):
+    ``a = normalize((1,1,1) x n)`` (``(-1,1,1) x n`` when all components are equal),
+    ``b = n x a``."""
+    x, y, z = n[..., 0], n[..., 1], n[..., 2]
+    same = (x == y) & (x == z)
+    a = np.stack([z - y, np.where(same, x + z, x - z), np.where(same, -y - x, y - x)], axis=-1)
+    length = np.linalg.norm(a, axis=-1, keepdims=True)
+    a = np.where(length > 0, a / np.where(length > 0, length, 1.0), 0.0)
+    return a, np.cross(n, a)
+
+
+def cycles_derivatives(
+    cam: Camera, dirs: np.ndarray, rel: np.ndarray, ng: np.ndarray, width: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """Cycles' OSL ``Dx(P)``, ``Dy(P)`` (the module docstring's "Cycles' derivatives"):
+    the compact cone differential ``|P - E| dD`` on the orthonormal tangents of the
+    viewer-facing geometric normal. ``dirs``: the rays (forward of length 1), ``rel``:
+    P - E, ``ng``: the unit geometric normal in RSL orientation."""
+    right, up, _ = cam.basis()
+    step = 2.0 * math.tan(cam.fov / 2.0) / width
+    d0 = _unit(dirs)
+    dd = 0.5 * sum(np.linalg.norm(_unit(dirs + step * axis) - d0, axis=-1) for axis in (right, up))
+    dp = (np.linalg.norm(rel, axis=-1) * dd)[..., None]
+    facing = np.where(np.sum(ng * rel, axis=-1, keepdims=True) > 0, -ng, ng)
+    a, b = make_orthonormals(facing)
+    return a * dp, b * dp
+
+
+def _ray_parameters(points: dict[str, np.ndarray], dirs: np.ndarray) -> np.ndarray:
+    """The eye rays' parameters beyond ``points``' hits (inf where they had none), with a
+    margin that skips the same surface at a shared edge."""
+    rel = points["P"] - points["E"]
+    t = np.sum(rel * dirs, axis=-1) / np.sum(dirs * dirs, axis=-1)
+    return np.where(points["hit"], t * (1 + 1e-9) + 1e-7, np.inf)

@@ -14,8 +14,7 @@ Contract
   at the end of this module raises when a table name is missing or an entry is not in
   the table (docs/design.md, "Adding a built-in").
 - :func:`unsupported` tells, before anything runs, why a call cannot be evaluated (the
-  machine reports E5002 then): derivatives (``Du``, ``Dv``, ``Deriv``, ``area``,
-  ``calculatenormal``, two-value ``filterstep``), texture and shadow maps, ``trace``,
+  machine reports E5002 then): texture and shadow maps, ``trace``,
   message passing, attribute queries, resizable arrays and co-shaders.
 - Semantics are those of ``mathlib`` (its ``SEMANTICS`` table) and of the OSL prelude
   (``osl_templates/rsl_prelude.osl.h``), which agree: safe division (0), clamped
@@ -81,14 +80,6 @@ def unsupported(e: Any) -> str | None:
     if impl.kernel is None:
         return f"{e.name}() ({impl.reason})"
     return impl.limit(e) if impl.limit is not None else None
-
-
-def _filterstep_limit(e: Any) -> str | None:
-    # by the arguments, not e.sig: the type checker may resolve a three-value call to the
-    # two-value overload (whose "...pairs" then swallow s2), as the OSL writer also does
-    if len(e.args) < 3 or e.args[2].ty.base == "string":
-        return "filterstep(edge, s) (it needs the derivative of s; the three-value form works)"
-    return None
 
 
 def _shadername_limit(e: Any) -> str | None:
@@ -295,7 +286,7 @@ def _smoothstep(m, e, a):
     return ml.smoothstep(a[0], a[1], a[2])
 
 
-@kernel("filterstep", limit=_filterstep_limit)
+@kernel("filterstep")
 def _filterstep(m, e, a):
     """The three-value form, box filter (the prelude's rsl_filterstep[_width])."""
     edge, s1, s2 = a[0], a[1], a[2]
@@ -640,7 +631,6 @@ def _arraylength(m, e, a):
 
 # -- not evaluated here (E5002 with the reason) ---------------------------------------------
 
-not_here("derivatives are not evaluated yet", "Du", "Dv", "Deriv", "area", "calculatenormal")
 not_here("ray-traced colour lookups", "trace")
 not_here("texture maps", "texture", "bump", "textureinfo")
 not_here("environment maps", "environment")
@@ -657,6 +647,11 @@ not_here("message passing between shaders", "atmosphere", "displacement", "surfa
 for _name in B.all_names():
     if B.overloads(_name)[0].lowered:
         REFERENCE[_name] = LOWERED
+
+
+# the derivative built-ins (Du, Dv, Deriv, area, calculatenormal, two-value filterstep)
+# are kernels of derivs.py, which registers them here (it imports this module's helpers)
+from . import derivs as _derivs  # noqa: E402,F401
 
 
 def _check_registry() -> None:

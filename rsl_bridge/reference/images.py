@@ -3,8 +3,9 @@
 Contract
 - :func:`evaluate_image`: a shader on a picture's shading points (the layout of
   ``scenes.shade_points``: ``(H, W[, 3])`` arrays and a ``hit`` mask) -> ``{"Ci", "Oi"}``
-  as ``(H, W, 3)`` images (plus ``"P"``, ``"N"`` for displacement shaders) and ``"hit"``;
-  0 where nothing is hit. Only the hit pixels are evaluated.
+  as ``(H, W, 3)`` images (plus ``"P"``, ``"N"`` for displacement shaders), ``"hit"`` and
+  ``"nonfinite"`` (pixels whose outputs held inf/NaN, set to 0); 0 where nothing is hit.
+  Only the hit pixels are evaluated.
 - :func:`evaluate_scene`: the same on a built-in scene (``scenes.get_scene``), from a
   ``.sl`` path (front end + lowering here, no OSL writer: the evaluator does not depend
   on the OSL side) or from an ``api.Translation``. Lights: ``lights`` (a Rig, a TOML path)
@@ -34,11 +35,12 @@ from ..ir.lights import LightShader
 from ..pipeline import choose_shader, front_end, light_shaders, load_rig, lower_front, read_source
 from ..rig import Rig
 from ..scenes import Camera, Scene, get_scene, shade_scene
+from .composite import TRANSPARENT_MAX_BOUNCES, composite
 from .machine import EvalError, Machine, Options, evaluate
 from .spaces import SceneInfo
 
 POINT_KEYS = ("P", "N", "Ng", "I", "E", "s", "t", "u", "v", "du", "dv", "dPdu", "dPdv",
-              "Cs", "Os", "triangle")
+              "Cs", "Os", "triangle", "DxP", "DyP", "Dxuvst", "Dyuvst")
 
 
 def flatten(points: dict[str, np.ndarray]) -> tuple[dict[str, np.ndarray], np.ndarray]:
@@ -72,9 +74,13 @@ def evaluate_image(shader: N.Shader, lights: list[LightShader],
         Machine(shader, lights, 0, dtype, scene, reporter, options).check()
         for name in names:
             out[name] = np.zeros(hit.shape + (3,), dtype)
+        out["nonfinite"] = np.zeros(hit.shape, bool)
         return out
+    bad: list = []
     got = evaluate(shader, lights, flat, dtype, params, scene=scene, reporter=reporter,
-                   options=options)
+                   options=options, nonfinite=bad)
+    out["nonfinite"] = np.zeros(hit.shape, bool)
+    out["nonfinite"][hit] = bad[0]
     for name in names:
         img = np.zeros(hit.shape + (3,), dtype)
         img[hit] = got[name]
@@ -91,9 +97,12 @@ def evaluate_scene(translation_or_path: Any, scene_name: str, width: int = 64,
                    height: int | None = None, *, lights: Rig | str | Path | None = None,
                    dtype: type = np.float64, params: dict[str, Any] | None = None,
                    options: Any = None, shader: str | None = None,
-                   reporter: Reporter | None = None) -> dict[str, np.ndarray]:
+                   reporter: Reporter | None = None,
+                   layers: int = TRANSPARENT_MAX_BOUNCES) -> dict[str, np.ndarray]:
     """Images (``(H, W, 3)``, 0 where not hit, and ``hit``) of a shader on a built-in
     scene. ``options``: ``pipeline.Options`` for a path (include dirs, defines).
+    ``layers``: a surface shader's ``Ci`` composites up to that many surfaces along each
+    eye ray where ``Oi`` < 1 (``composite.py``; 1: the first surface only, as ``Oi``).
     Raises EvalError with the diagnostics when the shader does not check or cannot run,
     KeyError for an unknown scene."""
     scene = get_scene(scene_name)
@@ -108,8 +117,19 @@ def evaluate_scene(translation_or_path: Any, scene_name: str, width: int = 64,
     if rep.has_errors:
         raise EvalError(rep.errors)
     points = shade_scene(scene, width, height)
-    return evaluate_image(sh, used, points, scene=scene_info(scene, width, height),
-                          dtype=dtype, params=params, reporter=rep)
+    info = scene_info(scene, width, height)
+
+    def shade(pts: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+        return evaluate_image(sh, used, pts, scene=info, dtype=dtype, params=params,
+                              reporter=rep)
+
+    out = shade(points)
+    if sh.kind == "surface" and layers > 1 and (out["Oi"][out["hit"]] < 1).any():
+        more, _ = composite(shade, points, lambda p: shade_scene(scene, width, height,
+                                                                 behind=p), layers)
+        out["Ci"] = more["Ci"].astype(out["Ci"].dtype)
+        out["nonfinite"] = more["nonfinite"]
+    return out
 
 
 def load_shader(source: Any, rep: Reporter, options: Any = None,

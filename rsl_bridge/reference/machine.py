@@ -29,8 +29,12 @@ Contract
 - What cannot run is reported as E5002 before anything runs (``analysis.py``); a loop
   that does not end within ``Options.max_iterations`` iterations is E5003.
 
-Non-goals: derivatives (``Du``, ``Deriv``, ``calculatenormal``, ``area``, 2-value
-``filterstep``), texture/shadow maps, ``trace``, message passing, co-shaders.
+- Derivatives (``Du``, ``Dv``, ``Deriv``, ``area``, ``calculatenormal``, two-value
+  ``filterstep``): a shader that takes one runs on derivative lanes (``derivs.py``),
+  seeded from the inputs ``DxP``, ``DyP``, ``Dxuvst``, ``Dyuvst`` (Cycles' screen
+  derivatives of P and of u, v, s, t; zero when not given), in float64.
+
+Non-goals: texture/shadow maps, ``trace``, message passing, co-shaders.
 """
 
 from __future__ import annotations
@@ -45,7 +49,7 @@ from ..diagnostics import CompileError, Diagnostic, Reporter
 from ..ir import nodes as N
 from ..ir.lights import LightShader
 from ..sema.types import Type
-from . import analysis
+from . import analysis, derivs
 from . import mathlib as ml
 from .builtins_np import REFERENCE, apply_space, color_to_rgb, dot, sdiv
 from .lighting import LightingMixin
@@ -98,8 +102,14 @@ class Machine(LightingMixin):
                  reporter: Reporter | None = None, options: Options | None = None) -> None:
         self.sh = shader
         self.lights = list(lights)
-        self.n = int(n)
-        self.dtype = np.dtype(dtype).type
+        self.groups = derivs.GROUPS if derivs.needs_derivatives(
+            [shader] + [u.shader for u in self.lights]) else 1
+        self.n = int(n) * self.groups
+        self.out_dtype = np.dtype(dtype).type
+        self.dtype = np.float64 if self.groups > 1 else self.out_dtype
+        self.uv_derivs: tuple = (0.0, 0.0, 0.0, 0.0)
+        #: lanes whose outputs held inf or NaN before they were set to 0 (after a run)
+        self.nonfinite = np.zeros(int(n), bool)
         self.spaces = scene or SceneInfo()
         self.rep = reporter if reporter is not None else Reporter()
         self.options = options or Options()
@@ -154,12 +164,20 @@ class Machine(LightingMixin):
     def outputs(self) -> dict[str, np.ndarray]:
         names = ("P", "N", "Ci", "Oi") if self.sh.kind == "displacement" else ("Ci", "Oi")
         out = {}
+        n = self.n // self.groups
+        self.nonfinite = np.zeros(n, bool)
         for name in names:
             v = np.asarray(self.g.get(name, zero(_T3)), dtype=self.dtype)
-            out[name] = finite(np.ascontiguousarray(np.broadcast_to(v, (self.n, 3))))
+            v = np.broadcast_to(v, (self.n, 3))[:n].astype(self.out_dtype)
+            self.nonfinite |= ~np.isfinite(v).all(axis=1)
+            out[name] = finite(np.ascontiguousarray(v))
         return out
 
     def setup_globals(self, inputs: dict[str, Any]) -> None:
+        if self.groups > 1:
+            n = self.n // self.groups
+            self.uv_derivs = derivs.uv_seeds(inputs, n)
+            inputs = derivs.seed_inputs(inputs, n)
         g = self.g
         d = self.dtype
         for name, value in DEFAULTS.items():
@@ -185,6 +203,8 @@ class Machine(LightingMixin):
             raise ValueError(f"shader '{self.sh.name}' has no parameter "
                              f"{', '.join(repr(u) for u in unknown)} (it has "
                              f"{', '.join(sorted(names)) or 'none'})")
+        if self.groups > 1:
+            params = derivs.seed_inputs(params, self.n // self.groups)
         for p in self.sh.params:
             var = p.var
             self.mask, self.stmt = None, N.Stmt(p.line, self.sh.source)
@@ -674,7 +694,8 @@ def _root_name(e: N.Expr) -> str:
 def evaluate(shader_ir: N.Shader, lights: list[LightShader], inputs: dict[str, Any],
              dtype: type = np.float64, params: dict[str, Any] | None = None, *,
              scene: SceneInfo | None = None, reporter: Reporter | None = None,
-             options: Options | None = None) -> dict[str, np.ndarray]:
+             options: Options | None = None,
+             nonfinite: list | None = None) -> dict[str, np.ndarray]:
     """Run ``shader_ir`` at every point of ``inputs`` under ``lights``.
 
     ``inputs``: RSL globals as flat per-point arrays (``(N,)`` floats, ``(N, 3)``
@@ -685,10 +706,15 @@ def evaluate(shader_ir: N.Shader, lights: list[LightShader], inputs: dict[str, A
     Returns ``{"Ci", "Oi"}`` (``(N, 3)``; plus ``"P"``, ``"N"`` for a displacement
     shader). Raises EvalError (diagnostics E5xxx) when the shader cannot run; warnings go
     to ``reporter``. Raises ValueError for inputs or params of the wrong shape or name.
+    ``nonfinite``: a list that gets the ``(N,)`` mask of the points whose outputs held
+    inf or NaN (set to 0 in the result), e.g. float32 overflow.
     """
     n = _lane_count(inputs)
     m = Machine(shader_ir, lights, n, dtype, scene, reporter, options)
-    return m.run(inputs, params)
+    out = m.run(inputs, params)
+    if nonfinite is not None:
+        nonfinite.append(m.nonfinite)
+    return out
 
 
 def _lane_count(inputs: dict[str, Any]) -> int:
