@@ -6,7 +6,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: venv test lint demo bench extension samples clean
+.PHONY: venv test lint demo bench extension samples clean fuzz-programs
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -25,6 +25,10 @@ test: $(STAMP)
 
 demo: $(STAMP)
 	$(PY) -m rsl_bridge.demo --out demo_out
+
+# generated RSL programs against Cycles and the reference (tests/genprog.py); CASES=N
+fuzz-programs: $(STAMP)
+	cd tests && ../$(PY) genprog.py --cases $(or $(CASES),20000) --report ../fuzz_programs.json
 
 bench: $(STAMP)
 	$(PY) bench/run.py

@@ -280,6 +280,8 @@ _ONCE_BROKEN = [
      "float half(float x) { return x / 2; }\n"
      "light e(float intensity = 1) { illuminate(point(0, 0, 5)) Cl = half(intensity); }",
      "e.sl"),
+    # -(-1.25) was written --1.25, OSL's decrement (found by tests/genprog.py)
+    ("double_minus", "surface g() { float a = -(-1.25); Ci = -(-a) * -(-Cs); }", "g.sl"),
     # a file name holding a newline and a #define: comments stay comments
     ("hostile_file_name", "surface f() { Ci = 1; }", "x\n#define Ci Cs\ny.sl"),
 ]

@@ -280,7 +280,10 @@ class Writer(LightLoopMixin):
         return f"{self.type_name(e.ty)}({inner})", 9
 
     def x_Unary(self, e: N.Unary):
-        return f"{e.op}{self.expr(e.value, 8)}", 8
+        inner = self.expr(e.value, 8)
+        if inner.startswith("-"):  # "--x" is OSL's decrement: a syntax error
+            inner = f"({inner})"
+        return f"{e.op}{inner}", 8
 
     def x_Binary(self, e: N.Binary):
         a, b = e.left, e.right
