@@ -165,15 +165,18 @@ def compile_osl(tr: Translation | str, python: str | None = None) -> CompileResu
     return result
 
 
-_OSL_ERROR = re.compile(r"(?P<file>[^\s:]+\.osl):(?P<line>\d+): (?P<msg>.*)")
+_OSL_ERROR = re.compile(r"(?P<file>[^\s:]+\.osl|<osl>):(?P<line>\d+): (?P<msg>.*)")
 _RSL_COMMENT = re.compile(r"^\s*// (?P<file>\S+?):(?P<line>\d+)\s*$")
 
 
 def compiler_messages(messages: str, osl: str) -> str:
-    """oslc's errors, each mapped to the RSL line whose code it is (the writer puts a
-    ``// file.sl:LINE`` comment before the OSL of each RSL statement)."""
+    """oslc's messages, errors first (then warnings), each mapped to the RSL line whose
+    code it is (the writer puts a ``// file.sl:LINE`` comment before the OSL of each RSL
+    statement); no temporary file paths."""
     osl_lines = osl.splitlines()
     out: list[str] = []
+    errors_first = sorted(messages.splitlines(), key=lambda ln: "error" not in ln.lower())
+    messages = "\n".join(errors_first)
     for raw in messages.splitlines():
         m = _OSL_ERROR.search(raw)
         if m is None:

@@ -316,3 +316,18 @@ def test_reference_runs_a_user_function_next_to_diffuse() -> None:
         "surface a() { Ci = diffuse(normalize(N)); }", "a.sl"), "sphere", 16)
     assert img["Ci"].max() > 0.1
     np.testing.assert_allclose(img["Ci"], plain["Ci"], rtol=0, atol=1e-12)  # f(1) == 1
+
+
+def test_compiler_report_starts_with_the_first_error_in_rsl_terms() -> None:
+    """What the add-on's text block and rsl2osl --compile show when Cycles rejects our
+    OSL: errors before warnings, each with its RSL line, no temporary paths."""
+    from rsl_bridge.api import compiler_messages
+
+    osl = "shader s()\n{\n    // plastic.sl:7\n    float a = 1;\n    // plastic.sl:9\n    b = 2;\n}\n"
+    printed = ("/tmp/tmpab12_x.osl:4: warning: unused variable a\n"
+               "<osl>:6: error: 'b' was not declared in this scope\n")
+    report = compiler_messages(printed, osl)
+    first, second = report.splitlines()
+    assert first == "OSL line 6 (from RSL plastic.sl:9): error: 'b' was not declared in this scope"
+    assert second.startswith("OSL line 4 (from RSL plastic.sl:7): warning")
+    assert "/tmp" not in report

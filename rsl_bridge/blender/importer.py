@@ -33,7 +33,7 @@ from pathlib import Path
 
 import bpy
 
-from ..api import Translation, translate_file, translate_text
+from ..api import Translation, compiler_messages, translate_file, translate_text
 from ..diagnostics.render import render_all_text, render_text
 from ..pipeline import Options
 from ..rig import Rig
@@ -319,9 +319,11 @@ def _apply(context: bpy.types.Context, settings: ImportSettings, search: SearchP
     try:
         node = apply_osl(material, tr.osl, kind, tr.shader_name, node, light_map)
     except OSLCompileError as exc:
-        write_diagnostics(exc.messages)
+        # errors first, each with the RSL line it came from, as rsl2osl --compile says it
+        report = compiler_messages(exc.messages, tr.osl)
+        write_diagnostics(report)
         log.error(f"Cycles' OSL compiler rejected the generated shader (a bug in rsl_bridge): "
-                  f"{exc.messages.splitlines()[0] if exc.messages else ''}")
+                  f"{report.splitlines()[0] if report else ''}")
         return None
     present = {s.identifier for s in node.inputs}
     light_map = {k: v for k, v in light_map.items() if k in present}
