@@ -700,6 +700,9 @@ NOT_COMPARED: dict[str, str] = {
     "getvar": "co-shaders: writer E4001, reference E5002",
     "hasvar": "co-shaders: writer E4001, reference E5002",
     "hasmethod": "co-shaders: writer E4001, reference E5002",
+    "bake3d": "point clouds: writer E4001, reference E5002",
+    "texture3d": "point clouds: writer E4001, reference E5002",
+    "visibility": "ray-traced visibility: writer E4001, reference E5002",
 }
 
 #: Single overloads that are not compared, although their name is (the key is the
@@ -736,6 +739,9 @@ REJECTION_CALLS: dict[str, str] = {
     "getvar": 'shader h = getshader("other"); float v = 0; float r = getvar(h, "Kd", v);',
     "hasvar": 'shader h = getshader("other"); float r = hasvar(h, "Kd");',
     "hasmethod": 'shader h = getshader("other"); float r = hasmethod(h, "surface");',
+    "bake3d": 'float r = bake3d("a.ptc", "", P, N, "Ci", Ci);',
+    "texture3d": 'color c = 0; float r = texture3d("a.ptc", P, N, "Ci", c);',
+    "visibility": "float r = visibility(P, point(0, 0, 10));",
     "string shadername(string shadertype)": 'string r = shadername("surface");',
 }
 

@@ -131,6 +131,9 @@ OSL: dict[str, Impl] = {
                           "rig light"),
     "bump": unsupported("bump() is obsolete (RISpec 3.1); use calculatenormal()"),
     "textureinfo": unsupported(_QUERY),
+    "bake3d": unsupported("point clouds do not exist in Cycles"),
+    "texture3d": unsupported("point clouds and brick maps do not exist in Cycles"),
+    "visibility": unsupported("Pixie's visibility() is not translated yet (a traced ray)"),
     # 15.8 message passing and information
     "atmosphere": unsupported(_MESSAGE), "displacement": unsupported(_MESSAGE),
     "surface": unsupported(_MESSAGE), "incident": unsupported(_MESSAGE),

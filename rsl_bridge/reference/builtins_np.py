@@ -633,6 +633,8 @@ def _arraylength(m, e, a):
 
 not_here("ray-traced colour lookups", "trace")
 not_here("texture maps", "texture", "bump", "textureinfo")
+not_here("point clouds", "bake3d", "texture3d")
+not_here("ray-traced visibility", "visibility")
 not_here("environment maps", "environment")
 not_here("shadow maps (use the rig's shadows)", "shadow")
 not_here("attribute queries", "attribute")

@@ -13,7 +13,8 @@ Contract
   ``noise``/``texture``/``random`` in an ambiguous context is float).
 - sources: RenderMan Interface Specification 3.2 chapter 15 (section numbers in
   ``Signature.section``), chapter 12 tables 12.1-12.5 for the globals, the seed course
-  notes; RSL 2.0 (PRMan 13.5+) extras are marked ``section="rsl2"``.
+  notes; RSL 2.0 (PRMan 13.5+) extras are marked ``section="rsl2"``, functions of later
+  renderers that real shader libraries call ``section="prman"`` (PRMan, Pixie).
 - non-goals: no resolution logic here (the type checker ranks candidates with
   ``types.conversion_cost``); statements (``illuminance``, ``illuminate``, ``solar``,
   ``gather``) are not functions and are not in the table.
@@ -91,7 +92,7 @@ class Signature:
     resizes: bool = False
     lowered: bool = False
     doc: str = ""
-    section: str = ""  # RISpec 3.2 section ("15.1", ...) or "rsl2"
+    section: str = ""  # RISpec 3.2 section ("15.1", ...), "rsl2" or "prman"
 
     @property
     def arity(self) -> int:
@@ -491,6 +492,17 @@ _t(
     types=ANY_VALUE,
     varying="uniform",
 )
+
+# Point clouds and ray-traced visibility of later renderers, called by real shader
+# libraries: known, so a call is "not translated" with the reason, never "unknown".
+_x3 = _in("prman")
+_x3("float bake3d(string filename, displaychannels; point P; normal N; ...pairs)",
+    "write values to a point cloud (PRMan 13+)", varying="varying", pure=False)
+_x3("float texture3d(string filename; point P; normal N; ...pairs)",
+    "read values from a point cloud or brick map (PRMan 13+)", varying="varying",
+    pure=False)
+_x3("float visibility(point P1, P2)", "1 if nothing lies between P1 and P2 (Pixie)",
+    varying="varying", pure=False)
 
 # --- 15.8 Message passing and information functions -----------------------------------------
 _i = _in("15.8")
