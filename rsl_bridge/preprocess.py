@@ -79,6 +79,7 @@ from .source import Segment, SourceFile, SourceMap
 
 PREDEFINED: dict[str, str] = {"RSL_BRIDGE": "1"}
 MAX_INCLUDE_DEPTH = 64
+MAX_LINE_NUMBER = 2147483647  # the largest #line number C allows (C11 6.10.4)
 
 _NO_DEFINES: Mapping[str, str] = MappingProxyType({})
 _Origin = tuple[SourceFile, int, int]
@@ -618,6 +619,8 @@ class _Preprocessor:
         reason = None
         if not solid or not solid[0].text.isdigit() or int(solid[0].text) < 1:
             reason = "expected a positive line number"
+        elif int(solid[0].text) > MAX_LINE_NUMBER:
+            reason = f"line number {solid[0].text} is over {MAX_LINE_NUMBER} (the C limit)"
         elif len(solid) > 1 and (solid[1].kind != "str" or len(solid[1].text) < 2
                                  or not solid[1].text.endswith('"')):
             reason = "expected a file name in double quotes after the line number"
@@ -634,10 +637,8 @@ class _Preprocessor:
         if len(solid) > 1:
             name = re.sub(r"\\(.)", r"\1", solid[1].text[1:-1])
         next_line = bisect.bisect_right(st.file.line_starts, nl + 1)
-        delta = number - next_line
-        base = st.file.line_starts
-        starts = [0] * delta + base if delta >= 0 else base[-delta:]
-        st.view = SourceFile(name, st.file.text, st.file.path, starts)
+        st.view = SourceFile(name, st.file.text, st.file.path, st.file.line_starts,
+                             number - next_line)
 
     def _d_pragma(self, st: _FileState, d: _Directive) -> None:
         text = d.clean[d.rest_at:].strip()

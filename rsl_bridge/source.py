@@ -40,6 +40,8 @@ class SourceFile:
     text: str
     path: Path | None = None
     line_starts: list[int] = field(default_factory=list)
+    # added to every line number reported (a ``#line`` view of the file)
+    line_shift: int = 0
 
     def __post_init__(self) -> None:
         if not self.line_starts:
@@ -59,10 +61,12 @@ class SourceFile:
         """1-based line and column of a character offset."""
         offset = max(0, min(offset, len(self.text)))
         line = bisect.bisect_right(self.line_starts, offset) - 1
-        return line + 1, offset - self.line_starts[line] + 1
+        return line + 1 + self.line_shift, offset - self.line_starts[line] + 1
 
     def line_text(self, line: int) -> str:
-        """The text of a 1-based line, without its newline."""
+        """The text of a 1-based line (as reported, ``line_shift`` included), without its
+        newline."""
+        line -= self.line_shift
         if line < 1 or line > len(self.line_starts):
             return ""
         start = self.line_starts[line - 1]

@@ -73,6 +73,10 @@ _CODES: list[Code] = [
     Code("E2011", "array size must be a positive integer constant"),
     Code("E2012", "break/continue level must be a positive integer constant"),
     Code("E2013", "invalid character in string escape '\\{char}'"),
+    Code("E2014", "statements or expressions nested too deeply (more than {limit} levels)",
+         "split the expression (a long sum into partial sums) or the statement into smaller "
+         "pieces"),
+    Code("E2015", "array size {size} is over the limit of {limit} elements"),
     # --- semantic analysis ----------------------------------------------------------------
     Code("E3001", "use of undeclared identifier '{name}'"),
     Code("E3002", "'{name}' is already declared in this scope"),

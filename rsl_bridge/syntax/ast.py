@@ -346,7 +346,7 @@ def walk(node: Any):
             continue
         yield n
         kids = []
-        for f in _fields(type(n)):
+        for f in node_fields(type(n)):
             v = getattr(n, f)
             if isinstance(v, Node | list):
                 kids.append(v)
@@ -356,7 +356,8 @@ def walk(node: Any):
 _FIELD_CACHE: dict[type, tuple[str, ...]] = {}
 
 
-def _fields(cls: type) -> tuple[str, ...]:
+def node_fields(cls: type) -> tuple[str, ...]:
+    """The names of a node class's child fields (every init field but the span)."""
     got = _FIELD_CACHE.get(cls)
     if got is None:
         from dataclasses import fields as dc_fields

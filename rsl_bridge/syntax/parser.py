@@ -37,6 +37,11 @@ BINARY_LEVELS: tuple[frozenset[str], ...] = (
     frozenset((".",)),
 )
 MAX_DEPTH = 200  # nesting limit: deeper input is reported, never a RecursionError
+# The stages after the parser (checker, lowering, writer, reference) recurse over the tree
+# and take up to 4 Python frames per tree level: a deeper tree (a 500-term `1+1+...` sum is
+# 500 levels deep, an `else if` link is one level) is reported (E2014) before they run.
+MAX_TREE_DEPTH = 256
+MAX_ARRAY_SIZE = 4096  # elements of one array (the reference evaluator keeps one per point)
 _FRAMES_PER_LEVEL = 20  # Python frames one nesting level may take (measured: at most ~17)
 
 
@@ -276,6 +281,8 @@ class Parser:
                 value = num.value
                 if not (isinstance(value, float) and value >= 1 and value == int(value)):
                     self.rep.report("E2011", num.span)
+                elif value > MAX_ARRAY_SIZE:
+                    self.rep.report("E2015", num.span, size=num.text, limit=MAX_ARRAY_SIZE)
                 else:
                     array = int(value)
             elif not self.at("]"):
@@ -409,12 +416,23 @@ class Parser:
         return self.parse_declaration_rest(ts)
 
     def parse_if(self) -> A.If:
-        """if := 'if' '(' expr ')' stmt [ 'else' stmt ]"""
-        start = self.advance().span
-        cond = self.parse_paren_expr()
-        then = self.parse_statement()
-        other = self.parse_statement() if self.accept("else") else None
-        return A.If(self.span_from(start), cond, then, other)
+        """if := 'if' '(' expr ')' stmt [ 'else' stmt ]
+
+        An ``else if`` chain is read in a loop, so its length is not nesting."""
+        chain: list[tuple[Span, A.Expr, A.Stmt]] = []
+        other: A.Stmt | None = None
+        while True:
+            start = self.advance().span
+            chain.append((start, self.parse_paren_expr(), self.parse_statement()))
+            if not self.accept("else"):
+                break
+            if not self.at("if"):
+                other = self.parse_statement()
+                break
+        for start, cond, then in reversed(chain):
+            other = A.If(self.span_from(start), cond, then, other)
+        assert isinstance(other, A.If)
+        return other
 
     def parse_while(self) -> A.While:
         """while := 'while' '(' expr ')' stmt"""
@@ -689,6 +707,29 @@ def parse(tokens: list[Token], text: str, reporter: Reporter) -> A.Program:
     old = sys.getrecursionlimit()
     sys.setrecursionlimit(old + _FRAMES_PER_LEVEL * MAX_DEPTH)
     try:
-        return Parser(tokens, text, reporter).parse_program()
+        program = Parser(tokens, text, reporter).parse_program()
     finally:
         sys.setrecursionlimit(old)
+    if not reporter.has_errors:
+        too_deep = first_too_deep(program, MAX_TREE_DEPTH)
+        if too_deep is not None:
+            reporter.report("E2014", too_deep.span, limit=MAX_TREE_DEPTH)
+    return program
+
+
+def first_too_deep(root: A.Node, limit: int) -> A.Node | None:
+    """The first node (in source order) more than ``limit`` levels below ``root``, found
+    without recursion; None when the tree is at most ``limit`` deep."""
+    stack: list[tuple[object, int]] = [(root, 0)]
+    while stack:
+        node, depth = stack.pop()
+        if isinstance(node, list):
+            stack.extend((item, depth) for item in reversed(node))
+            continue
+        if not isinstance(node, A.Node):
+            continue
+        if depth > limit:
+            return node
+        kids = [getattr(node, f) for f in A.node_fields(type(node))]
+        stack.extend((kid, depth + 1) for kid in reversed(kids) if isinstance(kid, A.Node | list))
+    return None
