@@ -3,11 +3,17 @@
 Contract (DESIGN.md)::
 
     rsl2osl [-I DIR]... [-D NAME[=VAL]]... [-o OUT|-] [--mode exact|physical]
-            [--lights RIG.toml] [--check] [--compile] [--diagnostics text|json] FILE.sl
+            [--lights RIG.toml] [--check] [--compile] [--diagnostics text|json]
+            [--max-errors N] [--max-input-size BYTES] FILE.sl
     exit 0 success (warnings allowed) | 1 errors in the input | 2 usage or I/O error
+         3 a bug in rsl_bridge (an internal error)
 
-No input gives a Python traceback or a partial output file: output is written to a
-temporary file beside the target and renamed into place only when translation succeeded.
+No input gives a Python traceback or a partial output file: a regular output file is
+written to a temporary file beside the target and renamed into place only when
+translation succeeded (a symbolic link keeps pointing at its target, which is written;
+a device such as /dev/null is written directly, never replaced). Inputs that are not
+regular files or are over the size limit are refused (E0001, E0005); at most
+``--max-errors`` errors are printed, then E0007.
 The translation path imports neither bpy nor OpenImageIO (``--compile`` runs Cycles' OSL
 compiler in a child process).
 """
@@ -16,15 +22,27 @@ from __future__ import annotations
 
 import argparse
 import os
+import stat
 import sys
 import tempfile
+import threading
 from pathlib import Path
 
 from .diagnostics import Diagnostic, Reporter
 from .diagnostics.render import render_all_text, render_json
-from .source import SourceMap
+from .source import (
+    DEFAULT_MAX_INPUT_SIZE,
+    MAX_INPUT_SIZE_ENV,
+    SourceMap,
+    input_size_limit,
+)
 
 EXIT_OK, EXIT_INPUT, EXIT_USAGE, EXIT_INTERNAL = 0, 1, 2, 3
+DEFAULT_MAX_ERRORS = 20  # as clang's -ferror-limit
+# Translation runs on a thread with this much stack and this recursion limit: the parser
+# bounds the tree depth (syntax.parser.MAX_TREE_DEPTH), these leave a wide margin above it.
+_DEEP_STACK_BYTES = 256 * 1024 * 1024
+_DEEP_RECURSION_LIMIT = 20000
 
 
 class _UsageError(Exception):
@@ -55,7 +73,18 @@ def _rsl2osl_parser() -> argparse.ArgumentParser:
                    help="also compile the OSL with Cycles' OSL compiler (needs bpy)")
     p.add_argument("--diagnostics", choices=("text", "json"), default="text",
                    help="diagnostic format on stderr (default: text)")
+    p.add_argument("--max-errors", type=_count, default=DEFAULT_MAX_ERRORS, metavar="N",
+                   help=f"stop after N errors (default: {DEFAULT_MAX_ERRORS}; 0: no limit)")
+    p.add_argument("--max-input-size", type=_count, default=None, metavar="BYTES",
+                   help="refuse input files larger than BYTES (default: "
+                   f"${MAX_INPUT_SIZE_ENV}, else {DEFAULT_MAX_INPUT_SIZE})")
     return p
+
+
+def _count(text: str) -> int:
+    if not text.isdigit():
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 0, got '{text}'")
+    return int(text)
 
 
 def _parse_defines(items: list[str]) -> dict[str, str]:
@@ -68,24 +97,72 @@ def _parse_defines(items: list[str]) -> dict[str, str]:
     return out
 
 
-def emit_diagnostics(diags: list[Diagnostic], smap: SourceMap | None, fmt: str) -> None:
+def cap_errors(diags: list[Diagnostic], max_errors: int) -> list[Diagnostic]:
+    """The diagnostics up to the ``max_errors``-th error, then E0007 saying how many more
+    errors there were (0: no limit)."""
+    if max_errors <= 0:
+        return diags
+    out: list[Diagnostic] = []
+    seen = 0
+    for i, diag in enumerate(diags):
+        if diag.is_error:
+            if seen == max_errors:
+                rest = sum(1 for d in diags[i:] if d.is_error)
+                out.append(Diagnostic("E0007", {"count": rest, "limit": max_errors}))
+                break
+            seen += 1
+        out.append(diag)
+    return out
+
+
+def emit_diagnostics(diags: list[Diagnostic], smap: SourceMap | None, fmt: str,
+                     max_errors: int = DEFAULT_MAX_ERRORS) -> None:
+    diags = cap_errors(diags, max_errors)
     if fmt == "json":
         print(render_json(diags, smap), file=sys.stderr)
     elif diags:
         print(render_all_text(diags, smap), file=sys.stderr)
 
 
-def write_atomically(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` via a temporary file, so a failure leaves no partial file."""
+def write_output(path: Path, text: str) -> None:
+    """Write ``text`` to ``path``. A regular file (or a new one) is written atomically; a
+    symbolic link stays a link and its target is written (atomically when it is, or will
+    be, a regular file); anything else (a device such as /dev/null, a FIFO) is written
+    directly, never replaced. Raises OSError."""
+    target = Path(os.path.realpath(path)) if path.is_symlink() else path
+    try:
+        st = os.stat(target)
+    except FileNotFoundError:
+        st = None
+    if st is not None and stat.S_ISDIR(st.st_mode):
+        raise IsADirectoryError(21, "Is a directory", str(path))
+    if st is not None and not stat.S_ISREG(st.st_mode):
+        with open(target, "w", encoding="utf-8", newline="\n") as fh:
+            fh.write(text)
+        return
+    write_atomically(target, text, None if st is None else stat.S_IMODE(st.st_mode))
+
+
+def write_atomically(path: Path, text: str, mode: int | None = None) -> None:
+    """Write ``text`` to the regular file ``path`` via a temporary file renamed into place,
+    so a failure leaves no partial file. The file gets ``mode`` (an existing file's), or
+    for a new file the permissions ``open()`` would give it (0666 less the umask)."""
     folder = path.parent if str(path.parent) else Path(".")
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=folder)
     try:
+        os.fchmod(fd, _new_file_mode() if mode is None else mode)
         with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
             fh.write(text)
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+def _new_file_mode() -> int:
+    umask = os.umask(0o022)  # the only way to read it; set back at once
+    os.umask(umask)
+    return 0o666 & ~umask
 
 
 def run_rsl2osl(argv: list[str]) -> int:
@@ -101,22 +178,61 @@ def run_rsl2osl(argv: list[str]) -> int:
         return EXIT_USAGE
     options = api.Options(include_dirs=[Path(d) for d in args.include], defines=defines,
                           mode=args.mode)
-    if args.check:
-        fe = api.check_file(args.file, options)
-        emit_diagnostics(fe.diagnostics, fe.smap, args.diagnostics)
-        return _status(fe.diagnostics)
-    result = api.translate_file(args.file, options, lights=args.lights)
+
+    def emit(diags: list[Diagnostic], smap: SourceMap | None) -> None:
+        emit_diagnostics(diags, smap, args.diagnostics, args.max_errors)
+
+    try:
+        with input_size_limit(args.max_input_size):
+            if args.check:
+                fe = run_deep(api.check_file, args.file, options)
+                emit(fe.diagnostics, fe.smap)
+                return _status(fe.diagnostics)
+            result = run_deep(api.translate_file, args.file, options, lights=args.lights)
+    except RecursionError:  # the parser's depth bound should make this unreachable
+        rep = Reporter()
+        rep.report("E0006", path=args.file)
+        emit(rep.items, None)
+        return EXIT_INPUT
     if result.osl is None or not result.ok:
-        emit_diagnostics(result.diagnostics, result.smap, args.diagnostics)
+        emit(result.diagnostics, result.smap)
         return _status(result.diagnostics)
     if args.compile:
         comp = api.compile_osl(result)
         if not comp.ok:
-            emit_diagnostics(result.diagnostics + comp.diagnostics, result.smap,
-                             args.diagnostics)
+            emit(result.diagnostics + comp.diagnostics, result.smap)
             return EXIT_INPUT if comp.diagnostics else EXIT_USAGE
-    emit_diagnostics(result.diagnostics, result.smap, args.diagnostics)
+    emit(result.diagnostics, result.smap)
     return _write_output(result, args.output)
+
+
+def run_deep(fn, *args, **kwargs):
+    """``fn(*args, **kwargs)`` on a thread with a large stack and a raised recursion limit
+    (the translation stages recurse over the syntax tree); its exception is re-raised."""
+    box: dict[str, object] = {}
+
+    def target() -> None:
+        try:
+            box["value"] = fn(*args, **kwargs)
+        except BaseException as exc:  # handed to the caller's thread
+            box["error"] = exc
+
+    old_limit = sys.getrecursionlimit()
+    old_stack = threading.stack_size()
+    try:
+        threading.stack_size(_DEEP_STACK_BYTES)
+        sys.setrecursionlimit(max(old_limit, _DEEP_RECURSION_LIMIT))
+        worker = threading.Thread(target=target, name="rsl_bridge-translate", daemon=True)
+        worker.start()
+    finally:
+        threading.stack_size(old_stack)
+    try:
+        worker.join()
+    finally:
+        sys.setrecursionlimit(old_limit)
+    if "error" in box:
+        raise box["error"]  # type: ignore[misc]
+    return box["value"]
 
 
 def _status(diags: list[Diagnostic]) -> int:
@@ -131,7 +247,7 @@ def _write_output(result, output: str | None) -> int:
         return EXIT_OK
     path = Path(output) if output else Path(f"{result.shader_name}.osl")
     try:
-        write_atomically(path, result.osl)
+        write_output(path, result.osl)
     except OSError as exc:
         rep = Reporter()
         rep.report("E0002", path=str(path), reason=exc.strerror or str(exc))

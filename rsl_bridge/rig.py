@@ -31,8 +31,11 @@ TOML form (``Rig.to_toml`` writes it, ``Rig.from_toml`` reads it)::
 
 Every problem with the text raises :class:`RigError` with the message and, where it is
 known, the 1-based line of the TOML text it is about: unknown light type, unknown or
-wrongly typed parameter, unknown key, duplicate name, malformed TOML. A rig file that
-cannot be read raises OSError.
+wrongly typed parameter, a number that is not finite (``nan``, ``inf``), unknown key,
+duplicate name (two names are duplicates when their OSL spellings, :func:`osl_name`, are
+the same: ``a b`` and ``a_b``), malformed or too deeply nested TOML.
+A rig file that cannot be read raises OSError, as does one that is not a regular file or
+is over the input size limit (:func:`rsl_bridge.source.read_input_bytes`).
 
 Blender unit conversions (measured, see CYCLES_OSL_FACTS.md "Light units")
 -------------------------------------------------------------------------
@@ -64,6 +67,8 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
+
+from .source import read_input_bytes
 
 Vec3 = tuple[float, float, float]
 ParamValue = float | Vec3 | str
@@ -177,7 +182,7 @@ class Rig:
         is not UTF-8 raises RigError."""
         path = Path(path)
         try:
-            text = path.read_bytes().decode("utf-8")
+            text = read_input_bytes(path).decode("utf-8")
         except UnicodeDecodeError as exc:
             raise RigError(f"the rig file is not UTF-8 text: {exc}", None, str(path)) from exc
         rig = cls.from_toml_text(text, str(path))
@@ -240,7 +245,7 @@ def _toml_value(value: ParamValue) -> str:
 
 _LIGHT_KEYS = ("name", "shader", "category", "shadows", "params")
 _KIND_WORDS = {
-    "float": "a float (a number)",
+    "float": "a float (a finite number)",
     "color": "a color ([r, g, b] or one number)",
     "point": "a point ([x, y, z])",
     "string": "a string",
@@ -279,6 +284,9 @@ class _Reader:
     def read(self) -> Rig:
         try:
             data = tomllib.loads(self.text)
+        except RecursionError as exc:  # tomllib recurses once per nested array or table
+            raise RigError("malformed TOML: arrays or tables nested too deeply", None,
+                           self.source) from exc
         except tomllib.TOMLDecodeError as exc:
             found = re.search(r"\(at line (\d+), column \d+\)", str(exc))
             message = re.sub(r"\s*\(at line \d+, column \d+\)", "", str(exc))
@@ -296,12 +304,23 @@ class _Reader:
         if not isinstance(entries, list) or not all(isinstance(e, dict) for e in entries):
             raise RigError("'light' must be an array of tables ([[light]])", None, self.source)
         lights = [self.light(i, entry) for i, entry in enumerate(entries)]
-        seen: set[str] = set()
-        for i, light in enumerate(lights):
-            if light.name in seen:
-                raise self.error(f"duplicate light name '{light.name}'", i, "name")
-            seen.add(light.name)
+        self.check_names(lights)
         return Rig(lights)
+
+    def check_names(self, lights: list[Light]) -> None:
+        """Names are unique, and so are their OSL spellings (``osl_name``)."""
+        seen: dict[str, str] = {}
+        for i, light in enumerate(lights):
+            if not light.name:
+                raise self.error("a light name cannot be empty", i, "name")
+            key = osl_name(light.name)
+            if key in seen:
+                other = seen[key]
+                if other == light.name:
+                    raise self.error(f"duplicate light name '{light.name}'", i, "name")
+                raise self.error(f"light names {_show(other)} and {_show(light.name)} both "
+                                 f"become '{key}' in OSL: rename one", i, "name")
+            seen[key] = light.name
 
     def _top_line(self, key: str) -> int | None:
         pattern = re.compile(rf"\s*\[*\s*{re.escape(key)}\b")
@@ -349,8 +368,8 @@ class _Reader:
             converted = _convert_free(value)
             if converted is None:
                 raise self.error(
-                    f"light '{name}': parameter '{key}' must be a number, a string or a list"
-                    f" of 3 numbers, got {_show(value)}",
+                    f"light '{name}': parameter '{key}' must be a finite number, a string or"
+                    f" a list of 3 finite numbers, got {_show(value)}",
                     index,
                     key,
                 )
@@ -373,7 +392,20 @@ class _Reader:
 
 
 def _is_number(value: Any) -> bool:
-    return isinstance(value, int | float) and not isinstance(value, bool)
+    """A finite number: TOML's nan and inf are no light's parameter values."""
+    return isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def osl_name(name: str) -> str:
+    """The ASCII identifier a light's name becomes in OSL (socket and field prefixes).
+
+    ASCII letters, digits and ``_`` stay; other ASCII characters become ``_``; a non-ASCII
+    character becomes ``u`` and its code point in hex (``Área`` -> ``u00c1rea``); a name
+    that does not start with a letter or ``_`` gets ``l_`` in front. Two lights of one rig
+    must not share an OSL name (the reader reports it)."""
+    out = "".join(ch if (ch.isascii() and (ch.isalnum() or ch == "_")) else
+                  "_" if ch.isascii() else f"u{ord(ch):04x}" for ch in name)
+    return out if out and not out[0].isdigit() else "l_" + out
 
 
 def _triple(value: Any) -> Vec3 | None:
@@ -402,7 +434,10 @@ def _convert_free(value: Any) -> ParamValue | None:
 
 
 def _show(value: Any) -> str:
-    text = json.dumps(value) if isinstance(value, str | list | bool | dict) else repr(value)
+    try:
+        text = json.dumps(value) if isinstance(value, str | list | bool | dict) else repr(value)
+    except (RecursionError, ValueError):  # a deeply nested array
+        text = "a deeply nested array"
     return text if len(text) <= 40 else text[:37] + "..."
 
 

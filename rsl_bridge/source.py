@@ -11,14 +11,75 @@ Contract
   text produced by a macro expansion maps to the macro's invocation (with the macro's
   name kept for an "in expansion of" note).
 
-Non-goals: no I/O policy (the preprocessor decides what to read), no rendering.
+- Every input file is read through ``read_input_bytes``: regular files only, at most
+  ``max_input_size()`` bytes (8 MiB unless ``RSL_BRIDGE_MAX_INPUT_SIZE`` or
+  ``input_size_limit`` says otherwise).
+
+Non-goals: no include policy (the preprocessor decides what to read), no rendering.
 """
 
 from __future__ import annotations
 
 import bisect
+import contextlib
+import os
+import stat
+from collections.abc import Iterator
+from contextvars import ContextVar
 from dataclasses import dataclass, field
 from pathlib import Path
+
+#: Inputs (shaders, includes, light rigs) larger than this many bytes are refused.
+DEFAULT_MAX_INPUT_SIZE = 8 * 1024 * 1024
+#: The environment variable that overrides DEFAULT_MAX_INPUT_SIZE (a number of bytes).
+MAX_INPUT_SIZE_ENV = "RSL_BRIDGE_MAX_INPUT_SIZE"
+_limit_override: ContextVar[int | None] = ContextVar("rsl_bridge_max_input", default=None)
+
+
+def max_input_size() -> int:
+    """The input size limit in bytes: ``input_size_limit``'s, else the environment
+    variable's, else DEFAULT_MAX_INPUT_SIZE (also when the variable is not a number)."""
+    override = _limit_override.get()
+    if override is not None:
+        return override
+    text = os.environ.get(MAX_INPUT_SIZE_ENV, "").strip()
+    return int(text) if text.isdigit() else DEFAULT_MAX_INPUT_SIZE
+
+
+@contextlib.contextmanager
+def input_size_limit(limit: int | None) -> Iterator[None]:
+    """Within the block, inputs over ``limit`` bytes are refused (None: the default)."""
+    token = _limit_override.set(limit)
+    try:
+        yield
+    finally:
+        _limit_override.reset(token)
+
+
+def _file_kind(mode: int) -> str:
+    for test, word in ((stat.S_ISDIR, "a folder"), (stat.S_ISCHR, "a character device"),
+                       (stat.S_ISBLK, "a block device"), (stat.S_ISFIFO, "a FIFO"),
+                       (stat.S_ISSOCK, "a socket")):
+        if test(mode):
+            return word
+    return "not a regular file"
+
+
+def read_input_bytes(path: str | Path, limit: int | None = None) -> bytes:
+    """The bytes of an input file, refusing what is not a regular file or is over ``limit``
+    bytes (default ``max_input_size()``) with an OSError whose ``strerror`` says why, so
+    ``/dev/zero`` or a FIFO is never read without bound (or waited on)."""
+    limit = max_input_size() if limit is None else limit
+    fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+    with os.fdopen(fd, "rb") as fh:
+        mode = os.fstat(fd).st_mode
+        if not stat.S_ISREG(mode):
+            raise OSError(0, f"not a regular file ({_file_kind(mode)})", str(path))
+        data = fh.read(limit + 1)
+    if len(data) > limit:
+        raise OSError(0, f"the file is over the input size limit of {limit} bytes (set it "
+                      f"with --max-input-size or {MAX_INPUT_SIZE_ENV})", str(path))
+    return data
 
 
 def decode_text(data: bytes) -> str:
@@ -53,8 +114,9 @@ class SourceFile:
 
     @classmethod
     def read(cls, path: Path, name: str | None = None) -> SourceFile:
-        """Read and decode a file. Raises OSError as the OS reports it."""
-        data = Path(path).read_bytes()
+        """Read and decode a file. Raises OSError as the OS reports it, and for a file that
+        is not a regular file or is over the input size limit (``read_input_bytes``)."""
+        data = read_input_bytes(path)
         return cls(name or str(path), decode_text(data), Path(path))
 
     def line_col(self, offset: int) -> tuple[int, int]:

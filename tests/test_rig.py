@@ -74,7 +74,7 @@ def full_rig() -> Rig:
                 shadows=True,
             ),
             Light("file", "lights/my light.sl", {"k": 2.5, "c": (1.0, 0.5, 0.25), "s": "x\ny"}),
-            Light("odd", "distantlight", {"intensity": float("inf"), "to": (1e-30, -0.0, 3.0)}),
+            Light("odd", "distantlight", {"intensity": 1e30, "to": (1e-30, -0.0, 3.0)}),
             *lights_rig().lights,
         ]
     )
@@ -144,7 +144,7 @@ def rig_error(text: str) -> RigError:
         (
             '[[light]]\nshader = "pointlight"\n[light.params]\nintensity = true\n',
             4,
-            "light 'pointlight_1': parameter 'intensity' of pointlight is a float (a number),"
+            "light 'pointlight_1': parameter 'intensity' of pointlight is a float (a finite number),"
             " got true",
         ),
         (
@@ -162,7 +162,7 @@ def rig_error(text: str) -> RigError:
         (
             '[[light]]\nshader = "x.sl"\n[light.params]\nm = [[1]]\n',
             4,
-            "light 'x_1': parameter 'm' must be a number, a string or a list of 3 numbers,"
+            "light 'x_1': parameter 'm' must be a finite number, a string or a list of 3 finite numbers,"
             " got [[1]]",
         ),
         (

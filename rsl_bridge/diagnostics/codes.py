@@ -37,6 +37,10 @@ _CODES: list[Code] = [
     Code("E0004", "the input has no shader definition", "a .sl file needs a `surface`, "
          "`light`, `displacement`, `volume`, `imager` or `class` definition to translate"),
     Code("E0005", "cannot read light rig '{path}': {reason}"),
+    Code("E0006", "'{path}' is nested too deeply to translate (the recursion limit was "
+         "reached)", "split deeply nested statements or expressions into smaller pieces"),
+    Code("E0007", "too many errors emitted, stopping now ({count} more not shown)",
+         "--max-errors N shows up to N errors (0: all)"),
     # --- preprocessor ----------------------------------------------------------------------
     Code("E1001", "include file '{name}' not found", "searched: {searched}"),
     Code("E1002", "#include cycle: '{name}' includes itself through {chain}"),

@@ -17,6 +17,8 @@ import json
 from ..source import SourceMap
 from . import Diagnostic
 
+MAX_SHOWN_LINE = 120  # characters of a source line shown under a message (more are cut)
+
 
 def _position(diag: Diagnostic, smap: SourceMap | None):
     """(file name, line, col, source line, caret width, macro) or None."""
@@ -35,6 +37,22 @@ def _position(diag: Diagnostic, smap: SourceMap | None):
     return None
 
 
+def _window(text: str, col: int, width: int) -> tuple[str, int, int]:
+    """The source line as shown (tabs expanded; a line longer than MAX_SHOWN_LINE cut to
+    a window around the caret, with ``...`` where it was cut), the caret's column in it
+    and the caret's width."""
+    if len(text) > MAX_SHOWN_LINE:
+        start = max(0, col - 1 - MAX_SHOWN_LINE // 3)
+        end = min(len(text), start + MAX_SHOWN_LINE)
+        head = "..." if start > 0 else ""
+        text = head + text[start:end] + ("..." if end < len(text) else "")
+        col = col - start + len(head)
+    shown = text.expandtabs(4)
+    lead = len(text[: col - 1].expandtabs(4))
+    width = max(1, min(width, max(1, len(shown) - lead)))
+    return shown, lead, width
+
+
 def render_text(diag: Diagnostic, smap: SourceMap | None) -> str:
     pos = _position(diag, smap)
     head = f"{diag.severity}[{diag.code}]: {diag.message}"
@@ -48,12 +66,10 @@ def render_text(diag: Diagnostic, smap: SourceMap | None) -> str:
         gutter = " " * len(str(line))
         out.append(f"{gutter}--> {name}:{line}:{col}")
         if text is not None:
-            shown = text.expandtabs(4)
-            prefix = text[: col - 1].expandtabs(4)
-            width = max(1, min(width, max(1, len(shown) - len(prefix))))
+            shown, lead, width = _window(text, col, width)
             out.append(f"{gutter} |")
             out.append(f"{line} | {shown}")
-            out.append(f"{gutter} | {' ' * len(prefix)}{'^' * width}")
+            out.append(f"{gutter} | {' ' * lead}{'^' * width}")
         if macro:
             out.append(f"{gutter} = note: in expansion of macro '{macro}'")
     for note in diag.notes:

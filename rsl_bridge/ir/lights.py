@@ -16,7 +16,7 @@ from functools import lru_cache
 from pathlib import Path
 
 from ..diagnostics import Reporter
-from ..rig import Light, Rig
+from ..rig import Light, Rig, osl_name
 from ..sema.types import Type
 from . import nodes as N
 from .lower import lower, walk_stmts
@@ -39,8 +39,7 @@ class LightShader:
 
 
 def sanitize(name: str) -> str:
-    out = "".join(ch if ch.isalnum() or ch == "_" else "_" for ch in name)
-    return out if out and not out[0].isdigit() else "l_" + out
+    return osl_name(name)  # the rig reader checks that these are unique
 
 
 def _load(path: Path, reporter: Reporter, display: str) -> dict[str, N.Shader]:
