@@ -67,12 +67,8 @@ sys.path.insert(0, ROOT)
 import bpy
 import numpy as np
 import rsl_bridge
-out = {"package_register": hasattr(rsl_bridge, "register")}
-if out["package_register"]:
-    rsl_bridge.register()
-else:
-    from rsl_bridge.blender import register
-    register()
+out = {}
+rsl_bridge.register()  # the package's own register(), as test_package_register checks
 from rsl_bridge.blender import scenes as S
 from rsl_bridge.blender.importer import DIAGNOSTICS_TEXT
 
@@ -585,10 +581,48 @@ def test_displacement_shader_displaces(session) -> None:
     assert z.max() > 0.05 and z.min() < -0.05  # Km = 0.1 waves
 
 
+REGISTER = r"""
+import json, sys
+sys.path.insert(0, sys.argv[1])
+import bpy
+import rsl_bridge
+
+def state():
+    return {"ops": sorted(n for n in dir(bpy.ops.rsl_bridge) if not n.startswith("_")),
+            "types": sorted(n for n in dir(bpy.types) if n.startswith("RSL_"))}
+
+out = {"before": state()}
+rsl_bridge.register()
+out["registered"] = state()
+rsl_bridge.unregister()
+out["unregistered"] = state()
+rsl_bridge.register()
+out["again"] = state()
+print("RESULT" + json.dumps(out))
+"""
+
+
 @pytest.mark.bpy
-def test_package_register(session) -> None:
-    if not session[0]["package_register"]:
-        pytest.skip("rsl_bridge/__init__.py does not define register() yet")
+@needs_bpy
+def test_package_register() -> None:
+    """``rsl_bridge.register()`` (the package's own, as a plain bpy process calls it) adds
+    the add-on's operators, panels, file handler and list; ``unregister()`` removes every
+    one; registering again restores them."""
+    proc = subprocess.run([sys.executable, "-c", REGISTER, str(ROOT)], capture_output=True,
+                          text=True, timeout=120)
+    lines = [ln for ln in proc.stdout.splitlines() if ln.startswith("RESULT")]
+    assert proc.returncode == 0 and lines, proc.stderr[-3000:]
+    out = json.loads(lines[-1][len("RESULT"):])
+    ops = ["edit_source", "import_shader", "load_light_params", "reload_shader",
+           "setup_scene", "sync_lights"]
+    assert out["before"] == {"ops": [], "types": []}
+    assert out["registered"]["ops"] == ops
+    types = set(out["registered"]["types"])
+    assert {f"RSL_BRIDGE_OT_{op}" for op in ops} <= types
+    assert {"RSL_FH_import", "RSL_PT_node_sidebar", "RSL_PT_view3d_sidebar",
+            "RSL_UL_light_params"} <= types
+    assert out["unregistered"] == {"ops": [], "types": []}
+    assert out["again"] == out["registered"]
 
 
 # --- the extension package and the batch script ----------------------------------------------
