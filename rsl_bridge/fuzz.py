@@ -1,0 +1,489 @@
+"""A mutation fuzzer for ``rsl2osl`` over the project's own test shaders.
+
+    python -m rsl_bridge.fuzz --cases 100000 --jobs 2 --out fuzz_out     (``make fuzz``)
+
+Contract
+- Input: a corpus of RSL files (default: every ``.sl`` under ``tests/seed`` and
+  ``tests/shaders``). Each case is one corpus file with 1 to 4 mutations: byte mutations
+  (flip, insert, delete, duplicate a range, splice in a range of another file) and token
+  mutations (delete, duplicate or swap tokens, insert or replace with a token from a
+  hostile dictionary: huge numbers, deep brackets, directives, keywords, built-in names).
+  The cases follow from ``--seed`` alone.
+- Each case runs through rsl2osl in-process (``cli.run_rsl2osl``, the same code the
+  command runs, with ``-o``) inside a worker process with a memory limit (RLIMIT_AS) and a
+  per-case time limit (the worker is killed and replaced when it runs over).
+- Counted: exit codes 0/1/2; exit 3 (an exception reached the driver: a bug); hangs (over
+  the time limit); workers that died or ran out of memory; a traceback on stderr; stderr
+  floods (over 64 KiB); partial output (an ``-o`` file after a failure, or a temporary file
+  left beside it). Every distinct exit-0 OSL output is compiled with Cycles' own compiler
+  (``_cycles.osl_compile``), many files per bpy process; a failure there is E4003.
+- Output folder: ``summary.json`` (the counts), ``cases/<kind>/`` (the RSL of every exit-3,
+  hang, death, traceback, flood and partial case, with the reason), ``osl/<hash>.osl``
+  with the ``.sl`` that produced it, and ``e4003/<hash>.txt`` (the compiler's messages).
+
+Non-goals: no coverage guidance, no minimisation (the saved cases are the mutated files).
+This module never imports bpy: the compiles run in child processes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import hashlib
+import io
+import json
+import multiprocessing as mp
+import os
+import random
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+import traceback
+from dataclasses import asdict, dataclass, field
+from multiprocessing.connection import Connection, wait
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+DEFAULT_CORPUS = (REPO / "tests" / "seed", REPO / "tests" / "shaders")
+FLOOD_BYTES = 64 * 1024  # stderr beyond this for one case is a flood
+
+_TOKEN = re.compile(r"[A-Za-z_]\w*|\d+\.?\d*(?:[eE][+-]?\d+)?|\.\d+|\"(?:[^\"\\\n]|\\.)*\"|"
+                    r"//[^\n]*|/\*.*?\*/|\s+|.", re.S)
+HOSTILE_TOKENS = (
+    "1e39", "-1e39", "999999999999999999999", "1e-45", "0", "1", "-1", "0.5", "1e308",
+    "#line 999999999999999999999\n", "#line 0\n", "\n#define X X X\n", "\n#define F(a) F(a)\n",
+    '\n#include "missing.h"\n', "\n#if 1\n", "\n#endif\n", "\n#pragma once\n", "\\\n",
+    "{" * 40, "}" * 40, "(" * 40, ")" * 40, "[" * 20, "]", "else if (1)", "else",
+    "illuminance(P)", "illuminate(P)", "solar()", "float a[100000];", "float b[3] = {1,2};",
+    '"', "/*", "*/", "//", "\x00", "\xff", "\u00e9", "\u200b", "Ci", "Oi", "Cs", "N", "Ng",
+    "P", "I", "L", "Cl", "s", "t", "u", "v", "E", "xcomp", "comp", "setxcomp", "diffuse",
+    "specular", "ambient", "normalize", "transform", "ntransform", "texture", "environment",
+    "noise", "cellnoise", "spline", "mix", "smoothstep", "calculatenormal", "faceforward",
+    "lightsource", "surface", "break", "continue", "return", "extern", "output", "varying",
+    "uniform", "color", "point", "vector", "normal", "matrix", "string", "float", "void",
+    "light", "displacement", "volume", "imager", "class", "struct", "public", "+", "-", "*",
+    "/", "^", ".", "=", "+=", "==", "!=", "&&", "||", "!", "?", ":", ";", ",", "->",
+)
+
+
+# --- mutations ---------------------------------------------------------------------------------
+
+
+def _byte_mutation(rng: random.Random, data: bytes, corpus: list[bytes]) -> bytes:
+    n = len(data)
+    i = rng.randrange(n + 1)
+    j = min(n, i + rng.choice((1, 2, 4, 16, 64)))
+    kind = rng.randrange(5)
+    if kind == 0 and n:
+        k = rng.randrange(n)
+        return data[:k] + bytes([data[k] ^ (1 << rng.randrange(8))]) + data[k + 1:]
+    if kind == 1:
+        return data[:i] + bytes([rng.randrange(256)]) + data[i:]
+    if kind == 2:
+        return data[:i] + data[j:]
+    if kind == 3:
+        return data[:j] + data[i:j] * rng.choice((1, 2, 8)) + data[j:]
+    other = rng.choice(corpus)
+    a = rng.randrange(len(other) + 1)
+    return data[:i] + other[a:a + rng.choice((8, 32, 128, 512))] + data[j:]
+
+
+def _token_mutation(rng: random.Random, data: bytes) -> bytes:
+    toks = _TOKEN.findall(data.decode("latin-1"))
+    solid = [k for k, t in enumerate(toks) if not t.isspace()]
+    if not solid:
+        return data + rng.choice(HOSTILE_TOKENS).encode("utf-8")
+    k = rng.choice(solid)
+    kind = rng.randrange(5)
+    if kind == 0:
+        del toks[k]
+    elif kind == 1:
+        toks.insert(k, toks[k] * rng.choice((2, 3, 50)))
+    elif kind == 2:
+        m = rng.choice(solid)
+        toks[k], toks[m] = toks[m], toks[k]
+    elif kind == 3:
+        toks.insert(k, " " + rng.choice(HOSTILE_TOKENS) + " ")
+    else:
+        toks[k] = rng.choice(HOSTILE_TOKENS)
+    return "".join(toks).encode("utf-8")
+
+
+_NUMBERS = ("0", "1", "-1", "2", "0.5", "1e39", "1e-45", "1e308", "999999999999999999999",
+            "3.4e38", "1e-30", "100000")
+_NAMES = ("Ci", "Oi", "Cs", "Os", "N", "Ng", "P", "I", "L", "Cl", "Ol", "s", "t", "u", "v",
+          "du", "dv", "E", "xcomp", "comp", "diffuse", "specular", "ambient", "normalize",
+          "transform", "texture", "noise", "cellnoise", "spline", "mix", "smoothstep",
+          "calculatenormal", "faceforward", "lightsource", "color", "point", "float")
+_OPERATORS = ("+", "-", "*", "/", "^", ".", "==", "!=", "<", ">", "<=", ">=", "&&", "||")
+
+
+def _shape_mutation(rng: random.Random, data: bytes) -> bytes:
+    """A mutation that keeps the text well formed more often: a number, a name or an
+    operator replaced by another of its kind, or a whole line deleted, doubled or moved."""
+    text = data.decode("latin-1")
+    kind = rng.randrange(4)
+    if kind == 3:
+        lines = text.split("\n")
+        a, b = rng.randrange(len(lines)), rng.randrange(len(lines))
+        op = rng.randrange(3)
+        if op == 0:
+            del lines[a]
+        elif op == 1:
+            lines.insert(a, lines[a])
+        else:
+            lines.insert(b, lines.pop(a))
+        return "\n".join(lines).encode("latin-1")
+    toks = _TOKEN.findall(text)
+    if kind == 0:
+        pick = [k for k, t in enumerate(toks) if t[0].isdigit() or t[0] == "."]
+        pool: tuple[str, ...] | list[str] = _NUMBERS
+    elif kind == 1:
+        pick = [k for k, t in enumerate(toks) if t[0].isalpha() or t[0] == "_"]
+        pool = sorted({toks[k] for k in pick}) + list(_NAMES)
+    else:
+        pick = [k for k, t in enumerate(toks) if t in _OPERATORS]
+        pool = _OPERATORS
+    if not pick:
+        return data
+    toks[rng.choice(pick)] = rng.choice(pool)
+    return "".join(toks).encode("latin-1", "replace")
+
+
+def mutate(rng: random.Random, data: bytes, corpus: list[bytes]) -> bytes:
+    """``data`` with 1 to 4 mutations: byte, token or shape-keeping (``_shape_mutation``)."""
+    for _ in range(rng.choice((1, 1, 1, 2, 2, 3, 4))):
+        r = rng.random()
+        data = _byte_mutation(rng, data, corpus) if r < 0.2 else \
+            _token_mutation(rng, data) if r < 0.45 else _shape_mutation(rng, data)
+    return data
+
+
+def load_corpus(folders: tuple[Path, ...] | list[Path]) -> list[bytes]:
+    files = sorted(p for folder in folders for p in Path(folder).rglob("*.sl"))
+    return [p.read_bytes() for p in files]
+
+
+def cases(seed: int, count: int, corpus: list[bytes]):
+    """(index, mode, RSL bytes) of each case, from ``seed`` alone."""
+    rng = random.Random(seed)
+    for index in range(count):
+        mode = "physical" if rng.random() < 0.25 else "exact"
+        yield index, mode, mutate(rng, rng.choice(corpus), corpus)
+
+
+# --- one case, in a worker ----------------------------------------------------------------------
+
+
+def run_case(folder: Path, data: bytes, mode: str, osl_dir: Path) -> dict:
+    """Translate one case as ``rsl2osl case.sl --mode MODE -o case.osl`` in this process."""
+    from .cli import EXIT_INTERNAL, run_rsl2osl
+
+    src, out = folder / "case.sl", folder / "case.osl"
+    src.write_bytes(data)
+    err, std = io.StringIO(), io.StringIO()
+    error = None
+    with contextlib.redirect_stderr(err), contextlib.redirect_stdout(std):
+        try:
+            code = run_rsl2osl([str(src), "--mode", mode, "-o", str(out)])
+        except MemoryError:
+            code, error = -1, "MemoryError"
+        except Exception:  # what rsl2osl_main reports as exit 3
+            code, error = EXIT_INTERNAL, traceback.format_exc(limit=-12)
+    stderr = err.getvalue()
+    left = sorted(p.name for p in folder.iterdir() if p.name not in ("case.sl", "case.osl"))
+    partial = left + (["case.osl"] if code != 0 and out.exists() else [])
+    digest = None
+    if code == 0 and out.exists():
+        text = out.read_bytes()
+        digest = hashlib.sha1(text).hexdigest()[:16]
+        if not (osl_dir / f"{digest}.osl").exists():
+            (osl_dir / f"{digest}.sl").write_bytes(data)
+            os.replace(out, osl_dir / f"{digest}.osl")
+    for name in ["case.osl", *left]:
+        with contextlib.suppress(OSError):
+            (folder / name).unlink()
+    return {"code": code, "error": error, "partial": partial, "osl": digest,
+            "stderr_bytes": len(stderr.encode("utf-8", "replace")),
+            "traceback": "Traceback (most recent call last)" in stderr + std.getvalue()}
+
+
+def _limit_memory(megabytes: int) -> None:
+    import resource
+
+    with open("/proc/self/statm") as fh:
+        current = int(fh.read().split()[0]) * os.sysconf("SC_PAGE_SIZE")
+    limit = current + megabytes * 1024 * 1024
+    resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+
+
+def _worker(conn: Connection, folder: str, osl_dir: str, megabytes: int) -> None:
+    _limit_memory(megabytes)
+    while True:
+        job = conn.recv()
+        if job is None:
+            return
+        index, mode, data = job
+        result = run_case(Path(folder), data, mode, Path(osl_dir))
+        conn.send((index, result))
+
+
+# --- the pool: time limits by killing workers -----------------------------------------------------
+
+
+@dataclass
+class Counts:
+    cases: int = 0
+    exit0: int = 0
+    exit1: int = 0
+    exit2: int = 0
+    exit3: int = 0
+    hangs: int = 0
+    died: int = 0
+    out_of_memory: int = 0
+    tracebacks: int = 0
+    floods: int = 0
+    partial: int = 0
+    distinct_osl: int = 0
+    compiled: int = 0
+    e4003: int = 0
+    compiler_crashes: int = 0
+    seconds_translate: float = 0.0
+    seconds_compile: float = 0.0
+    saved: dict[str, int] = field(default_factory=dict)
+
+    @property
+    def clean(self) -> bool:
+        return not (self.exit3 or self.hangs or self.died or self.out_of_memory
+                    or self.tracebacks or self.floods or self.partial or self.e4003
+                    or self.compiler_crashes)
+
+
+class _Slot:
+    def __init__(self, ctx, root: Path, n: int, osl_dir: Path, megabytes: int) -> None:
+        self.folder = root / f"w{n}"
+        self.folder.mkdir(parents=True, exist_ok=True)
+        self.ctx, self.osl_dir, self.megabytes = ctx, osl_dir, megabytes
+        self.job: tuple[int, str, bytes] | None = None
+        self.started = 0.0
+        self.start()
+
+    def start(self) -> None:
+        self.conn, child = self.ctx.Pipe()
+        self.proc = self.ctx.Process(target=_worker, daemon=True, args=(
+            child, str(self.folder), str(self.osl_dir), self.megabytes))
+        self.proc.start()
+        child.close()
+
+    def restart(self) -> None:
+        self.proc.kill()
+        self.proc.join()
+        self.conn.close()
+        for p in self.folder.iterdir():
+            p.unlink()
+        self.start()
+
+    def send(self, job: tuple[int, str, bytes]) -> None:
+        self.job, self.started = job, time.monotonic()
+        self.conn.send(job)
+
+
+def _save(out: Path, counts: Counts, kind: str, job: tuple[int, str, bytes], why: str) -> None:
+    counts.saved[kind] = counts.saved.get(kind, 0) + 1
+    if counts.saved[kind] > 200:  # enough to read; the counts keep counting
+        return
+    folder = out / "cases" / kind
+    folder.mkdir(parents=True, exist_ok=True)
+    index, mode, data = job
+    (folder / f"{index:06d}.sl").write_bytes(data)
+    (folder / f"{index:06d}.txt").write_text(f"mode: {mode}\n{why}\n", encoding="utf-8")
+
+
+def _record(out: Path, counts: Counts, job: tuple[int, str, bytes], r: dict) -> None:
+    counts.cases += 1
+    code = r["code"]
+    if code in (0, 1, 2, 3):
+        setattr(counts, f"exit{code}", getattr(counts, f"exit{code}") + 1)
+    if code == 3:
+        _save(out, counts, "exit3", job, r["error"] or "")
+    if code == -1:
+        counts.out_of_memory += 1
+        _save(out, counts, "memory", job, "MemoryError")
+    for flag, kind in ((r["traceback"], "tracebacks"), (r["partial"], "partial"),
+                       (r["stderr_bytes"] > FLOOD_BYTES, "floods")):
+        if flag:
+            setattr(counts, kind, getattr(counts, kind) + 1)
+            _save(out, counts, kind, job, json.dumps(r))
+
+
+def translate_cases(jobs_iter, out: Path, jobs: int, time_limit: float,
+                    megabytes: int) -> Counts:
+    """Run every case through rsl2osl in ``jobs`` worker processes."""
+    counts = Counts()
+    osl_dir = out / "osl"
+    osl_dir.mkdir(parents=True, exist_ok=True)
+    ctx = mp.get_context("fork")
+    t0 = time.monotonic()
+    with tempfile.TemporaryDirectory(prefix="rsl_fuzz_") as tmp:
+        slots = [_Slot(ctx, Path(tmp), n, osl_dir, megabytes) for n in range(jobs)]
+        pending = iter(jobs_iter)
+        busy = 0
+        for slot in slots:
+            job = next(pending, None)
+            if job is not None:
+                slot.send(job)
+                busy += 1
+        while busy:
+            now = time.monotonic()
+            active = [s for s in slots if s.job is not None]
+            timeout = max(0.0, min(s.started + time_limit for s in active) - now)
+            ready = wait([s.conn for s in active], timeout=timeout)
+            for slot in active:
+                job = slot.job
+                assert job is not None
+                if slot.conn in ready:
+                    try:
+                        _, result = slot.conn.recv()
+                    except (EOFError, OSError):  # the worker died (a signal, the OS)
+                        counts.cases += 1
+                        counts.died += 1
+                        _save(out, counts, "died", job, f"exit {slot.proc.exitcode}")
+                        slot.restart()
+                    else:
+                        _record(out, counts, job, result)
+                elif time.monotonic() - slot.started > time_limit:
+                    counts.cases += 1
+                    counts.hangs += 1
+                    _save(out, counts, "hang", job, f"over {time_limit} s")
+                    slot.restart()
+                else:
+                    continue
+                slot.job = None
+                busy -= 1
+                nxt = next(pending, None)
+                if nxt is not None:
+                    slot.send(nxt)
+                    busy += 1
+        for slot in slots:
+            slot.conn.send(None)
+            slot.proc.join(timeout=5)
+            if slot.proc.is_alive():
+                slot.proc.kill()
+    counts.seconds_translate = round(time.monotonic() - t0, 1)
+    return counts
+
+
+# --- compiling many OSL files in one bpy process ---------------------------------------------------
+
+_COMPILE_MANY = r"""
+import json, os, sys
+import bpy, _cycles
+paths = json.load(open(sys.argv[1]))
+start = int(sys.argv[2])
+oso = sys.argv[3]
+for i in range(start, len(paths)):
+    print("@@START " + str(i), flush=True)
+    ok = bool(_cycles.osl_compile(paths[i], oso))
+    print("@@DONE " + json.dumps([i, ok]), flush=True)
+"""
+
+
+def compile_many(paths: list[Path], python: str | None = None,
+                 timeout: float = 600) -> dict[Path, bool | None]:
+    """Compile each OSL file with Cycles' compiler, as many per bpy process as it takes:
+    True (compiled), False (compile errors) or None (the compiler crashed on it). Raises
+    RuntimeError when bpy cannot be imported."""
+    results: dict[Path, bool | None] = {}
+    start = 0
+    with tempfile.TemporaryDirectory(prefix="rsl_fuzz_oso_") as tmp:
+        listing = Path(tmp) / "paths.json"
+        listing.write_text(json.dumps([str(p) for p in paths]))
+        while start < len(paths):
+            proc = subprocess.run([python or sys.executable, "-c", _COMPILE_MANY, str(listing),
+                                   str(start), str(Path(tmp) / "out.oso")],
+                                  capture_output=True, text=True, timeout=timeout)
+            done = [json.loads(ln[len("@@DONE "):]) for ln in proc.stdout.splitlines()
+                    if ln.startswith("@@DONE ")]
+            for i, ok in done:
+                results[paths[i]] = ok
+            if proc.returncode == 0:
+                break
+            if not done and start == 0 and "No module named 'bpy'" in proc.stderr:
+                raise RuntimeError("the bpy module is not installed: compiling needs it")
+            crashed = done[-1][0] + 1 if done else start
+            if crashed < len(paths):
+                results[paths[crashed]] = None
+            start = crashed + 1
+    return results
+
+
+def compile_outputs(out: Path, counts: Counts, jobs: int) -> None:
+    """Compile every distinct OSL output; write the compiler's messages of each failure."""
+    from .api import compile_osl
+
+    t0 = time.monotonic()
+    paths = sorted((out / "osl").glob("*.osl"))
+    counts.distinct_osl = len(paths)
+    chunks = [paths[k::jobs] for k in range(jobs)]
+    results: dict[Path, bool | None] = {}
+    with mp.get_context("fork").Pool(jobs) as pool:
+        for part in pool.map(compile_many, [c for c in chunks if c]):
+            results.update(part)
+    bad = out / "e4003"
+    for path, ok in sorted(results.items()):
+        counts.compiled += 1
+        if ok:
+            continue
+        if ok is None:
+            counts.compiler_crashes += 1
+        else:
+            counts.e4003 += 1
+        if counts.e4003 + counts.compiler_crashes <= 200:
+            bad.mkdir(exist_ok=True)
+            shutil.copy(path.with_suffix(".sl"), bad / f"{path.stem}.sl")
+            why = "compiler crashed" if ok is None else \
+                compile_osl(path.read_text(encoding="utf-8")).messages
+            (bad / f"{path.stem}.txt").write_text(why, encoding="utf-8")
+    counts.seconds_compile = round(time.monotonic() - t0, 1)
+
+
+# --- driver -----------------------------------------------------------------------------------------
+
+
+def run(count: int, seed: int, out: Path, jobs: int = 2, time_limit: float = 10.0,
+        megabytes: int = 1024, compile_: bool = True,
+        corpus_dirs: list[Path] | None = None) -> Counts:
+    """Fuzz ``count`` cases into the folder ``out`` (emptied first); returns the counts."""
+    shutil.rmtree(out, ignore_errors=True)
+    out.mkdir(parents=True)
+    corpus = load_corpus(corpus_dirs or list(DEFAULT_CORPUS))
+    counts = translate_cases(cases(seed, count, corpus), out, jobs, time_limit, megabytes)
+    if compile_:
+        compile_outputs(out, counts, jobs)
+    (out / "summary.json").write_text(json.dumps(asdict(counts), indent=2) + "\n")
+    return counts
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(prog="python -m rsl_bridge.fuzz", description=__doc__.split(
+        "\n")[0])
+    p.add_argument("--cases", type=int, default=1000)
+    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--jobs", type=int, default=2)
+    p.add_argument("--time-limit", type=float, default=10.0, help="seconds per case")
+    p.add_argument("--memory-mb", type=int, default=1024, help="memory per worker (MiB)")
+    p.add_argument("--no-compile", action="store_true", help="skip compiling the outputs")
+    p.add_argument("--corpus", action="append", type=Path, help="a folder of .sl files")
+    p.add_argument("--out", type=Path, default=Path("fuzz_out"))
+    args = p.parse_args(argv)
+    counts = run(args.cases, args.seed, args.out, args.jobs, args.time_limit, args.memory_mb,
+                 not args.no_compile, args.corpus)
+    print(json.dumps(asdict(counts), indent=2))
+    return 0 if counts.clean else 1
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
