@@ -21,6 +21,7 @@ compiler in a child process).
 from __future__ import annotations
 
 import argparse
+import contextvars
 import os
 import stat
 import sys
@@ -210,10 +211,11 @@ def run_deep(fn, *args, **kwargs):
     """``fn(*args, **kwargs)`` on a thread with a large stack and a raised recursion limit
     (the translation stages recurse over the syntax tree); its exception is re-raised."""
     box: dict[str, object] = {}
+    context = contextvars.copy_context()  # (input_size_limit is a context variable)
 
     def target() -> None:
         try:
-            box["value"] = fn(*args, **kwargs)
+            box["value"] = context.run(fn, *args, **kwargs)
         except BaseException as exc:  # handed to the caller's thread
             box["error"] = exc
 

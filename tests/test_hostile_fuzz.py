@@ -1,0 +1,48 @@
+"""A small run of the mutation fuzzer (rsl_bridge.fuzz; ``make fuzz`` is the big one): no
+exit 3, hang, dead worker, traceback, flood or partial output file, and every exit-0 output
+compiles with Cycles' compiler."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+from pathlib import Path
+
+import pytest
+
+from rsl_bridge import fuzz
+
+needs_bpy = pytest.mark.skipif(importlib.util.find_spec("bpy") is None,
+                               reason="bpy is not installed in this Python")
+
+
+def test_cases_follow_from_the_seed_and_mutate() -> None:
+    corpus = fuzz.load_corpus(list(fuzz.DEFAULT_CORPUS))
+    assert len(corpus) >= 20
+    first = list(fuzz.cases(7, 50, corpus))
+    assert first == list(fuzz.cases(7, 50, corpus))
+    assert first != list(fuzz.cases(8, 50, corpus))
+    assert sum(data not in corpus for _, _, data in first) >= 45
+    assert {mode for _, mode, _ in first} == {"exact", "physical"}
+
+
+@needs_bpy
+def test_compile_many_tells_good_from_bad(tmp_path: Path) -> None:
+    good, bad = tmp_path / "good.osl", tmp_path / "bad.osl"
+    good.write_text("shader good(output color c = 0) { c = color(1); }\n")
+    bad.write_text("shader bad(output color c = 0) { c = undeclared; }\n")
+    assert fuzz.compile_many([good, bad]) == {good: True, bad: False}
+
+
+@needs_bpy
+def test_a_small_fuzz_run_is_clean(tmp_path: Path) -> None:
+    counts = fuzz.run(300, seed=2, out=tmp_path / "fuzz", jobs=2, time_limit=30.0)
+    summary = json.loads((tmp_path / "fuzz" / "summary.json").read_text())
+    assert summary["cases"] == counts.cases == 300
+    assert counts.exit0 + counts.exit1 + counts.exit2 == 300
+    assert counts.exit0 > 20 and counts.compiled == counts.distinct_osl > 20
+    problems = {k: v for k, v in summary.items() if k in (
+        "exit3", "hangs", "died", "out_of_memory", "tracebacks", "floods", "partial", "e4003",
+        "compiler_crashes") and v}
+    saved = sorted(p.name for p in (tmp_path / "fuzz").rglob("*.sl") if p.parent.name != "osl")
+    assert not problems, (problems, saved)
