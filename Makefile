@@ -6,7 +6,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: venv test lint demo bench extension samples clean
+.PHONY: venv test lint demo bench extension samples fuzz clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -29,6 +29,11 @@ demo: $(STAMP)
 bench: $(STAMP)
 	$(PY) bench/run.py
 
+# the mutation fuzzer over the test shaders (rsl_bridge/fuzz.py); results in fuzz_out/
+FUZZ_CASES ?= 100000
+fuzz: $(STAMP)
+	$(PY) -m rsl_bridge.fuzz --cases $(FUZZ_CASES) --jobs 2 --out fuzz_out
+
 extension: $(STAMP)
 	$(PY) -m rsl_bridge.build_extension --out dist
 
@@ -36,4 +41,4 @@ samples: $(STAMP)
 	$(PY) sample_blends/make_samples.py
 
 clean:
-	rm -rf demo_out dist build .pytest_cache
+	rm -rf demo_out dist build fuzz_out .pytest_cache
