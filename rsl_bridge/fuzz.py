@@ -7,8 +7,10 @@ Contract
   ``tests/shaders``). Each case is one corpus file with 1 to 4 mutations: byte mutations
   (flip, insert, delete, duplicate a range, splice in a range of another file) and token
   mutations (delete, duplicate or swap tokens, insert or replace with a token from a
-  hostile dictionary: huge numbers, deep brackets, directives, keywords, built-in names).
-  The cases follow from ``--seed`` alone.
+  hostile dictionary: huge numbers, deep brackets, directives, keywords, built-in names),
+  or shape-keeping ones (a number, name or operator for another, a line deleted, doubled
+  or moved). One case in ten also gets a mutated light rig (``--lights``). The cases
+  follow from ``--seed`` alone.
 - Each case runs through rsl2osl in-process (``cli.run_rsl2osl``, the same code the
   command runs, with ``-o``) inside a worker process with a memory limit (RLIMIT_AS) and a
   per-case time limit (the worker is killed and replaced when it runs over).
@@ -17,7 +19,7 @@ Contract
   floods (over 64 KiB); partial output (an ``-o`` file after a failure, or a temporary file
   left beside it). Every distinct exit-0 OSL output is compiled with Cycles' own compiler
   (``_cycles.osl_compile``), many files per bpy process; a failure there is E4003.
-- Output folder: ``summary.json`` (the counts), ``cases/<kind>/`` (the RSL of every exit-3,
+- Output folder: ``summary.json`` (the counts), ``cases/<kind>/`` (the RSL, and rig, of every exit-3,
   hang, death, traceback, flood and partial case, with the reason), ``osl/<hash>.osl``
   with the ``.sl`` that produced it, and ``e4003/<hash>.txt`` (the compiler's messages).
 
@@ -167,34 +169,69 @@ def load_corpus(folders: tuple[Path, ...] | list[Path]) -> list[bytes]:
     return [p.read_bytes() for p in files]
 
 
+#: a case: index, lighting mode, the RSL bytes, and the bytes of a light rig (or None)
+Job = tuple[int, str, bytes, bytes | None]
+RIG_TOML = b"""[[light]]
+name = "key"
+shader = "spotlight"
+[light.params]
+intensity = 40.0
+lightcolor = [1.0, 0.9, 0.8]
+from = [-3.0, -4.0, 5.0]
+to = [0, 0, 0]
+coneangle = 0.5
+
+[[light]]
+name = "fill"
+shader = "ambientlight"
+params = { intensity = 0.05 }
+
+[[light]]
+name = "sun"
+shader = "distantlight"
+shadows = true
+category = "sky"
+[light.params]
+to = [0.2, 0.3, -1]
+"""
+
+
 def cases(seed: int, count: int, corpus: list[bytes]):
-    """(index, mode, RSL bytes) of each case, from ``seed`` alone."""
+    """Every ``Job``, from ``seed`` alone: one case in ten also has a mutated rig."""
     rng = random.Random(seed)
     for index in range(count):
         mode = "physical" if rng.random() < 0.25 else "exact"
-        yield index, mode, mutate(rng, rng.choice(corpus), corpus)
+        rig = mutate(rng, RIG_TOML, [RIG_TOML]) if rng.random() < 0.1 else None
+        yield index, mode, mutate(rng, rng.choice(corpus), corpus), rig
 
 
 # --- one case, in a worker ----------------------------------------------------------------------
 
 
-def run_case(folder: Path, data: bytes, mode: str, osl_dir: Path) -> dict:
-    """Translate one case as ``rsl2osl case.sl --mode MODE -o case.osl`` in this process."""
+def run_case(folder: Path, data: bytes, mode: str, osl_dir: Path,
+             rig: bytes | None = None) -> dict:
+    """Translate one case as ``rsl2osl case.sl --mode MODE [--lights rig.toml] -o case.osl``
+    in this process."""
     from .cli import EXIT_INTERNAL, run_rsl2osl
 
     src, out = folder / "case.sl", folder / "case.osl"
     src.write_bytes(data)
+    argv = [str(src), "--mode", mode, "-o", str(out)]
+    if rig is not None:
+        (folder / "rig.toml").write_bytes(rig)
+        argv += ["--lights", str(folder / "rig.toml")]
     err, std = io.StringIO(), io.StringIO()
     error = None
     with contextlib.redirect_stderr(err), contextlib.redirect_stdout(std):
         try:
-            code = run_rsl2osl([str(src), "--mode", mode, "-o", str(out)])
+            code = run_rsl2osl(argv)
         except MemoryError:
             code, error = -1, "MemoryError"
         except Exception:  # what rsl2osl_main reports as exit 3
             code, error = EXIT_INTERNAL, traceback.format_exc(limit=-12)
     stderr = err.getvalue()
-    left = sorted(p.name for p in folder.iterdir() if p.name not in ("case.sl", "case.osl"))
+    left = sorted(p.name for p in folder.iterdir()
+                  if p.name not in ("case.sl", "case.osl", "rig.toml"))
     partial = left + (["case.osl"] if code != 0 and out.exists() else [])
     digest = None
     if code == 0 and out.exists():
@@ -202,6 +239,8 @@ def run_case(folder: Path, data: bytes, mode: str, osl_dir: Path) -> dict:
         digest = hashlib.sha1(text).hexdigest()[:16]
         if not (osl_dir / f"{digest}.osl").exists():
             (osl_dir / f"{digest}.sl").write_bytes(data)
+            if rig is not None:
+                (osl_dir / f"{digest}.toml").write_bytes(rig)
             os.replace(out, osl_dir / f"{digest}.osl")
     for name in ["case.osl", *left]:
         with contextlib.suppress(OSError):
@@ -226,8 +265,8 @@ def _worker(conn: Connection, folder: str, osl_dir: str, megabytes: int) -> None
         job = conn.recv()
         if job is None:
             return
-        index, mode, data = job
-        result = run_case(Path(folder), data, mode, Path(osl_dir))
+        index, mode, data, rig = job
+        result = run_case(Path(folder), data, mode, Path(osl_dir), rig)
         conn.send((index, result))
 
 
@@ -267,7 +306,7 @@ class _Slot:
         self.folder = root / f"w{n}"
         self.folder.mkdir(parents=True, exist_ok=True)
         self.ctx, self.osl_dir, self.megabytes = ctx, osl_dir, megabytes
-        self.job: tuple[int, str, bytes] | None = None
+        self.job: Job | None = None
         self.started = 0.0
         self.start()
 
@@ -286,23 +325,25 @@ class _Slot:
             p.unlink()
         self.start()
 
-    def send(self, job: tuple[int, str, bytes]) -> None:
+    def send(self, job: Job) -> None:
         self.job, self.started = job, time.monotonic()
         self.conn.send(job)
 
 
-def _save(out: Path, counts: Counts, kind: str, job: tuple[int, str, bytes], why: str) -> None:
+def _save(out: Path, counts: Counts, kind: str, job: Job, why: str) -> None:
     counts.saved[kind] = counts.saved.get(kind, 0) + 1
     if counts.saved[kind] > 200:  # enough to read; the counts keep counting
         return
     folder = out / "cases" / kind
     folder.mkdir(parents=True, exist_ok=True)
-    index, mode, data = job
+    index, mode, data, rig = job
     (folder / f"{index:06d}.sl").write_bytes(data)
+    if rig is not None:
+        (folder / f"{index:06d}.toml").write_bytes(rig)
     (folder / f"{index:06d}.txt").write_text(f"mode: {mode}\n{why}\n", encoding="utf-8")
 
 
-def _record(out: Path, counts: Counts, job: tuple[int, str, bytes], r: dict) -> None:
+def _record(out: Path, counts: Counts, job: Job, r: dict) -> None:
     counts.cases += 1
     code = r["code"]
     if code in (0, 1, 2, 3):
@@ -320,7 +361,7 @@ def _record(out: Path, counts: Counts, job: tuple[int, str, bytes], r: dict) -> 
 
 
 def translate_cases(jobs_iter, out: Path, jobs: int, time_limit: float,
-                    megabytes: int) -> Counts:
+                    megabytes: int, progress: bool = False) -> Counts:
     """Run every case through rsl2osl in ``jobs`` worker processes."""
     counts = Counts()
     osl_dir = out / "osl"
@@ -363,6 +404,9 @@ def translate_cases(jobs_iter, out: Path, jobs: int, time_limit: float,
                     continue
                 slot.job = None
                 busy -= 1
+                if progress and counts.cases % 10000 == 0:
+                    print(f"fuzz: {counts.cases} cases, {time.monotonic() - t0:.0f} s, "
+                          f"exit 3: {counts.exit3}, hangs: {counts.hangs}", file=sys.stderr)
                 nxt = next(pending, None)
                 if nxt is not None:
                     slot.send(nxt)
@@ -444,6 +488,8 @@ def compile_outputs(out: Path, counts: Counts, jobs: int) -> None:
         if counts.e4003 + counts.compiler_crashes <= 200:
             bad.mkdir(exist_ok=True)
             shutil.copy(path.with_suffix(".sl"), bad / f"{path.stem}.sl")
+            if path.with_suffix(".toml").exists():
+                shutil.copy(path.with_suffix(".toml"), bad / f"{path.stem}.toml")
             why = "compiler crashed" if ok is None else \
                 compile_osl(path.read_text(encoding="utf-8")).messages
             (bad / f"{path.stem}.txt").write_text(why, encoding="utf-8")
@@ -455,12 +501,13 @@ def compile_outputs(out: Path, counts: Counts, jobs: int) -> None:
 
 def run(count: int, seed: int, out: Path, jobs: int = 2, time_limit: float = 10.0,
         megabytes: int = 1024, compile_: bool = True,
-        corpus_dirs: list[Path] | None = None) -> Counts:
+        corpus_dirs: list[Path] | None = None, progress: bool = False) -> Counts:
     """Fuzz ``count`` cases into the folder ``out`` (emptied first); returns the counts."""
     shutil.rmtree(out, ignore_errors=True)
     out.mkdir(parents=True)
     corpus = load_corpus(corpus_dirs or list(DEFAULT_CORPUS))
-    counts = translate_cases(cases(seed, count, corpus), out, jobs, time_limit, megabytes)
+    counts = translate_cases(cases(seed, count, corpus), out, jobs, time_limit, megabytes,
+                             progress)
     if compile_:
         compile_outputs(out, counts, jobs)
     (out / "summary.json").write_text(json.dumps(asdict(counts), indent=2) + "\n")
@@ -480,7 +527,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", type=Path, default=Path("fuzz_out"))
     args = p.parse_args(argv)
     counts = run(args.cases, args.seed, args.out, args.jobs, args.time_limit, args.memory_mb,
-                 not args.no_compile, args.corpus)
+                 not args.no_compile, args.corpus, progress=True)
     print(json.dumps(asdict(counts), indent=2))
     return 0 if counts.clean else 1
 

@@ -22,8 +22,11 @@ def test_cases_follow_from_the_seed_and_mutate() -> None:
     first = list(fuzz.cases(7, 50, corpus))
     assert first == list(fuzz.cases(7, 50, corpus))
     assert first != list(fuzz.cases(8, 50, corpus))
-    assert sum(data not in corpus for _, _, data in first) >= 45
-    assert {mode for _, mode, _ in first} == {"exact", "physical"}
+    assert sum(data not in corpus for _, _, data, _ in first) >= 45
+    assert {mode for _, mode, _, _ in first} == {"exact", "physical"}
+    rigs = [rig for *_, rig in fuzz.cases(7, 200, corpus) if rig is not None]
+    assert 5 <= len(rigs) <= 40
+    assert sum(rig != fuzz.RIG_TOML for rig in rigs) >= 0.7 * len(rigs)
 
 
 @needs_bpy
