@@ -719,17 +719,22 @@ def parse(tokens: list[Token], text: str, reporter: Reporter) -> A.Program:
 
 def first_too_deep(root: A.Node, limit: int) -> A.Node | None:
     """The first node (in source order) more than ``limit`` levels below ``root``, found
-    without recursion; None when the tree is at most ``limit`` deep."""
-    stack: list[tuple[object, int]] = [(root, 0)]
+    without recursion; None when the tree is at most ``limit`` deep. (Node fields hold a
+    node, a list of nodes or plain data: ``ast`` has no lists of lists.)"""
+    node_type, fields_of = A.Node, A.node_fields
+    stack: list[tuple[A.Node, int]] = [(root, 0)]
+    push = stack.append
     while stack:
         node, depth = stack.pop()
-        if isinstance(node, list):
-            stack.extend((item, depth) for item in reversed(node))
-            continue
-        if not isinstance(node, A.Node):
-            continue
         if depth > limit:
             return node
-        kids = [getattr(node, f) for f in A.node_fields(type(node))]
-        stack.extend((kid, depth + 1) for kid in reversed(kids) if isinstance(kid, A.Node | list))
+        depth += 1
+        for name in reversed(fields_of(type(node))):
+            kid = getattr(node, name)
+            if isinstance(kid, node_type):
+                push((kid, depth))
+            elif isinstance(kid, list):
+                for item in reversed(kid):
+                    if isinstance(item, node_type):
+                        push((item, depth))
     return None
