@@ -109,7 +109,7 @@ def cap_errors(diags: list[Diagnostic], max_errors: int) -> list[Diagnostic]:
         if diag.is_error:
             if seen == max_errors:
                 rest = sum(1 for d in diags[i:] if d.is_error)
-                out.append(Diagnostic("E0007", {"count": rest, "limit": max_errors}))
+                out.append(Diagnostic("E0007", {"count": rest}))
                 break
             seen += 1
         out.append(diag)
