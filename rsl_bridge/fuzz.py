@@ -360,6 +360,31 @@ def _record(out: Path, counts: Counts, job: Job, r: dict) -> None:
             _save(out, counts, kind, job, json.dumps(r))
 
 
+def _collect(slot: _Slot, ready: list, out: Path, counts: Counts, time_limit: float) -> bool:
+    """Record the slot's case if it finished, died or ran over its time; True if so."""
+    job = slot.job
+    assert job is not None
+    if slot.conn in ready:
+        try:
+            _, result = slot.conn.recv()
+        except (EOFError, OSError):  # the worker died (a signal, the OS)
+            counts.cases += 1
+            counts.died += 1
+            _save(out, counts, "died", job, f"exit {slot.proc.exitcode}")
+            slot.restart()
+        else:
+            _record(out, counts, job, result)
+    elif time.monotonic() - slot.started > time_limit:
+        counts.cases += 1
+        counts.hangs += 1
+        _save(out, counts, "hang", job, f"over {time_limit} s")
+        slot.restart()
+    else:
+        return False
+    slot.job = None
+    return True
+
+
 def translate_cases(jobs_iter, out: Path, jobs: int, time_limit: float,
                     megabytes: int, progress: bool = False) -> Counts:
     """Run every case through rsl2osl in ``jobs`` worker processes."""
@@ -368,49 +393,25 @@ def translate_cases(jobs_iter, out: Path, jobs: int, time_limit: float,
     osl_dir.mkdir(parents=True, exist_ok=True)
     ctx = mp.get_context("fork")
     t0 = time.monotonic()
+    pending = iter(jobs_iter)
     with tempfile.TemporaryDirectory(prefix="rsl_fuzz_") as tmp:
         slots = [_Slot(ctx, Path(tmp), n, osl_dir, megabytes) for n in range(jobs)]
-        pending = iter(jobs_iter)
-        busy = 0
         for slot in slots:
             job = next(pending, None)
             if job is not None:
                 slot.send(job)
-                busy += 1
-        while busy:
-            now = time.monotonic()
-            active = [s for s in slots if s.job is not None]
-            timeout = max(0.0, min(s.started + time_limit for s in active) - now)
+        while active := [s for s in slots if s.job is not None]:
+            timeout = max(0.0, min(s.started for s in active) + time_limit - time.monotonic())
             ready = wait([s.conn for s in active], timeout=timeout)
             for slot in active:
-                job = slot.job
-                assert job is not None
-                if slot.conn in ready:
-                    try:
-                        _, result = slot.conn.recv()
-                    except (EOFError, OSError):  # the worker died (a signal, the OS)
-                        counts.cases += 1
-                        counts.died += 1
-                        _save(out, counts, "died", job, f"exit {slot.proc.exitcode}")
-                        slot.restart()
-                    else:
-                        _record(out, counts, job, result)
-                elif time.monotonic() - slot.started > time_limit:
-                    counts.cases += 1
-                    counts.hangs += 1
-                    _save(out, counts, "hang", job, f"over {time_limit} s")
-                    slot.restart()
-                else:
+                if not _collect(slot, ready, out, counts, time_limit):
                     continue
-                slot.job = None
-                busy -= 1
                 if progress and counts.cases % 10000 == 0:
                     print(f"fuzz: {counts.cases} cases, {time.monotonic() - t0:.0f} s, "
                           f"exit 3: {counts.exit3}, hangs: {counts.hangs}", file=sys.stderr)
-                nxt = next(pending, None)
-                if nxt is not None:
-                    slot.send(nxt)
-                    busy += 1
+                job = next(pending, None)
+                if job is not None:
+                    slot.send(job)
         for slot in slots:
             slot.conn.send(None)
             slot.proc.join(timeout=5)

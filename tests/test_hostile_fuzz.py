@@ -49,3 +49,19 @@ def test_a_small_fuzz_run_is_clean(tmp_path: Path) -> None:
         "compiler_crashes") and v}
     saved = sorted(p.name for p in (tmp_path / "fuzz").rglob("*.sl") if p.parent.name != "osl")
     assert not problems, (problems, saved)
+
+
+def test_cases_over_the_time_limit_count_as_hangs(tmp_path: Path) -> None:
+    """Half a millisecond per case is less than any translation takes: each worker is
+    killed and replaced, and the case is saved."""
+    counts = fuzz.run(6, seed=5, out=tmp_path / "f", jobs=2, time_limit=0.0005,
+                      compile_=False)
+    assert counts.cases == 6 and counts.hangs >= 4
+    assert counts.hangs + counts.exit0 + counts.exit1 == 6
+    assert len(list((tmp_path / "f" / "cases" / "hang").glob("*.sl"))) == counts.hangs
+
+
+def test_cases_over_the_memory_limit_are_counted(tmp_path: Path) -> None:
+    counts = fuzz.run(4, seed=5, out=tmp_path / "f", jobs=1, megabytes=1, compile_=False)
+    assert counts.cases == 4 and counts.out_of_memory + counts.died == 4
+    assert counts.exit3 == 0 and not counts.clean
