@@ -221,17 +221,22 @@ def run_deep(fn, *args, **kwargs):
 
     old_limit = sys.getrecursionlimit()
     old_stack = threading.stack_size()
+    worker = threading.Thread(target=target, name="rsl_bridge-translate", daemon=True)
     try:
         threading.stack_size(_DEEP_STACK_BYTES)
         sys.setrecursionlimit(max(old_limit, _DEEP_RECURSION_LIMIT))
-        worker = threading.Thread(target=target, name="rsl_bridge-translate", daemon=True)
-        worker.start()
+        try:
+            worker.start()
+        except RuntimeError:  # no memory for the thread's stack
+            started = False
+        else:
+            started = True
+            worker.join()
     finally:
         threading.stack_size(old_stack)
-    try:
-        worker.join()
-    finally:
         sys.setrecursionlimit(old_limit)
+    if not started:  # run here instead: the parser's depth bound keeps this safe
+        return fn(*args, **kwargs)
     if "error" in box:
         raise box["error"]  # type: ignore[misc]
     return box["value"]
@@ -266,6 +271,11 @@ def _guarded(fn, argv: list[str] | None, prog: str) -> int:
         return 130
     except BrokenPipeError:
         return EXIT_OK
+    except MemoryError:  # a resource limit (ulimit -v, a container), not a bug
+        rep = Reporter()
+        rep.report("E0008")
+        emit_diagnostics(rep.items, None, "text")
+        return EXIT_USAGE
     except Exception as exc:  # a bug of ours: say so, without a traceback
         print(f"{prog}: internal error (a bug in rsl_bridge, please report it): "
               f"{type(exc).__name__}: {exc}", file=sys.stderr)

@@ -7,6 +7,7 @@ from __future__ import annotations
 import importlib.util
 import os
 import stat
+import subprocess
 import sys
 from pathlib import Path
 
@@ -326,3 +327,32 @@ def test_deeply_nested_rig_toml_is_E4005(tmp_path: Path, capsys) -> None:
 def test_deeply_nested_rig_toml_at_the_default_recursion_limit() -> None:
     message = rig_error("x = " + "[" * 5000 + "]" * 5000 + "\n")
     assert message == "malformed TOML: arrays or tables nested too deeply"
+
+
+OOM = """
+import os, resource, sys
+import rsl_bridge.api
+import rsl_bridge.cli as cli
+with open("/proc/self/statm") as fh:
+    now = int(fh.read().split()[0]) * os.sysconf("SC_PAGE_SIZE")
+resource.setrlimit(resource.RLIMIT_AS, (now + int(sys.argv[2]) * 1024 * 1024,) * 2)
+sys.exit(cli.rsl2osl_main([sys.argv[1], "-o", "-"]))
+"""
+
+
+def _with_memory(megabytes: int) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-c", OOM, str(SEED / "plastic.sl"), str(megabytes)],
+                          capture_output=True, text=True, timeout=120)
+
+
+def test_out_of_memory_is_E0008_not_exit_3() -> None:
+    proc = _with_memory(1)
+    assert proc.returncode == 2, proc.stderr
+    assert "error[E0008]: out of memory" in proc.stderr and "internal error" not in proc.stderr
+
+
+def test_without_memory_for_the_deep_stack_the_translation_runs_in_place() -> None:
+    """48 MiB cannot hold the 256 MiB thread stack the CLI asks for; it translates anyway."""
+    proc = _with_memory(48)
+    assert proc.returncode == 0, proc.stderr
+    assert "shader plastic" in proc.stdout

@@ -62,6 +62,15 @@ def test_cases_over_the_time_limit_count_as_hangs(tmp_path: Path) -> None:
 
 
 def test_cases_over_the_memory_limit_are_counted(tmp_path: Path) -> None:
-    counts = fuzz.run(4, seed=5, out=tmp_path / "f", jobs=1, megabytes=1, compile_=False)
-    assert counts.cases == 4 and counts.out_of_memory + counts.died == 4
+    """A 4 MB shader of 800,000 lines needs far more than the 1 MiB a worker gets here."""
+    corpus = tmp_path / "corpus"
+    corpus.mkdir()
+    (corpus / "big.sl").write_text("// x\n" * 800_000 + "surface a() { Ci = 1; }\n")
+    counts = fuzz.run(4, seed=5, out=tmp_path / "f", jobs=1, megabytes=1, compile_=False,
+                      corpus_dirs=[corpus])
+    assert counts.cases == 4 and counts.out_of_memory + counts.died >= 2
+    assert counts.out_of_memory + counts.died + counts.exit0 + counts.exit1 == 4
     assert counts.exit3 == 0 and not counts.clean
+    saved = sorted((tmp_path / "f" / "cases" / "memory").glob("*.txt"))
+    assert len(saved) == counts.out_of_memory
+    assert all(p.read_text().endswith("\nMemoryError\n") for p in saved)

@@ -41,6 +41,8 @@ _CODES: list[Code] = [
          "reached)", "split deeply nested statements or expressions into smaller pieces"),
     Code("E0007", "too many errors emitted, stopping now ({count} more not shown)",
          "--max-errors N shows up to N errors (0: all)"),
+    Code("E0008", "out of memory", "the input needs more memory than this process may use "
+         "(see `ulimit -v`)"),
     # --- preprocessor ----------------------------------------------------------------------
     Code("E1001", "include file '{name}' not found", "searched: {searched}"),
     Code("E1002", "#include cycle: '{name}' includes itself through {chain}"),
