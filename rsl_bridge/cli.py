@@ -13,7 +13,7 @@ written to a temporary file beside the target and renamed into place only when
 translation succeeded (a symbolic link keeps pointing at its target, which is written;
 a device such as /dev/null is written directly, never replaced). Inputs that are not
 regular files or are over the size limit are refused (E0001, E0005); at most
-``--max-errors`` errors are printed, then E0007.
+``--max-errors`` errors (and as many warnings) are printed, then E0007 (W0001).
 The translation path imports neither bpy nor OpenImageIO (``--compile`` runs Cycles' OSL
 compiler in a child process).
 """
@@ -75,7 +75,8 @@ def _rsl2osl_parser() -> argparse.ArgumentParser:
     p.add_argument("--diagnostics", choices=("text", "json"), default="text",
                    help="diagnostic format on stderr (default: text)")
     p.add_argument("--max-errors", type=_count, default=DEFAULT_MAX_ERRORS, metavar="N",
-                   help=f"stop after N errors (default: {DEFAULT_MAX_ERRORS}; 0: no limit)")
+                   help=f"stop after N errors, show N warnings (default: {DEFAULT_MAX_ERRORS}; "
+                   "0: no limit)")
     p.add_argument("--max-input-size", type=_count, default=None, metavar="BYTES",
                    help="refuse input files larger than BYTES (default: "
                    f"${MAX_INPUT_SIZE_ENV}, else {DEFAULT_MAX_INPUT_SIZE})")
@@ -100,19 +101,27 @@ def _parse_defines(items: list[str]) -> dict[str, str]:
 
 def cap_errors(diags: list[Diagnostic], max_errors: int) -> list[Diagnostic]:
     """The diagnostics up to the ``max_errors``-th error, then E0007 saying how many more
-    errors there were (0: no limit)."""
+    errors there were; warnings past the first ``max_errors`` are counted in a final
+    W0001 instead of shown (0: no limit)."""
     if max_errors <= 0:
         return diags
     out: list[Diagnostic] = []
-    seen = 0
+    errors = warnings = hidden = 0
     for i, diag in enumerate(diags):
         if diag.is_error:
-            if seen == max_errors:
+            if errors == max_errors:
                 rest = sum(1 for d in diags[i:] if d.is_error)
                 out.append(Diagnostic("E0007", {"count": rest}))
                 break
-            seen += 1
+            errors += 1
+        elif warnings == max_errors:
+            hidden += 1
+            continue
+        else:
+            warnings += 1
         out.append(diag)
+    if hidden:
+        out.append(Diagnostic("W0001", {"count": hidden}))
     return out
 
 

@@ -200,6 +200,16 @@ def test_errors_are_capped_with_a_final_note(tmp_path: Path, capsys) -> None:
     assert err.count('"code": "E3001"') == 20 and '"code": "E0007"' in err
 
 
+def test_warnings_are_capped_too(tmp_path: Path, capsys) -> None:
+    src = write(tmp_path, "#pragma x\n" * 5000 + "surface a() { Ci = 1; }\n")
+    code, _, err = run(["--check", src], capsys)
+    assert code == 0 and len(err) < 10_000
+    assert err.count("warning[W1001]") == 20
+    assert "warning[W0001]: 4980 more warning(s) not shown" in err
+    _, _, err = run(["--check", "--max-errors", "0", src], capsys)
+    assert err.count("warning[W1001]") == 5000 and "W0001" not in err
+
+
 def test_a_long_line_is_cut_around_the_caret(tmp_path: Path, capsys) -> None:
     """A 60 KB one-line input (an else-if chain and a flood of errors) prints a few KB."""
     chain = else_if_chain(2500).replace("\n", "")

@@ -43,6 +43,8 @@ _CODES: list[Code] = [
          "--max-errors N shows up to N errors (0: all)"),
     Code("E0008", "out of memory", "the input needs more memory than this process may use "
          "(see `ulimit -v`)"),
+    Code("W0001", "{count} more warning(s) not shown",
+         "--max-errors N shows up to N errors and N warnings (0: all)"),
     # --- preprocessor ----------------------------------------------------------------------
     Code("E1001", "include file '{name}' not found", "searched: {searched}"),
     Code("E1002", "#include cycle: '{name}' includes itself through {chain}"),
