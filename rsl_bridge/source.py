@@ -12,7 +12,7 @@ Contract
   name kept for an "in expansion of" note).
 
 - Every input file is read through ``read_input_bytes``: regular files only, at most
-  ``max_input_size()`` bytes (8 MiB unless ``RSL_BRIDGE_MAX_INPUT_SIZE`` or
+  ``max_input_size()`` bytes (4 MiB unless ``RSL_BRIDGE_MAX_INPUT_SIZE`` or
   ``input_size_limit`` says otherwise).
 
 Non-goals: no include policy (the preprocessor decides what to read), no rendering.
@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 #: Inputs (shaders, includes, light rigs) larger than this many bytes are refused.
-DEFAULT_MAX_INPUT_SIZE = 8 * 1024 * 1024
+DEFAULT_MAX_INPUT_SIZE = 4 * 1024 * 1024
 #: The environment variable that overrides DEFAULT_MAX_INPUT_SIZE (a number of bytes).
 MAX_INPUT_SIZE_ENV = "RSL_BRIDGE_MAX_INPUT_SIZE"
 _limit_override: ContextVar[int | None] = ContextVar("rsl_bridge_max_input", default=None)
