@@ -366,3 +366,8 @@ def test_without_memory_for_the_deep_stack_the_translation_runs_in_place() -> No
     proc = _with_memory(48)
     assert proc.returncode == 0, proc.stderr
     assert "shader plastic" in proc.stdout
+
+
+def test_an_empty_light_name_is_diagnosed() -> None:
+    assert rig_error('[[light]]\nname = ""\nshader = "pointlight"\n') == \
+        "a light name cannot be empty"
