@@ -88,6 +88,14 @@ def test_near_the_bounds_translates_at_the_default_recursion_limit(name: str) ->
     assert tr.ok, [d.message for d in tr.diagnostics]
 
 
+@pytest.mark.parametrize("name", sorted(NEAR_BOUND))
+def test_near_the_bounds_the_reference_evaluates(name: str) -> None:
+    from rsl_bridge.reference.machine import evaluate_scene
+
+    images = evaluate_scene(api.translate_text(NEAR_BOUND[name]), "plane", 8)
+    assert images and all(img.shape[:2] == (8, 8) for img in images.values())
+
+
 def test_else_if_is_not_nesting() -> None:
     """120 `else if` branches inside 100 blocks: 220 nesting levels if each `else if`
     nested, over the parser's limit of 200; the chain is read in a loop instead."""
