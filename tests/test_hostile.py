@@ -94,6 +94,10 @@ def test_near_the_bounds_the_reference_evaluates(name: str) -> None:
 
     images = evaluate_scene(api.translate_text(NEAR_BOUND[name]), "plane", 8)
     assert images and all(img.shape[:2] == (8, 8) for img in images.values())
+    hit = images["hit"] > 0
+    assert hit.any()
+    if name == "sum_250":
+        assert (images["Ci"][hit] == 250.0).all()
 
 
 def test_else_if_is_not_nesting() -> None:
