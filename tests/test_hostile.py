@@ -54,6 +54,9 @@ NEAR_BOUND = {  # just inside every bound: these translate, and the OSL compiles
     "sum_250": sum_of(250),
     "else_if_250": else_if_chain(250),
     "else_if_120_in_100_blocks": else_if_chain(120, blocks=100),
+    "else_if_199_with_blocks": "surface a() { float x = s; if (x == 0) { Ci = 0; }"
+    + "".join(f" else if (x == {i}) {{ Ci = {i}; }}" for i in range(1, 199))
+    + " else { Ci = 1; } }\n",
     "calls_150": nested_calls(150),
     "whiles_190": "surface a() { float x = 0; " + "while (x < 1) " * 190 + "x += 1; Ci = x; }\n",
     "array_4096": "surface a() { float arr[4096]; arr[4095] = 1; Ci = arr[4095]; }\n",
