@@ -503,10 +503,15 @@ def compile_outputs(out: Path, counts: Counts, jobs: int) -> None:
 def run(count: int, seed: int, out: Path, jobs: int = 2, time_limit: float = 10.0,
         megabytes: int = 1024, compile_: bool = True,
         corpus_dirs: list[Path] | None = None, progress: bool = False) -> Counts:
-    """Fuzz ``count`` cases into the folder ``out`` (emptied first); returns the counts."""
+    """Fuzz ``count`` cases into the folder ``out`` (emptied first: it must be missing,
+    empty or an earlier run's output); returns the counts."""
+    if out.exists() and any(out.iterdir()) and not (out / "osl").is_dir():
+        raise ValueError(f"'{out}' is not empty and holds no earlier fuzz run: not emptied")
     shutil.rmtree(out, ignore_errors=True)
     out.mkdir(parents=True)
     corpus = load_corpus(corpus_dirs or list(DEFAULT_CORPUS))
+    if not corpus:
+        raise ValueError("no .sl files in the corpus folders (pass --corpus DIR)")
     counts = translate_cases(cases(seed, count, corpus), out, jobs, time_limit, megabytes,
                              progress)
     if compile_:
@@ -527,8 +532,14 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--corpus", action="append", type=Path, help="a folder of .sl files")
     p.add_argument("--out", type=Path, default=Path("fuzz_out"))
     args = p.parse_args(argv)
-    counts = run(args.cases, args.seed, args.out, args.jobs, args.time_limit, args.memory_mb,
-                 not args.no_compile, args.corpus, progress=True)
+    if args.cases < 0 or args.jobs < 1:
+        p.error("--cases must be >= 0 and --jobs >= 1")
+    try:
+        counts = run(args.cases, args.seed, args.out, args.jobs, args.time_limit, args.memory_mb,
+                     not args.no_compile, args.corpus, progress=True)
+    except (ValueError, RuntimeError) as exc:  # an empty corpus, no bpy
+        print(f"fuzz: {exc}", file=sys.stderr)
+        return 2
     print(json.dumps(asdict(counts), indent=2))
     return 0 if counts.clean else 1
 
