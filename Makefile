@@ -6,7 +6,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: venv test lint demo bench extension samples clean fuzz-programs
+.PHONY: venv test lint demo bench extension samples fuzz fuzz-programs clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -27,11 +27,18 @@ demo: $(STAMP)
 	$(PY) -m rsl_bridge.demo --out demo_out
 
 # generated RSL programs against Cycles and the reference (tests/genprog.py); CASES=N
+# (part of `make fuzz`)
 fuzz-programs: $(STAMP)
 	cd tests && ../$(PY) genprog.py --cases $(or $(CASES),20000) --report ../fuzz_programs.json
 
 bench: $(STAMP)
 	$(PY) bench/run.py
+
+# the mutation fuzzer over the test shaders (rsl_bridge/fuzz.py); results in fuzz_out/
+FUZZ_CASES ?= 100000
+fuzz: $(STAMP)
+	$(PY) -m rsl_bridge.fuzz --cases $(FUZZ_CASES) --jobs 2 --out fuzz_out
+	$(MAKE) fuzz-programs
 
 extension: $(STAMP)
 	$(PY) -m rsl_bridge.build_extension --out dist
@@ -40,4 +47,4 @@ samples: $(STAMP)
 	$(PY) sample_blends/make_samples.py
 
 clean:
-	rm -rf demo_out dist build .pytest_cache
+	rm -rf demo_out dist build fuzz_out .pytest_cache

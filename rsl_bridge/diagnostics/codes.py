@@ -37,6 +37,14 @@ _CODES: list[Code] = [
     Code("E0004", "the input has no shader definition", "a .sl file needs a `surface`, "
          "`light`, `displacement`, `volume`, `imager` or `class` definition to translate"),
     Code("E0005", "cannot read light rig '{path}': {reason}"),
+    Code("E0006", "'{path}' is nested too deeply to translate (the recursion limit was "
+         "reached)", "split deeply nested statements or expressions into smaller pieces"),
+    Code("E0007", "too many errors emitted, stopping now ({count} more not shown)",
+         "--max-errors N shows up to N errors (0: all)"),
+    Code("E0008", "out of memory", "the input needs more memory than this process may use "
+         "(see `ulimit -v`)"),
+    Code("W0001", "{count} more warning(s) not shown",
+         "--max-errors N shows up to N errors and N warnings (0: all)"),
     # --- preprocessor ----------------------------------------------------------------------
     Code("E1001", "include file '{name}' not found", "searched: {searched}"),
     Code("E1002", "#include cycle: '{name}' includes itself through {chain}"),
@@ -77,6 +85,10 @@ _CODES: list[Code] = [
     Code("W2001", "C-style float suffix in '{text}' ignored: the number is {value}"),
     Code("W2002", "'{word}' is a shader-type keyword; it is taken as a variable name here"),
     Code("W2003", "stray ';' in a parameter list ignored"),
+    Code("E2014", "statements or expressions nested too deeply (more than {limit} levels)",
+         "split the expression (a long sum into partial sums) or the statement into smaller "
+         "pieces"),
+    Code("E2015", "array size {size} is over the limit of {limit} elements"),
     # --- semantic analysis ----------------------------------------------------------------
     Code("E3001", "use of undeclared identifier '{name}'"),
     Code("E3002", "'{name}' is already declared in this scope"),

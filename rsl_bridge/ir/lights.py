@@ -17,7 +17,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from ..diagnostics import Reporter
-from ..rig import Light, Rig
+from ..rig import Light, Rig, osl_name
 from ..sema.types import Type
 from . import nodes as N
 from .walk import walk_stmts
@@ -38,8 +38,7 @@ class LightShader:
 
 
 def sanitize(name: str) -> str:
-    out = "".join(ch if ch.isalnum() or ch == "_" else "_" for ch in name)
-    return out if out and not out[0].isdigit() else "l_" + out
+    return osl_name(name)  # the rig reader checks that these are unique
 
 
 def bind(rig: Rig, reporter: Reporter,
