@@ -93,7 +93,7 @@ def test_near_the_bounds_translates_at_the_default_recursion_limit(name: str) ->
 
 @pytest.mark.parametrize("name", sorted(NEAR_BOUND))
 def test_near_the_bounds_the_reference_evaluates(name: str) -> None:
-    from rsl_bridge.reference.machine import evaluate_scene
+    from rsl_bridge.reference.images import evaluate_scene
 
     images = evaluate_scene(api.translate_text(NEAR_BOUND[name]), "plane", 8)
     assert images and all(img.shape[:2] == (8, 8) for img in images.values())

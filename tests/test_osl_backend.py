@@ -282,6 +282,15 @@ _ONCE_BROKEN = [
      "e.sl"),
     # -(-1.25) was written --1.25, OSL's decrement (found by tests/genprog.py)
     ("double_minus", "surface g() { float a = -(-1.25); Ci = -(-a) * -(-Cs); }", "g.sl"),
+    # a constant index past the array was written as a huge OSL int (found by make fuzz)
+    ("constant_index_clamped", "surface h() { float e[2] = {1, 2}; Ci = e[1e20]; }", "h.sl"),
+    # Ol inside illuminance was never declared (found by make fuzz)
+    ("Ol_in_illuminance", "surface i() { color C = 0; illuminance (P) { C += Ol; } Ci = C; }",
+     "i.sl"),
+    # a method's local hiding a class parameter (found by make fuzz)
+    ("method_local_hides_a_class_parameter",
+     "class j(float k = 1) { public void surface(output color Ci, Oi) "
+     "{ float k = 2; Ci = k; } }", "j.sl"),
     # a file name holding a newline and a #define: comments stay comments
     ("hostile_file_name", "surface f() { Ci = 1; }", "x\n#define Ci Cs\ny.sl"),
 ]
@@ -300,6 +309,20 @@ def test_once_broken_translations_compile(name: str, source: str, file: str,
         assert tr.osl.count("output normal Nout") == 1 and "float Nout_ =" in tr.osl
     if name == "hostile_file_name":
         assert not any(line.startswith("#define") for line in tr.osl.splitlines())
+    res = compile_osl(tr)
+    assert res.ok, res.messages[-2000:]
+
+
+@pytest.mark.bpy
+def test_an_empty_rig_still_compiles(tmp_path: Path) -> None:
+    """``light = []``: diffuse() sees no light, and its function still takes the lights
+    (the struct was missing; found by make fuzz)."""
+    from rsl_bridge.api import compile_osl
+
+    rig = tmp_path / "rig.toml"
+    rig.write_text("light = []\n")
+    tr = translate_file(TESTS / "seed" / "plastic.sl", lights=rig)
+    assert tr.ok and tr.osl is not None and "struct RslLights { int rsl_none; };" in tr.osl
     res = compile_osl(tr)
     assert res.ok, res.messages[-2000:]
 

@@ -217,6 +217,8 @@ def globals_struct(w: Writer, used: set[str]) -> list[str]:
 
 def lights_struct(w: Writer) -> list[str]:
     if not w.lights:
+        if w.needs_lights_struct():  # OSL has no empty struct: one unused field
+            return ["struct RslLights { int rsl_none; };", ""]
         return []
     out = ["// ---- the light rig: each light's parameters ----", "struct RslLights {"]
     for u in w.lights:

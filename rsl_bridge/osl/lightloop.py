@@ -46,6 +46,8 @@ class LightLoopMixin:
         if self.generic is not None:
             self.generic.write_setup(self)
         if not self.lights:
+            if self.needs_lights_struct():
+                self.line("RslLights lights;  // the rig has no light this shader can see")
             return
         self.line("RslLights lights;")
         for u in self.lights:
@@ -63,6 +65,11 @@ class LightLoopMixin:
                 self.line(f"{self.light_call(u, 'g.P')};")
                 self.line("g.rsl_ambient += Cl;")
         self.line("}")
+
+    def needs_lights_struct(self) -> bool:
+        """Whether some written code takes ``RslLights`` although no rig light is left."""
+        return self.generic is None and not self.lights and any(
+            fn.uses_lights for fn in self.sh.functions)
 
     def light_call(self, u: LightShader, ps: str) -> str:
         args = [ps, *[f"lights.{u.prefix}{safe(p.var.name)}" for p in u.shader.params],
@@ -113,6 +120,8 @@ class LightLoopMixin:
         self.at.indent += 1
         self.line("vector L = 0;")
         self.line("color Cl = 0;")
+        if "Ol" in self.sh.globals_read:
+            self.line("color Ol = color(1);  // RSL Ol: the light's opacity")
         self.line("int rsl_lit = 0;")
         self.line(f"point rsl_Ps = {self.expr(s.position)};")
 

@@ -330,7 +330,12 @@ class Writer(LightLoopMixin):
             # OSL cannot index a call or an expression: rsl_comp takes its value
             self.use("rsl_comp")
             return f"rsl_comp({self.expr(base)}, {self.expr(idx)})", 9
-        text = str(int(idx.value)) if isinstance(idx, N.Const) else f"(int)({self.expr(idx)})"
+        if isinstance(idx, N.Const):  # truncated and clamped, as RSL indices are
+            count = base.ty.array if base.ty.is_array else 3
+            k = int(max(-1.0, min(float(idx.value), 1e9)))
+            text = str(min(max(k, 0), count - 1) if count else max(k, 0))
+        else:
+            text = f"(int)({self.expr(idx)})"
         return f"{self.expr(base, 9)}[{text}]", 9
 
     def x_ArrayLit(self, e: N.ArrayLit):
@@ -530,8 +535,11 @@ def shadowing_renames(sh: N.Shader) -> dict[int, str]:
     """OSL names for locals that hide a parameter of the same name (RSL allows it, W3012:
     ``float Kd = Kd * s;``; OSL would see one name declared twice): ``Kd_1``, ``Kd_2``..."""
     out: dict[int, str] = {}
-    scopes = [(sh.body, {p.var.name for p in sh.params})]
-    scopes += [(fn.body, {p.name for p in fn.params}) for fn in sh.functions]
+    params = {p.var.name for p in sh.params}
+    scopes = [(sh.body, params)]
+    # a method sees the class's parameters (passed in as captured variables): a local of
+    # the same name in it hides one
+    scopes += [(fn.body, {p.name for p in fn.params} | params) for fn in sh.functions]
     for body, hidden in scopes:
         for st in walk_stmts(body):
             if isinstance(st, N.Declare) and st.var.name in hidden and id(st.var) not in out:
