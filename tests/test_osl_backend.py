@@ -291,6 +291,11 @@ _ONCE_BROKEN = [
     ("method_local_hides_a_class_parameter",
      "class j(float k = 1) { public void surface(output color Ci, Oi) "
      "{ float k = 2; Ci = k; } }", "j.sl"),
+    # variables declared at file scope were never declared in the OSL (found by make fuzz)
+    ("file_scope_variables",
+     "point P2 = point(0.7, 0.7, 0);\nfloat k = 0.5;\n"
+     "float f(float x) { extern float k; return x * k; }\n"
+     "surface fs() { Ci = f(distance(P, P2)); }", "fs.sl"),
     # a file name holding a newline and a #define: comments stay comments
     ("hostile_file_name", "surface f() { Ci = 1; }", "x\n#define Ci Cs\ny.sl"),
 ]

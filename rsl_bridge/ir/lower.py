@@ -48,6 +48,7 @@ class Lowerer:
         self.std = definitions or Definitions()
         self.profile = get_profile(profile)
         self.implicit: set[str] = set()  # globals the shader body's built-ins read
+        self.file_decls: list[A.VarDecl] = []  # variables declared at file scope
         self.vars: dict[int, N.Var] = {}  # Symbol.uid -> Var (globals: per shader)
         self.globals: dict[str, N.Var] = {}
         self.funcs: dict[int, N.Function] = {}  # id(FunctionSym) -> Function
@@ -105,6 +106,11 @@ class Lowerer:
             sh.body = self.block(node.body)
         else:
             sh.body = self.class_body(node, info)
+        # variables declared at file scope (outside every shader and function) exist
+        # in each shader from its start; its functions reach them as captured variables
+        file_scope = [st for decl in self.file_decls for st in self.vardecl(decl)]
+        if file_scope:
+            sh.body = N.Block(sh.body.line, sh.body.file, [*file_scope, *sh.body.stmts])
         sh.functions = self.ordered_functions()
         sh.globals = dict(self.globals)
         self.close_globals(sh, info)
@@ -541,6 +547,7 @@ def lower(checked: Checked, reporter: Reporter, smap: SourceMap | None,
     a ``lowered`` built-in without them is E4001. ``profile``: a renderer profile's
     meaning of built-ins (``profiles.py``; None = RISpec)."""
     lw = Lowerer(reporter, smap, definitions, profile)
+    lw.file_decls = [item for item in checked.program.items if isinstance(item, A.VarDecl)]
     shaders = []
     for info in checked.shaders:
         lw.funcs = {}
