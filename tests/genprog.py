@@ -9,8 +9,9 @@ globals ``s``, ``t``, ``P``, ``normalize(N)`` and ``I``. ``CASES_PER_SHADER`` ca
 one shader, each in its own horizontal band of the ``plane`` scene (as the agreement
 probes do), so one render judges several cases.
 
-Each case's value is written as ``color(min(abs(v), 1e4))`` per channel: Cycles cannot
-emit negative light, and float32 overflows where float64 does not.
+Each case's value is written as ``color(min(abs(v), 1e4))`` per channel: negative light
+does not reach the picture in every case (docs/numerics.md), and float32 overflows where
+float64 does not.
 
 The judging rule (:func:`judge`): a case disagrees when more than ``EDGE_FRACTION`` of its
 pixels' channels are off by more than ``TOLERANCE`` relative (``|d| / max(1, |ref|)``).

@@ -9,8 +9,8 @@ Ci is written exactly) on the ``plane`` scene, whose s and t run over 0..1 acros
 picture. The picture is cut into ``len(rows)`` horizontal bands by t; band i runs row i,
 with ``x = s`` and ``y`` = t's position inside the band (both in 0..1) as the sampled
 inputs, and ``col = floor(8 x)`` to pick special values from small arrays. Each row
-writes a colour ``c`` from the results of a few built-ins. Cycles cannot emit negative
-light, so the reference first evaluates the probe alone and each band's channels that go
+writes a colour ``c`` from the results of a few built-ins. Negative light does not reach
+the picture in every case (docs/numerics.md), so the reference first evaluates the probe alone and each band's channels that go
 below 0 get a whole-number offset (added in the shader) that lifts them above it. Each
 band is then checked on its own: within OSL's tolerance (<= 0.02% of values over 0.004,
 none over 0.01) or, for rows whose values are large, within a measured relative bound
@@ -71,7 +71,8 @@ class Probe:
 
     def source(self, name: str, offsets: list[tuple[float, float, float]] | None = None) -> str:
         """The probe shader; ``offsets`` (per row) are added to ``c`` so that no channel is
-        negative (Cycles cannot emit negative light)."""
+        negative (negative light reaches the EXR in simple emission probes, but not in
+        every case measured: docs/numerics.md)."""
         k = len(self.rows)
         lines = [f"surface probe_{name}()", "{",
                  f"    float band = floor(t * {k});",

@@ -88,11 +88,13 @@ def test_zero_length_vectors_and_domain_edges(tmp_path: Path) -> None:
 
 
 def test_negative_colours(tmp_path: Path) -> None:
-    """A negative specularcolor makes parts of Ci negative. Cycles cannot emit negative
-    light: where a pixel has a negative channel its output differs (measured: the red
-    channel becomes R - G, the others 0), so the test checks that both stay finite, that
-    the reference keeps RSL's negative values, and that every pixel without a negative
-    channel agrees within tolerance."""
+    """A negative specularcolor makes parts of Ci negative. In this case (and only in it
+    of the probes measured) Cycles writes no negative light: where a pixel has a negative
+    channel its output differs (measured: the negative channels come out 0, and at some
+    pixels the others change too; the cause is not known, while the emission probes of
+    tests/test_negative_light.py pass negative light through unchanged). So the test
+    checks that both stay finite, that the reference keeps RSL's negative values, and
+    that every pixel without a negative channel agrees within tolerance."""
     cmp = compare(SEED / "band.sl", "sphere", "exact", 1, 32, out_dir=tmp_path,
                   options=Options(params={"specularcolor": (-1.0, -1.0, -1.0)}))
     assert np.isfinite(cmp.cycles).all() and np.isfinite(cmp.reference).all()

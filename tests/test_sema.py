@@ -1063,3 +1063,16 @@ def test_eye_is_camera_space_W3011() -> None:
     assert [d.code for d in fe.diagnostics] == ["W3011"] * 3
     assert codes(surface('color c = color "eye" (1, 0, 0);')) == ["E3020"]
     assert codes(surface('point p = point "eyes" (1, 0, 0);')) == ["E3020"]
+
+
+def test_literals_outside_float32_warn_W3014() -> None:
+    """Cycles computes in float32: 1e39 is infinite there and 1e-50 is 0, while the
+    float64 reference keeps both (issue: an all-black pixel where the reference is finite)."""
+    from rsl_bridge.pipeline import front_end_text
+
+    fe = front_end_text("surface s() { float a = 1e39; float b = 1e-50; float c = 3e38;\n"
+                        "  Ci = a * b * c; }", "s.sl")
+    w = [d for d in fe.diagnostics if d.code == "W3014"]
+    assert fe.ok and len(w) == 2
+    assert "infinite" in w[0].message and "1e39" in w[0].message
+    assert "where it is 0" in w[1].message

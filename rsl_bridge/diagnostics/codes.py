@@ -135,6 +135,9 @@ _CODES: list[Code] = [
     Code("W3012", "local '{name}' hides the shader parameter of the same name from here on"),
     Code("W3013", "array '{name}' initialiser has {got} values; the {extra} past its size "
          "{expected} are dropped"),
+    Code("W3014", "the literal {text} is outside float32's range: Cycles computes in float32, "
+         "where it is {what}", "the reference evaluator (float64) keeps it: the two will "
+         "differ wherever it matters"),
     # --- lowering / OSL back end ------------------------------------------------------------
     Code("E4001", "{construct} is not supported in {mode} mode", "{hint}"),
     Code("E4002", "the light rig has no light that '{shader}' can place: {reason}"),

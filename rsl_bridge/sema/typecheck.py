@@ -66,6 +66,8 @@ POINT_SPACES = ("current", "object", "shader", "world", "camera", "screen", "ras
 # "eye" (PRMan, BMRT) is accepted as "camera" with W3011; see lenient.py
 COLOR_SPACES = ("rgb", "hsv", "hsl", "YIQ", "xyz", "XYZ", "xyY")
 _UIDS = itertools.count(1)
+_FLT_MAX = 3.4028234663852886e38  # float32's largest finite value
+_FLT_TRUE_MIN = 1.401298464324817e-45  # its smallest denormal
 LIGHT_LOOPS = {"illuminance": "an illuminance loop", "illuminate": "illuminate or solar"}
 
 
@@ -583,6 +585,11 @@ class Checker(LenientMixin, CallsMixin):
 
     def expr_FloatLit(self, e: A.FloatLit, expected: Type | None) -> Type:
         e.varying = False
+        v = abs(e.value)
+        if v > _FLT_MAX:
+            self.rep.report("W3014", e.span, text=e.text or repr(e.value), what="infinite")
+        elif 0 < v < _FLT_TRUE_MIN / 2:
+            self.rep.report("W3014", e.span, text=e.text or repr(e.value), what="0")
         return FLOAT
 
     def expr_StringLit(self, e: A.StringLit, expected: Type | None) -> Type:
