@@ -50,16 +50,37 @@ def to_srgb8(rgba: Any) -> np.ndarray:
 
 
 def write_png(path: str | Path, rgba: Any, oiio: Any) -> Path:
-    """Write linear ``rgba`` as an 8-bit sRGB PNG with the given OpenImageIO module."""
+    """Write linear ``rgba`` as an 8-bit sRGB PNG with the given OpenImageIO module.
+    Raises OSError when any step fails (a full disk shows at the write or the close)."""
     pixels = to_srgb8(rgba)
     height, width, channels = pixels.shape
     out = oiio.ImageOutput.create(str(path))
     if out is None:
         raise OSError(f"cannot write {path}: {oiio.geterror()}")
+    ok = False
     try:
         if not out.open(str(path), oiio.ImageSpec(width, height, channels, oiio.UINT8)):
             raise OSError(f"cannot write {path}: {out.geterror()}")
-        out.write_image(pixels)
+        ok = bool(out.write_image(pixels))
     finally:
-        out.close()
+        ok = bool(out.close()) and ok
+    if not ok:
+        raise OSError(f"cannot write {path}: {out.geterror() or oiio.geterror() or 'failed'}")
+    verify_written(path, pixels.shape, oiio)
     return Path(path)
+
+
+def verify_written(path: str | Path, shape: tuple[int, ...], oiio: Any) -> None:
+    """Read the written image back: OpenImageIO's PNG writer reports no error when the
+    disk is full (the file is then short or empty), so success is what can be read."""
+    inp = oiio.ImageInput.open(str(path))
+    if inp is None:
+        raise OSError(f"cannot write {path}: the written file cannot be read back "
+                      f"({oiio.geterror() or 'a full disk?'})")
+    try:
+        spec = inp.spec()
+        got = inp.read_image(oiio.UINT8)
+    finally:
+        inp.close()
+    if (spec.height, spec.width, spec.nchannels) != tuple(shape) or got is None:
+        raise OSError(f"cannot write {path}: the written file is incomplete (a full disk?)")

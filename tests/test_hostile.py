@@ -386,3 +386,26 @@ def test_without_memory_for_the_deep_stack_the_translation_runs_in_place() -> No
 def test_an_empty_light_name_is_diagnosed() -> None:
     assert rig_error('[[light]]\nname = ""\nshader = "pointlight"\n') == \
         "a light name cannot be empty"
+
+
+def test_a_png_onto_a_full_disk_is_an_error(tmp_path: Path) -> None:
+    """OpenImageIO's PNG writer reports no error when the disk is full: the written file
+    is read back (a link to /dev/full stands for the full disk)."""
+    import numpy as np
+    import OpenImageIO as oiio
+
+    from rsl_bridge.imageio import write_png
+
+    full = tmp_path / "full.png"
+    full.symlink_to("/dev/full")
+    with pytest.raises(OSError, match="read back|incomplete"):
+        write_png(full, np.full((8, 8, 3), 0.5, np.float32), oiio)
+    assert full.is_symlink()
+    ok = write_png(tmp_path / "ok.png", np.full((8, 8, 3), 0.5, np.float32), oiio)
+    assert ok.stat().st_size > 0
+    from rsl_bridge.imageio import verify_written
+
+    short = tmp_path / "short.png"  # what a full disk leaves: a cut file
+    short.write_bytes(ok.read_bytes()[:40])
+    with pytest.raises(OSError):
+        verify_written(short, (8, 8, 3), oiio)

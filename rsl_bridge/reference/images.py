@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 
 from ..diagnostics import Reporter
+from ..imageio import verify_written
 from ..ir import nodes as N
 from ..ir.lights import LightShader
 from ..pipeline import choose_shader, front_end, light_shaders, load_rig, lower_front, read_source
@@ -209,11 +210,16 @@ def write_image(path: str | Path, image: np.ndarray) -> None:
     if out is None:
         raise OSError(oiio.geterror() or f"no image writer for '{path.suffix}'")
     try:
-        spec = oiio.ImageSpec(w, h, c, fmt)
-        if not out.open(str(tmp), spec) or not out.write_image(data):
-            raise OSError(out.geterror() or "write failed")
-    finally:
-        out.close()
+        try:
+            spec = oiio.ImageSpec(w, h, c, fmt)
+            if not out.open(str(tmp), spec) or not out.write_image(data):
+                raise OSError(out.geterror() or "write failed")
+        finally:
+            out.close()
+        verify_written(tmp, (h, w, c), oiio)  # a full disk is not always reported
+    except OSError:
+        tmp.unlink(missing_ok=True)
+        raise
     try:
         tmp.replace(path)
     except OSError:
