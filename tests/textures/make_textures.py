@@ -1,0 +1,95 @@
+"""Make the test textures (run it again to rebuild them; the outputs are committed, small).
+
+    PYTHONPATH=. python tests/textures/make_textures.py
+
+Uses the PyPI OpenImageIO (this process imports no bpy) and its ``maketx``.
+
+- ``checker.png``: 64 x 64 RGB, 8 x 8 cells. R is the checker (0.8 / 0.2), G rises
+  left to right, B rises top to bottom (row 0 = top, RenderMan's t = 0), and a black
+  letter "F" in the top-left cell block: no flip or rotation maps the image onto itself.
+- ``gradient.exr``: 32 x 32 float RGBA: R = s and G = t at each texel centre (t = 0 at
+  the top row), B = 0.25 + 0.5 s t, A = 0.75: smooth, so a filtered lookup (Cycles) and
+  a point lookup (the reference) agree closely; four channels for channel selection.
+- ``envlatl.exr``: 64 x 32 float RGB lat-long environment in OpenImageIO's lat-long
+  convention with y up (s = atan2(-x, z) / 2pi + 0.5, t = 0.5 - asin(y) / pi; the file
+  says ``oiio:updirection = y``): each texel holds 0.5 + 0.5 d, d the unit direction
+  of its centre, so a lookup in direction R returns about 0.5 + 0.5 R.
+- ``checker.tx``: ``checker.png`` as a tiled MIP map made by ``maketx``.
+"""
+
+from __future__ import annotations
+
+import math
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import OpenImageIO as oiio
+
+HERE = Path(__file__).parent
+
+# the letter F on a 5 x 7 grid, row 0 at the top
+_F = ["#####", "#....", "#....", "####.", "#....", "#....", "#...."]
+
+
+def checker(size: int = 64, cells: int = 8) -> np.ndarray:
+    j, i = np.mgrid[0:size, 0:size]  # j = row (0 = top), i = column
+    img = np.zeros((size, size, 3), np.float32)
+    img[..., 0] = np.where(((i * cells // size) + (j * cells // size)) % 2 == 0, 0.8, 0.2)
+    img[..., 1] = (i + 0.5) / size
+    img[..., 2] = (j + 0.5) / size
+    scale = 2  # each letter cell is 2 x 2 texels, from texel (4, 4)
+    for r, row in enumerate(_F):
+        for c, ch in enumerate(row):
+            if ch == "#":
+                img[4 + r * scale:4 + (r + 1) * scale, 4 + c * scale:4 + (c + 1) * scale] = 0
+    return img
+
+
+def gradient(size: int = 32) -> np.ndarray:
+    j, i = np.mgrid[0:size, 0:size]
+    s, t = (i + 0.5) / size, (j + 0.5) / size
+    return np.stack([s, t, 0.25 + 0.5 * s * t, np.full_like(s, 0.75)], -1).astype(np.float32)
+
+
+def envlatl(width: int = 64, height: int = 32) -> np.ndarray:
+    j, i = np.mgrid[0:height, 0:width]
+    s, t = (i + 0.5) / width, (j + 0.5) / height
+    phi = (s - 0.5) * 2 * math.pi  # s = atan2(-x, z) / 2pi + 0.5
+    lat = (0.5 - t) * math.pi  # t = 0.5 - asin(y) / pi
+    x, y, z = -np.sin(phi) * np.cos(lat), np.sin(lat), np.cos(phi) * np.cos(lat)
+    return (0.5 + 0.5 * np.stack([x, y, z], -1)).astype(np.float32)
+
+
+def write(path: Path, pixels: np.ndarray, fmt, attrs: dict[str, str] | None = None) -> None:
+    h, w, c = pixels.shape
+    spec = oiio.ImageSpec(w, h, c, fmt)
+    for k, v in (attrs or {}).items():
+        spec.attribute(k, v)
+    if fmt == oiio.HALF or fmt == oiio.FLOAT:
+        spec.attribute("compression", "zip")
+    out = oiio.ImageOutput.create(str(path))
+    if out is None or not out.open(str(path), spec):
+        raise OSError(f"cannot write {path}: {oiio.geterror()}")
+    out.write_image(np.ascontiguousarray(pixels))
+    out.close()
+
+
+def maketx(src: Path, dst: Path) -> None:
+    exe = shutil.which("maketx") or str(Path(sys.executable).parent / "maketx")
+    subprocess.run([exe, "--no-history", "--filter", "box", "-o", str(dst), str(src)], check=True)
+
+
+def main() -> None:
+    write(HERE / "checker.png", checker(), oiio.UINT8)
+    write(HERE / "gradient.exr", gradient(), oiio.FLOAT)
+    write(HERE / "envlatl.exr", envlatl(), oiio.FLOAT, {"oiio:updirection": "y"})
+    maketx(HERE / "checker.png", HERE / "checker.tx")
+    for p in sorted(HERE.glob("*.*")):
+        print(p.name, p.stat().st_size)
+
+
+if __name__ == "__main__":
+    main()
