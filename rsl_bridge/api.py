@@ -34,6 +34,7 @@ from .pipeline import (
 )
 from .rig import Rig
 from .source import SourceFile, SourceMap
+from .texfiles import resolve_textures
 
 __all__ = ["Options", "Translation", "check_file", "translate_file", "translate_text",
            "compile_osl", "load_rig"]
@@ -74,6 +75,9 @@ def translate_front(fe: FrontEnd, options: Options, lights=None,
     if not fe.ok or fe.checked is None:
         return tr
     rep = fe.reporter
+    if fe.program is not None:
+        resolve_textures(fe.program, fe.source.name if fe.source else None,
+                         options.texture_dirs, rep)
     shaders = lower_front(fe, rep)
     if rep.has_errors:
         return tr

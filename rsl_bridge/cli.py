@@ -2,7 +2,7 @@
 
 Contract (docs/design.md)::
 
-    rsl2osl [-I DIR]... [-D NAME[=VAL]]... [-o OUT|-] [--mode exact|physical]
+    rsl2osl [-I DIR]... [-T DIR]... [-D NAME[=VAL]]... [-o OUT|-] [--mode exact|physical]
             [--lights RIG.toml] [--check] [--compile] [--diagnostics text|json] FILE.sl
     exit 0 success (warnings allowed) | 1 errors in the input | 2 usage or I/O error
 
@@ -43,6 +43,8 @@ def _rsl2osl_parser() -> argparse.ArgumentParser:
     p.add_argument("file", metavar="FILE.sl", help="the RSL source file")
     p.add_argument("-I", dest="include", action="append", default=[], metavar="DIR",
                    help="add DIR to the #include search path")
+    p.add_argument("-T", dest="texture_dirs", action="append", default=[], metavar="DIR",
+                   help="look for relative texture names here too (after the .sl's folder)")
     p.add_argument("-D", dest="define", action="append", default=[], metavar="NAME[=VAL]",
                    help="define a preprocessor macro")
     p.add_argument("-o", dest="output", metavar="OUT|-",
@@ -101,7 +103,7 @@ def run_rsl2osl(argv: list[str]) -> int:
               file=sys.stderr)
         return EXIT_USAGE
     options = api.Options(include_dirs=[Path(d) for d in args.include], defines=defines,
-                          mode=args.mode)
+                          mode=args.mode, texture_dirs=[Path(d) for d in args.texture_dirs])
     if args.check:
         fe = api.check_file(args.file, options)
         emit_diagnostics(fe.diagnostics, fe.smap, args.diagnostics)

@@ -40,6 +40,8 @@ class Options:
     mode: str = DEFAULT_MODE  # kinds.MODES
     # parameter values that replace the RSL defaults (socket defaults in the OSL)
     params: Mapping[str, object] = field(default_factory=dict)
+    # folders a relative texture name is looked up in after the .sl file's (texfiles.py)
+    texture_dirs: Sequence[Path] = ()
 
 
 @dataclass

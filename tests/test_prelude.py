@@ -52,6 +52,7 @@ CALLERS: dict[str, str] = {
         point c = rsl_Dv(P, u, v); vector d = rsl_Dv(I, u, v);
         acc += a + b[0] + c[0] + d[0];""",
     "rsl_unshadowed": "acc += rsl_unshadowed(P, N, 0) + rsl_unshadowed(P, N, 2);",
+    "rsl_texture_check": 'acc += strlen(rsl_texture_check("no such file.tx"));',
     "rsl_faceforward": """
         vector a = rsl_faceforward(vector(0, 0, 1), I, Ng);
         normal b = rsl_faceforward(N, I, Ng);

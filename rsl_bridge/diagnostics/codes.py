@@ -115,6 +115,8 @@ _CODES: list[Code] = [
     Code("W4001", "{construct} cannot become a Cycles closure here; it falls back to exact "
          "mode", "{hint}"),
     Code("E4006", "recursive call to '{name}' cannot be inlined into OSL"),
+    Code("E4007", "texture '{name}' cannot be used: {reason}",
+         "tried: {tried}; texture search path: {search}"),
     # --- reference evaluator ---------------------------------------------------------------
     Code("E5002", "{construct} is not supported by the reference evaluator"),
     Code("W5001", "division by zero (the result is 0, as RenderMan renderers give)"),
@@ -126,6 +128,7 @@ _CODES: list[Code] = [
     Code("W5004", "unknown coordinate system: {space} (the identity is used)"),
     Code("W5005", "shadows of light '{light}' are not computed: the scene gives no geometry "
          "to trace against"),
+    Code("W5006", "texture '{name}' cannot be read: the fill colour magenta is used"),
 ]
 
 REGISTRY: dict[str, Code] = {}

@@ -29,6 +29,7 @@ from typing import Any, Literal
 
 from ..sema import builtins as B
 from . import calls as C
+from . import texcalls as T
 
 How = Literal["native", "helper", "emit", "lowered", "unsupported"]
 Emitter = Callable[[Any, Any], tuple[str, int]]
@@ -75,7 +76,6 @@ def unsupported(reason: str) -> Impl:
 _MESSAGE = "message passing between shaders is not available in Cycles"
 _COSHADER = "co-shaders are not translated yet"
 _RESIZE = "OSL arrays have a fixed length"
-_TEXTURE = "texture, environment and shadow maps are not translated yet"
 _QUERY = "not available in Cycles' OSL"
 
 OSL: dict[str, Impl] = {
@@ -125,7 +125,8 @@ OSL: dict[str, Impl] = {
     "trace": unsupported("RSL trace() returns the colour seen along a ray; Cycles' OSL can "
                          "only test hits (use the physical mode for reflections)"),
     # 15.7 textures
-    "texture": unsupported(_TEXTURE), "environment": unsupported(_TEXTURE),
+    "texture": emit(T.texture, "rsl_texture_check"),
+    "environment": emit(T.environment, "rsl_texture_check"),
     "shadow": unsupported("shadow maps do not exist in Cycles; set `shadows = true` on the "
                           "rig light"),
     "bump": unsupported("bump() is obsolete (RISpec 3.1); use calculatenormal()"),

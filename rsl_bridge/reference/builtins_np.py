@@ -15,7 +15,7 @@ Contract
   the table (docs/design.md, "Adding a built-in").
 - :func:`unsupported` tells, before anything runs, why a call cannot be evaluated (the
   machine reports E5002 then): derivatives (``Du``, ``Dv``, ``Deriv``, ``area``,
-  ``calculatenormal``, two-value ``filterstep``), texture and shadow maps, ``trace``,
+  ``calculatenormal``, two-value ``filterstep``), ``bump``, shadow maps, ``trace``,
   message passing, attribute queries, resizable arrays and co-shaders.
 - Semantics are those of ``mathlib`` (its ``SEMANTICS`` table) and of the OSL prelude
   (``osl_templates/rsl_prelude.osl.h``), which agree: safe division (0), clamped
@@ -40,6 +40,7 @@ import numpy as np
 from ..sema import builtins as B
 from . import mathlib as ml
 from . import noise as nz
+from . import textures
 from .spaces import UnknownSpace
 from .values import fl, to_triple
 
@@ -642,8 +643,9 @@ def _arraylength(m, e, a):
 
 not_here("derivatives are not evaluated yet", "Du", "Dv", "Deriv", "area", "calculatenormal")
 not_here("ray-traced colour lookups", "trace")
-not_here("texture maps", "texture", "bump", "textureinfo")
-not_here("environment maps", "environment")
+not_here("texture maps", "bump", "textureinfo")
+kernel("texture")(textures.texture)
+kernel("environment")(textures.environment)
 not_here("shadow maps (use the rig's shadows)", "shadow")
 not_here("attribute queries", "attribute")
 not_here("option queries", "option")

@@ -93,7 +93,12 @@ def run(args: argparse.Namespace) -> int:
         emit_diagnostics(rep.items, None, "text")
         return EXIT_USAGE
     fe = front_end(src, options, rep)
-    shaders = lower_front(fe, rep) if fe.ok and fe.checked is not None else []
+    if fe.ok and fe.program is not None:
+        from ..texfiles import resolve_textures
+
+        resolve_textures(fe.program, src.name, (), rep)
+    shaders = lower_front(fe, rep) if fe.ok and fe.checked is not None and \
+        not rep.has_errors else []
     if not rep.has_errors and not shaders:
         rep.report("E0004")
     if rep.has_errors:

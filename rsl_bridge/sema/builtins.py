@@ -443,15 +443,16 @@ _l(
 _t = _in("15.7")
 _tex = {"varying": "varying", "needs_derivs": True, "channel": True}
 _ST4 = "float s1, t1, s2, t2, s3, t3, s4, t4"
-for _coords, _d in (
-    ("", "at the implicit (s, t)"),
-    ("float s, t; ", "at (s, t)"),
-    (_ST4 + "; ", "filtered over a quadrilateral"),
+for _coords, _d, _reads in (
+    ("", "at the implicit (s, t)", frozenset({"s", "t"})),
+    ("float s, t; ", "at (s, t)", frozenset()),
+    (_ST4 + "; ", "filtered over a quadrilateral", frozenset()),
 ):
     _t(
         f"{{T}} texture(string name; {_coords}...pairs)",
         f"{{T}} texture lookup {_d}",
         types=("float", "color"),
+        reads=_reads,
         **_tex,
     )
 _t(

@@ -1,0 +1,103 @@
+"""OSL code for RSL's texture-map built-ins (RISpec 3.2 section 15.7): ``texture`` and
+``environment`` (emitters of ``osl/builtins.py``, signature ``fn(w, e) -> (text, prec)``
+as in ``osl/calls.py``).
+
+Mapping (docs/design.md, "Textures")
+- Coordinates: RenderMan's t runs DOWN the image (t = 0 is the top row), and so does
+  Cycles' OSL ``texture()`` (OpenImageIO's convention; measured with an asymmetric
+  image, ``tests/test_textures_render.py``): (s, t) pass through unchanged, and OSL
+  filters by their derivatives.
+- The implicit form reads the globals s, t; the explicit form the given (s, t); the
+  4-point form ``(s1,t1 .. s4,t4)`` (corners in RenderMan's micropolygon order: 1 = (u, v),
+  2 = (u+du, v), 3 = (u, v+dv), 4 = (u+du, v+dv)) becomes OSL's explicit-derivative form:
+  the centre (the corners' mean), ds/dx = ((s2 - s1) + (s4 - s3)) / 2, ds/dy =
+  ((s3 - s1) + (s4 - s2)) / 2, likewise t.
+- Options: ``blur``, ``sblur``, ``tblur``, ``width``, ``swidth``, ``twidth`` and ``fill``
+  are OSL's options of the same name and meaning. ``filter`` and ``samples`` have no OSL
+  counterpart (OpenImageIO filters with its own elliptical filter): they are dropped, so
+  the result is approximated by OpenImageIO's filter. A channel ``"map"[k]`` is OSL's
+  ``"firstchannel", k``.
+- A name that is not a constant was not checked at translation time (``texfiles.py``):
+  the call goes through ``rsl_texture_check``, which warns at render time when the file
+  does not exist, and the lookup's ``missingcolor`` is magenta (1, 0, 1), never black.
+- ``environment(name, R)``: OSL's ``environment()`` with R in RSL's current space (world
+  in Cycles); OpenImageIO's lat-long convention (y up unless the file says otherwise).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from ..ir import nodes as N
+
+Out = tuple[str, int]
+MISSING = "color(1, 0, 1)"
+SAME_OPTIONS = ("blur", "sblur", "tblur", "width", "swidth", "twidth", "fill")
+DROPPED_OPTIONS = ("filter", "samples")
+
+
+def _name(w: Any, e: N.Call) -> tuple[str, bool]:
+    """The file-name argument and whether it is a constant."""
+    arg = e.args[0]
+    if isinstance(arg, N.Const):
+        return w.expr(arg), True
+    w.use("rsl_texture_check")
+    return f"rsl_texture_check({w.expr(arg)})", False
+
+
+def _options(w: Any, e: N.Call, rest: list[N.Expr], constant: bool) -> list[str]:
+    """The OSL option pairs for RSL's trailing ``"name", value`` pairs."""
+    out: list[str] = []
+    for i in range(0, len(rest) - 1, 2):
+        key, value = rest[i], rest[i + 1]
+        if not isinstance(key, N.Const):
+            w.reject(f"{e.name}() with an option name that is not a constant",
+                     "write the option name as a string literal")
+            continue
+        if key.value in SAME_OPTIONS:
+            out += [w.literal(key.value, key.ty), f"(float)({w.expr(value)})"]
+        elif key.value not in DROPPED_OPTIONS:
+            w.reject(f"{e.name}() option '{key.value}'",
+                     f"options are {', '.join(SAME_OPTIONS + DROPPED_OPTIONS)}")
+    if e.channel is not None:
+        out += ['"firstchannel"', f"(int)({w.expr(e.channel)})"]
+    if not constant:
+        out += ['"missingcolor"', MISSING, '"missingalpha"', "1.0"]
+    return out
+
+
+def _result_cast(e: N.Call) -> str:
+    return "(color)" if e.ty.base == "color" else "(float)"
+
+
+def texture(w: Any, e: N.Call) -> Out:
+    name, constant = _name(w, e)
+    n = len(e.sig.params)
+    coords = e.args[1:n]
+    if n == 1:
+        args = [w.glob("s"), w.glob("t")]
+    elif n == 3:
+        args = [w.expr(coords[0]), w.expr(coords[1])]
+    else:
+        s = [w.expr(c, 6) for c in coords[0::2]]
+        t = [w.expr(c, 6) for c in coords[1::2]]
+        args = [f"({' + '.join(s)}) / 4", f"({' + '.join(t)}) / 4",
+                f"(({s[1]} - {s[0]}) + ({s[3]} - {s[2]})) / 2",
+                f"(({t[1]} - {t[0]}) + ({t[3]} - {t[2]})) / 2",
+                f"(({s[2]} - {s[0]}) + ({s[3]} - {s[1]})) / 2",
+                f"(({t[2]} - {t[0]}) + ({t[3]} - {t[1]})) / 2"]
+    opts = _options(w, e, e.args[n:], constant)
+    return f"{_result_cast(e)}texture({', '.join([name, *args, *opts])})", 8
+
+
+def environment(w: Any, e: N.Call) -> Out:
+    name, constant = _name(w, e)
+    n = len(e.sig.params)
+    if n == 2:
+        args = [w.expr(e.args[1])]
+    else:  # four directions: their mean, and the spread as the derivatives
+        r = [w.expr(a, 6) for a in e.args[1:5]]
+        args = [f"({' + '.join(r)}) / 4", f"(({r[1]} - {r[0]}) + ({r[3]} - {r[2]})) / 2",
+                f"(({r[2]} - {r[0]}) + ({r[3]} - {r[1]})) / 2"]
+    opts = _options(w, e, e.args[n:], constant)
+    return f"{_result_cast(e)}environment({', '.join([name, *args, *opts])})", 8

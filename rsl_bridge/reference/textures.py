@@ -1,0 +1,140 @@
+"""Texture-map lookups of the reference evaluator: ``texture()`` and ``environment()``
+read the same files as Cycles with OpenImageIO's own TextureSystem (the PyPI wheel's
+Python binding offers ``texture`` and ``environment`` lookups), one call per lane.
+
+Contract
+- The kernels (registered in ``builtins_np.py``) take the call's evaluated arguments as
+  every kernel does. Coordinates and options as ``osl/texcalls.py`` maps them for Cycles:
+  (s, t) with t = 0 at the image's top row; ``blur``/``sblur``/``tblur``/``width``/
+  ``swidth``/``twidth``/``fill`` set the TextureOpt fields of those names; a channel
+  ``"map"[k]`` is ``firstchannel``; ``filter`` and ``samples`` are ignored (as in the
+  OSL back end).
+- The reference has no derivatives of arbitrary expressions yet: the 1-point and
+  implicit forms are POINT lookups (zero filter width; ``blur`` still widens them), the
+  4-point form filters over the footprint its corners give (the same centre and
+  derivatives as the OSL back end). Cycles filters by the pixel footprint, so the two
+  agree where the texture is smooth at the footprint's scale (tests measure the bound).
+- A file that cannot be read: warning W5006 (once per name) and the fill colour magenta
+  (1, 0, 1), as the OSL back end's ``missingcolor`` for names that are not constants.
+- Never imported into a process that imports bpy (the PyPI OpenImageIO must not meet
+  bpy's bundled one): :func:`system` refuses, with E5002 from the caller.
+"""
+
+from __future__ import annotations
+
+import sys
+from typing import Any
+
+import numpy as np
+
+MISSING = (1.0, 0.0, 1.0)
+SAME_OPTIONS = {"blur": ("sblur", "tblur"), "sblur": ("sblur",), "tblur": ("tblur",),
+                "width": ("swidth", "twidth"), "swidth": ("swidth",),
+                "twidth": ("twidth",), "fill": ("fill",)}
+_SYSTEM: list[Any] = []
+
+
+class TextureUnavailable(RuntimeError):
+    """OpenImageIO cannot be used in this process."""
+
+
+def system() -> tuple[Any, Any]:
+    """(the OpenImageIO module, one shared TextureSystem)."""
+    if "bpy" in sys.modules:
+        raise TextureUnavailable("the PyPI OpenImageIO cannot be loaded beside bpy")
+    try:
+        import OpenImageIO as oiio
+    except ImportError as exc:  # pragma: no cover - the [images] extra is missing
+        raise TextureUnavailable(f"OpenImageIO is not installed ({exc})") from None
+    if not _SYSTEM:
+        _SYSTEM.append(oiio.TextureSystem(False))
+    return oiio, _SYSTEM[0]
+
+
+def _lanes(m: Any, v: Any) -> np.ndarray:
+    return np.broadcast_to(np.asarray(v, np.float64), (m.n,))
+
+
+def _options(m: Any, oiio: Any, pairs: list, channel: Any) -> Any:
+    opt = oiio.TextureOpt()
+    for i in range(0, len(pairs) - 1, 2):
+        for field in SAME_OPTIONS.get(pairs[i], ()):
+            setattr(opt, field, float(np.max(pairs[i + 1])))  # uniform in practice
+    if channel is not None:
+        opt.firstchannel = int(np.max(channel))
+    return opt
+
+
+def _readable(m: Any, ts: Any, name: str) -> bool:
+    if ts.imagespec(name) is not None:
+        return True
+    ts.geterror()
+    m.warn("W5006", name=name)
+    return False
+
+
+def _fill(m: Any, nch: int) -> np.ndarray:
+    return np.broadcast_to(np.asarray(MISSING[:nch] if nch == 3 else MISSING[:1]),
+                           (m.n, nch)).copy()
+
+
+def _active(m: Any) -> np.ndarray:
+    return np.arange(m.n) if m.mask is None else np.flatnonzero(m.mask)
+
+
+def _result(e: Any, out: np.ndarray) -> np.ndarray:
+    return out if e.ty.base == "color" else out[:, 0]
+
+
+def texture(m: Any, e: Any, a: list) -> Any:
+    """RSL texture() in its three forms (see the module doc)."""
+    oiio, ts = system()
+    name, nch = a[0], 3 if e.ty.base == "color" else 1
+    if not _readable(m, ts, name):
+        return _result(e, _fill(m, nch))
+    n = len(e.sig.params)
+    if n == 1:
+        coords = [m.global_value("s"), m.global_value("t")]
+    else:
+        coords = a[1:n]
+    c = [_lanes(m, v) for v in coords]
+    zero = np.zeros(m.n)
+    if n <= 3:
+        s, t = c
+        d = (zero, zero, zero, zero)
+    else:
+        s, t = sum(c[0::2]) / 4, sum(c[1::2]) / 4
+        d = (((c[2] - c[0]) + (c[6] - c[4])) / 2, ((c[3] - c[1]) + (c[7] - c[5])) / 2,
+             ((c[4] - c[0]) + (c[6] - c[2])) / 2, ((c[5] - c[1]) + (c[7] - c[3])) / 2)
+    channel = m.eval(e.channel) if e.channel is not None else None
+    opt = _options(m, oiio, a[n:], channel)
+    out = np.zeros((m.n, nch))
+    for i in _active(m):
+        out[i] = ts.texture(name, opt, float(s[i]), float(t[i]), float(d[0][i]),
+                            float(d[1][i]), float(d[2][i]), float(d[3][i]), nch)
+    return _result(e, out)
+
+
+def environment(m: Any, e: Any, a: list) -> Any:
+    """RSL environment(name, R) and the 4-direction form (their mean, with the spread
+    as the derivatives, as the OSL back end)."""
+    oiio, ts = system()
+    name, nch = a[0], 3 if e.ty.base == "color" else 1
+    if not _readable(m, ts, name):
+        return _result(e, _fill(m, nch))
+    n = len(e.sig.params)
+    dirs = [np.broadcast_to(np.asarray(v, np.float64), (m.n, 3)) for v in a[1:n]]
+    zero = np.zeros((m.n, 3))
+    if n == 2:
+        r, dx, dy = dirs[0], zero, zero
+    else:
+        r = sum(dirs) / 4
+        dx = ((dirs[1] - dirs[0]) + (dirs[3] - dirs[2])) / 2
+        dy = ((dirs[2] - dirs[0]) + (dirs[3] - dirs[1])) / 2
+    channel = m.eval(e.channel) if e.channel is not None else None
+    opt = _options(m, oiio, a[n:], channel)
+    out = np.zeros((m.n, nch))
+    for i in _active(m):
+        out[i] = ts.environment(name, opt, tuple(map(float, r[i])), tuple(map(float, dx[i])),
+                                tuple(map(float, dy[i])), nch)
+    return _result(e, out)

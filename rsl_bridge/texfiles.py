@@ -1,0 +1,182 @@
+"""Texture files named by a shader: found, checked and made absolute at translation time.
+
+Contract
+- :func:`resolve_textures` walks a checked program (the AST, before lowering) for the
+  texture-map built-ins (``texture``, ``environment``, ``shadow``, ``bump``) whose file
+  name is a string literal (``"map.tx"`` or ``"map.tx"[1]``). Each name is looked up
+  (:func:`find`): an absolute path as it is; a relative one in the folder of the .sl file,
+  then in each texture search folder (``rsl2osl -T DIR``, ``Options.texture_dirs``), then
+  in the folders of the ``RSL_TEXTURE_PATH`` environment variable. The literal is then
+  replaced by the absolute path, so both back ends read the same file. A name that is
+  not found, a folder, an empty file, a file that is not an image (by its first bytes)
+  or a constant channel past the image's channels is error E4007 at the literal, with
+  the paths tried and the search path. Names that are not constants are left alone: the
+  OSL back end checks them at render time (docs/design.md, "Textures").
+- :func:`image_header` reads the channel count of PNG, JPEG, TIFF (``.tif``, ``.tx``,
+  ``.tex``) and OpenEXR files from their headers; other formats OpenImageIO reads
+  (``.hdr``) are accepted by their signature with the channel count unknown. It imports
+  neither bpy nor OpenImageIO (the translation path must not).
+- ``shadow()`` names a shadow map that Cycles has no use for (the OSL back end traces a
+  ray instead); its name is not looked up.
+"""
+
+from __future__ import annotations
+
+import os
+import struct
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+from .diagnostics import Reporter
+from .syntax import ast as A
+
+TEXTURE_CALLS = ("texture", "environment", "bump")
+ENV_VAR = "RSL_TEXTURE_PATH"
+
+
+class TextureFileError(Exception):
+    """A texture file that cannot be used (the message says why)."""
+
+
+@dataclass(frozen=True)
+class Header:
+    format: str
+    channels: int | None  # None: the format's header was not read
+
+
+def search_path(base: Path | None, dirs: Sequence[Path]) -> list[Path]:
+    """The folders a relative texture name is looked up in, in order."""
+    env = [Path(p) for p in os.environ.get(ENV_VAR, "").split(os.pathsep) if p]
+    return ([base] if base is not None else []) + list(dirs) + env
+
+
+def find(name: str, folders: Sequence[Path]) -> tuple[Path | None, list[Path]]:
+    """The file ``name`` refers to (None when none exists) and the paths tried."""
+    p = Path(name).expanduser()
+    tried = [p] if p.is_absolute() else [d / p for d in folders]
+    for cand in tried:
+        if cand.exists():
+            return cand.resolve(), tried
+    return None, tried
+
+
+def image_header(path: Path) -> Header:
+    """The format and channel count of an image file; TextureFileError when it is not
+    one (a folder, an empty file, unknown first bytes, an unreadable file)."""
+    if path.is_dir():
+        raise TextureFileError("it is a folder, not an image file")
+    try:
+        with open(path, "rb") as f:
+            head = f.read(1 << 16)
+    except OSError as exc:
+        raise TextureFileError(f"cannot read it: {exc.strerror or exc}") from None
+    if not head:
+        raise TextureFileError("the file is empty (0 bytes)")
+    for magic, reader in _READERS:
+        if head.startswith(magic):
+            return reader(head)
+    raise TextureFileError("it is not an image file OpenImageIO reads (unknown first bytes)")
+
+
+def _png(head: bytes) -> Header:
+    if len(head) < 26:
+        raise TextureFileError("truncated PNG header")
+    channels = {0: 1, 2: 3, 3: 3, 4: 2, 6: 4}.get(head[25])
+    return Header("png", channels)
+
+
+def _jpeg(head: bytes) -> Header:
+    i = 2
+    while i + 9 < len(head):
+        if head[i] != 0xFF:
+            break
+        marker, size = head[i + 1], struct.unpack(">H", head[i + 2:i + 4])[0]
+        if 0xC0 <= marker <= 0xCF and marker not in (0xC4, 0xC8, 0xCC):
+            return Header("jpeg", head[i + 9])
+        i += 2 + size
+    return Header("jpeg", None)
+
+
+def _tiff(head: bytes) -> Header:
+    end = "<" if head[:2] == b"II" else ">"
+    try:
+        (ifd,) = struct.unpack(end + "I", head[4:8])
+        (count,) = struct.unpack(end + "H", head[ifd:ifd + 2])
+        for k in range(count):
+            tag, typ, _, value = struct.unpack(end + "HHI4s", head[ifd + 2 + 12 * k:
+                                                                    ifd + 14 + 12 * k])
+            if tag == 277:  # SamplesPerPixel
+                return Header("tiff", struct.unpack(end + "H", value[:2])[0])
+    except struct.error:
+        raise TextureFileError("truncated TIFF header") from None
+    return Header("tiff", 1)  # the TIFF default
+
+
+def _exr(head: bytes) -> Header:
+    at = head.find(b"channels\0chlist\0")
+    if at < 0:
+        return Header("exr", None)
+    i = at + len(b"channels\0chlist\0") + 4
+    n = 0
+    while i < len(head) and head[i] != 0:
+        i = head.index(b"\0", i) + 1 + 16  # name, then type, pLinear, reserved, sampling
+        n += 1
+    return Header("exr", n)
+
+
+_READERS = (
+    (b"\x89PNG\r\n\x1a\n", _png),
+    (b"\xff\xd8\xff", _jpeg),
+    (b"II*\0", _tiff),
+    (b"MM\0*", _tiff),
+    (b"v/1\x01", _exr),
+    (b"#?RADIANCE", lambda h: Header("hdr", 3)),
+    (b"#?RGBE", lambda h: Header("hdr", 3)),
+)
+
+
+def resolve_textures(program: A.Program, source_name: str | None,
+                     texture_dirs: Sequence[Path], reporter: Reporter) -> None:
+    """Find the constant texture names of ``program``; see the module doc."""
+    base = Path(source_name).resolve().parent if source_name and source_name != "<string>" \
+        else Path.cwd()
+    folders = search_path(base, [Path(d) for d in texture_dirs])
+    for node in A.walk(program):
+        if not isinstance(node, A.Call) or node.name not in TEXTURE_CALLS or not node.args:
+            continue
+        arg, channel = node.args[0], None
+        if isinstance(arg, A.Index):
+            arg, channel = arg.base, arg.index
+        if isinstance(arg, A.StringLit):
+            _resolve(arg, channel, folders, reporter)
+
+
+def _resolve(lit: A.StringLit, channel: A.Expr | None, folders: list[Path],
+             reporter: Reporter) -> None:
+    path, tried = find(lit.value, folders)
+    search = os.pathsep.join(str(f) for f in folders) or "(none)"
+    where = ", ".join(str(t) for t in tried) or lit.value
+    if path is None:
+        reporter.report("E4007", lit.span, name=lit.value, reason="no such file",
+                        tried=where, search=search)
+        return
+    try:
+        header = image_header(path)
+    except TextureFileError as exc:
+        reporter.report("E4007", lit.span, name=lit.value, reason=str(exc), tried=str(path),
+                        search=search)
+        return
+    k = _constant(channel)
+    if k is not None and header.channels is not None and k >= header.channels:
+        reporter.report("E4007", lit.span, name=lit.value,
+                        reason=f"channel {k} is past its {header.channels} channel(s)",
+                        tried=str(path), search=search)
+        return
+    lit.value = str(path)
+
+
+def _constant(e: A.Expr | None) -> int | None:
+    if isinstance(e, A.FloatLit):
+        return int(e.value)
+    return None

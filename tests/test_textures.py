@@ -1,0 +1,180 @@
+"""Texture files at translation time (rsl_bridge/texfiles.py) and the OSL the texture-map
+built-ins become (rsl_bridge/osl/texcalls.py): how a constant name is found (the .sl's
+folder, ``-T``, ``RSL_TEXTURE_PATH``, absolute), every bad file as E4007 with the path
+tried and the search path (never a crash, never an output file), the header reader on
+the committed test textures, and the option/channel/coordinate mapping in the OSL text.
+Renders are in tests/test_textures_render.py."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import pytest
+
+from rsl_bridge.api import Options, translate_file, translate_text
+from rsl_bridge.cli import rsl2osl_main
+from rsl_bridge.texfiles import TextureFileError, image_header
+
+TEX = Path(__file__).parent / "textures"
+
+
+def _shader(tmp: Path, call: str, name: str = "t.sl") -> Path:
+    path = tmp / name
+    path.write_text(f"surface t()\n{{\n    Ci = {call};\n    Oi = 1;\n}}\n")
+    return path
+
+
+def _copy(tmp: Path, *names: str) -> None:
+    for n in names:
+        shutil.copy(TEX / n, tmp / n)
+
+
+@pytest.mark.parametrize(("name", "fmt", "channels"), [
+    ("checker.png", "png", 3), ("checker.tx", "tiff", 3), ("gradient.exr", "exr", 4),
+    ("envlatl.exr", "exr", 3)])
+def test_headers_of_the_test_textures(name: str, fmt: str, channels: int) -> None:
+    h = image_header(TEX / name)
+    assert (h.format, h.channels) == (fmt, channels)
+
+
+def test_a_name_next_to_the_shader_becomes_its_absolute_path(tmp_path: Path) -> None:
+    _copy(tmp_path, "checker.tx")
+    tr = translate_file(_shader(tmp_path, 'color texture("checker.tx")'))
+    assert tr.ok, [str(d) for d in tr.diagnostics]
+    assert f'texture("{(tmp_path / "checker.tx").resolve()}", g.s, g.t)' in tr.osl
+
+
+def test_search_path_option_environment_and_absolute(tmp_path: Path, monkeypatch) -> None:
+    maps = tmp_path / "maps"
+    maps.mkdir()
+    _copy(maps, "gradient.exr")
+    src = _shader(tmp_path, 'color texture("gradient.exr", s, t)')
+    assert not translate_file(src).ok  # not next to the shader
+    tr = translate_file(src, Options(texture_dirs=[maps]))
+    assert tr.ok and str((maps / "gradient.exr").resolve()) in tr.osl
+    monkeypatch.setenv("RSL_TEXTURE_PATH", str(maps))
+    assert translate_file(src).ok
+    monkeypatch.delenv("RSL_TEXTURE_PATH")
+    absolute = _shader(tmp_path, f'color texture("{maps / "gradient.exr"}", s, t)', "a.sl")
+    assert translate_file(absolute).ok
+
+
+def _e4007(tmp_path: Path, capsys, call: str, *extra: str) -> str:
+    src = _shader(tmp_path, call)
+    out = tmp_path / "out.osl"
+    code = rsl2osl_main([str(src), "-o", str(out), *extra])
+    err = capsys.readouterr().err
+    assert code == 1, err
+    assert not out.exists(), "no partial output"
+    assert "error[E4007]" in err and "Traceback" not in err
+    assert "t.sl:3:" in err and "^" in err  # file:line:col and a caret at the name
+    assert "tried:" in err and "texture search path:" in err
+    return err
+
+
+def test_missing_file_names_the_paths_tried(tmp_path: Path, capsys) -> None:
+    err = _e4007(tmp_path, capsys, 'color texture("nope.tx")', "-T", str(tmp_path / "maps"))
+    assert "no such file" in err
+    assert str(tmp_path / "nope.tx") in err and str(tmp_path / "maps" / "nope.tx") in err
+
+
+def test_a_folder_is_not_a_texture(tmp_path: Path, capsys) -> None:
+    (tmp_path / "dir.tx").mkdir()
+    assert "it is a folder" in _e4007(tmp_path, capsys, 'color texture("dir.tx")')
+
+
+def test_an_empty_tx(tmp_path: Path, capsys) -> None:
+    (tmp_path / "empty.tx").write_bytes(b"")
+    assert "empty (0 bytes)" in _e4007(tmp_path, capsys, 'float texture("empty.tx", s, t)')
+
+
+def test_a_file_that_is_not_an_image(tmp_path: Path, capsys) -> None:
+    (tmp_path / "notes.tx").write_text("this is text, not a TIFF\n")
+    assert "not an image file" in _e4007(tmp_path, capsys, 'color environment("notes.tx", I)')
+
+
+def test_a_channel_past_the_images_channels(tmp_path: Path, capsys) -> None:
+    _copy(tmp_path, "gradient.exr")
+    assert translate_file(_shader(tmp_path, 'float texture("gradient.exr"[3], s, t)')).ok
+    err = _e4007(tmp_path, capsys, 'float texture("gradient.exr"[4], s, t)')
+    assert "channel 4 is past its 4 channel(s)" in err
+
+
+def test_truncated_headers_are_errors_not_crashes(tmp_path: Path) -> None:
+    (tmp_path / "a.png").write_bytes(b"\x89PNG\r\n\x1a\n\0\0")
+    (tmp_path / "b.tif").write_bytes(b"II*\0\xff\xff\0\0")
+    for name in ("a.png", "b.tif"):
+        with pytest.raises(TextureFileError, match="truncated"):
+            image_header(tmp_path / name)
+
+
+def test_options_channel_and_four_point_form(tmp_path: Path) -> None:
+    _copy(tmp_path, "checker.tx")
+    call = ('color texture("checker.tx"[1], s, t, "blur", 0.01, "swidth", 2, "twidth", 3, '
+            '"filter", "gaussian", "samples", 16, "fill", 0.5)')
+    tr = translate_file(_shader(tmp_path, call))
+    assert tr.ok
+    line = next(ln for ln in tr.osl.splitlines() if "texture(" in ln)
+    for part in ('"blur", (float)(0.01)', '"swidth", (float)(2.0)', '"twidth", (float)(3.0)',
+                 '"fill", (float)(0.5)', '"firstchannel", (int)(1.0)'):
+        assert part in line, line
+    assert "gaussian" not in line and "samples" not in line  # approximated by OIIO's filter
+    four = translate_file(_shader(tmp_path, 'float texture("checker.tx", 0, 0, 1, 0, 0, 1, 1, 1)',
+                                  "f.sl"))
+    assert four.ok
+    # centre (0.5, 0.5), ds/dx = 1, dt/dx = 0, ds/dy = 0, dt/dy = 1
+    assert "(0.0 + 1.0 + 0.0 + 1.0) / 4, (0.0 + 0.0 + 1.0 + 1.0) / 4" in four.osl
+
+
+def test_unknown_option_is_an_error(tmp_path: Path) -> None:
+    _copy(tmp_path, "checker.tx")
+    tr = translate_file(_shader(tmp_path, 'color texture("checker.tx", "sharpness", 2)'))
+    assert not tr.ok and any("sharpness" in str(d) for d in tr.diagnostics)
+
+
+def test_a_name_that_is_not_constant_is_checked_at_render_time() -> None:
+    tr = translate_text('surface t(string map = "x.tx") { Ci = color texture(map); }', "t.sl")
+    assert tr.ok
+    assert "rsl_texture_check(map)" in tr.osl and '"missingcolor", color(1, 0, 1)' in tr.osl
+
+
+def _reference(tr, size: int = 8):
+    from rsl_bridge.diagnostics import Reporter
+    from rsl_bridge.reference.images import evaluate_image, scene_info
+    from rsl_bridge.scenes import get_scene, shade_scene
+
+    sc = get_scene("plane")
+    rep = Reporter()
+    images = evaluate_image(tr.shader, [], shade_scene(sc, size, size),
+                            scene=scene_info(sc, size, size), reporter=rep)
+    return images, rep
+
+
+def test_reference_fills_a_missing_texture_with_magenta_and_warns() -> None:
+    tr = translate_text('surface t(string map = "no such file.tx") '
+                        '{ Ci = color texture(map); Oi = 1; }', "t.sl")
+    images, rep = _reference(tr)
+    hit = images["hit"]
+    assert hit.sum() > 4
+    assert (images["Ci"][hit] == [1.0, 0.0, 1.0]).all()
+    assert [d.code for d in rep.items] == ["W5006"]  # once, not once per point
+
+
+def test_reference_point_lookups_of_the_gradient() -> None:
+    """R = s and G = t at each texel centre: a point lookup at (s, t) returns them."""
+    name = TEX / "gradient.exr"
+    tr = translate_text(f'surface t() {{ float ss = 0.2 + 0.6 * s, tt = 0.2 + 0.6 * t;\n'
+                        f'Ci = color texture("{name}", ss, tt) + '
+                        f'color(0, 0, float texture("{name}"[3], ss, tt)); Oi = 1; }}', "t.sl")
+    images, _ = _reference(tr, 16)
+    hit = images["hit"]
+    got = images["Ci"][hit]
+    import numpy as np
+
+    from rsl_bridge.scenes import get_scene, shade_scene
+
+    pts = shade_scene(get_scene("plane"), 16, 16)
+    s, t = 0.2 + 0.6 * pts["s"][hit], 0.2 + 0.6 * pts["t"][hit]
+    assert np.allclose(got[:, 0], s, atol=1e-6) and np.allclose(got[:, 1], t, atol=1e-6)
+    assert np.allclose(got[:, 2], 0.25 + 0.5 * s * t + 0.75, atol=2e-3)  # bilinear of s t
