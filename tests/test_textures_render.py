@@ -1,0 +1,86 @@
+"""Texture maps rendered by Cycles against the reference evaluator (exact mode, 1 spp, the
+plane scene; the test textures of tests/textures).
+
+Cycles filters each lookup over the pixel's footprint (OSL takes the derivatives of s and
+t); the reference makes point lookups (it has no derivatives of arbitrary expressions
+yet). Where the texture is magnified (a footprint under one texel) OpenImageIO's
+bilinear lookup at MIP level 0 is what both sides compute, so the shaders here magnify:
+the checker at 128 px shows 32 texels over 72 pixels. Measured max |Cycles - reference|
+on this machine: checker 2.4e-6 (128 px), gradient 3.0e-6 (64 px, smooth, so the filter
+changes little), environment 3.8e-3 at 64 px (Cycles filters over about 1.3 texels of
+the 64 x 32 map there) and 6e-7 at 128 px; all within OSL's tolerance.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from rsl_bridge.compare import compare
+from rsl_bridge.scenes import get_scene, shade_scene
+
+pytestmark = pytest.mark.bpy
+SHADERS = Path(__file__).parent / "shaders"
+
+
+def _st(size: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    pts = shade_scene(get_scene("plane"), size, size)
+    hit = pts["hit"] if "hit" in pts else np.isfinite(pts["s"]) & (pts["N"] != 0).any(-1)
+    return pts["s"], pts["t"], hit
+
+
+def test_texture_orientation_and_channel_selection(tmp_path: Path) -> None:
+    """The checker's G rises with s and B with t DOWN the image (RenderMan's t): in
+    Cycles' picture G = s and B = t wherever the lookup is off the letter, so the image
+    is neither flipped nor rotated; B comes from the float lookup of channel 2."""
+    cmp = compare(SHADERS / "tex_checker.sl", "plane", "exact", 1, 128, out_dir=tmp_path)
+    r = cmp.report
+    assert r["hit_pixels"] > 5000 and r["passes"], r
+    assert r["max_abs_error"] < 1e-4, r  # measured 2.4e-6
+    s, t, _ = _st(128)
+    hit = cmp.reference.max(axis=-1) > 0
+    ss, tt = 0.25 + 0.5 * s[hit], 0.25 + 0.5 * t[hit]
+    g, b = cmp.cycles[hit][:, 1], cmp.cycles[hit][:, 2]
+    on_ramp = (np.abs(g - ss) < 0.01) & (np.abs(b - tt) < 0.01)
+    assert on_ramp.mean() > 0.95, on_ramp.mean()
+    # the checker in R: both values, in cells 8 texels wide
+    assert np.isclose(cmp.cycles[hit][:, 0], 0.8, atol=0.01).mean() > 0.2
+    assert np.isclose(cmp.cycles[hit][:, 0], 0.2, atol=0.01).mean() > 0.2
+
+
+def test_implicit_st_and_the_alpha_channel(tmp_path: Path) -> None:
+    cmp = compare(SHADERS / "tex_gradient.sl", "plane", "exact", 1, 64, out_dir=tmp_path)
+    r = cmp.report
+    assert r["passes"], r
+    assert np.ptp(cmp.reference) > 0.5
+
+
+def test_environment_direction_convention(tmp_path: Path) -> None:
+    """The lat-long map holds 0.5 + 0.5 d for direction d in OpenImageIO's convention
+    (y toward the top row): environment(R) in Cycles returns 0.5 + 0.5 R with R in
+    RSL's current space (Blender's world), the same as the reference."""
+    cmp = compare(SHADERS / "tex_environment.sl", "plane", "exact", 1, 64, out_dir=tmp_path)
+    r = cmp.report
+    assert r["passes"], r
+    s, t, _ = _st(64)
+    hit = cmp.reference.max(axis=-1) > 0
+    theta, phi = 2 * np.pi * s[hit], np.pi * (t[hit] - 0.5)
+    R = np.stack([np.cos(phi) * np.cos(theta), np.cos(phi) * np.sin(theta), np.sin(phi)], -1)
+    err = np.abs(cmp.cycles[hit] - (0.5 + 0.5 * R))
+    # the map's 64 x 32 texels (5.6 degrees) are bilinear: measured max 0.0038, 99% 0.0027
+    assert np.percentile(err, 99) < 0.01 and err.max() < 0.02, (err.max(), np.percentile(err, 99))
+
+
+def test_a_name_that_is_not_constant_renders_magenta_with_a_warning(tmp_path: Path) -> None:
+    from rsl_bridge.api import translate_text
+    from rsl_bridge.blender.client import render_subprocess
+
+    tr = translate_text('surface t(string map = "no such file.tx") '
+                        '{ Ci = color texture(map); Oi = 1; }', "t.sl")
+    got = render_subprocess(tr.osl, "plane", tr.rig, resolution=32, samples=1,
+                            out_dir=tmp_path, passes=False)
+    img = np.asarray(got["combined"])[..., :3]
+    assert np.allclose(img[16, 16], [1, 0, 1])
+    assert 'texture "no such file.tx" not found' in got["log"]
