@@ -83,7 +83,7 @@ Vec3 = tuple[float, float, float]
 
 UV_MAP = "UVMap"
 ST_MAP = "st"
-SCENE_NAMES = ("plane", "patch", "sphere", "lights", "displace")
+SCENE_NAMES = ("plane", "patch", "sphere", "lights", "displace", "occluder")
 DEFAULT_RESOLUTION = 64
 
 #: Blender's default camera lens: 50 mm on a 36 mm sensor (horizontal fit).
@@ -231,6 +231,22 @@ def plane_mesh(n: int = 1) -> Mesh:
     return grid_mesh(((-1, -1, 0), (1, -1, 0), (-1, 1, 0), (1, 1, 0)), n)
 
 
+def merged_mesh(a: Mesh, b: Mesh) -> Mesh:
+    """One mesh holding ``a`` and ``b`` (flat shaded, UV maps concatenated, no st)."""
+    shift = len(a.positions)
+    faces = a.faces + tuple(tuple(v + shift for v in f) for f in b.faces)
+    return Mesh(np.concatenate([a.positions, b.positions]), faces,
+                np.concatenate([a.uv, b.uv]))
+
+
+def occluder_mesh() -> Mesh:
+    """The 2 x 2 plane and, 0.6 above its centre, a 0.6 x 0.6 square facing up: a
+    shadow caster for traced-shadow tests."""
+    h = 0.3
+    square = grid_mesh(((-h, -h, 0.6), (h, -h, 0.6), (-h, h, 0.6), (h, h, 0.6)), 1)
+    return merged_mesh(plane_mesh(), square)
+
+
 def patch_mesh(n: int = 32) -> Mesh:
     """The seed's bilinear patch with its st override, facing +z."""
     return grid_mesh(SEED_PATCH_P, n, flip=True, st=SEED_PATCH_ST)
@@ -329,6 +345,10 @@ def get_scene(name: str) -> Scene:
     if name == "displace":
         oblique = Camera((0.0, -4.0, 3.0), (0.0, 4.0, -3.0), (0.0, 0.0, 1.0))
         return Scene(name, oblique, plane_mesh(64), description="64x64-quad plane, oblique")
+    if name == "occluder":
+        oblique = Camera((0.0, -4.0, 3.0), (0.0, 4.0, -3.0), (0.0, 0.0, 1.0))
+        return Scene(name, oblique, occluder_mesh(),
+                     description="plane with a square floating above it, oblique")
     raise KeyError(f"unknown scene {name!r}: expected one of {', '.join(SCENE_NAMES)}")
 
 

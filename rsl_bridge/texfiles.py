@@ -2,7 +2,7 @@
 
 Contract
 - :func:`resolve_textures` walks a checked program (the AST, before lowering) for the
-  texture-map built-ins (``texture``, ``environment``, ``shadow``, ``bump``) whose file
+  texture-map built-ins (``texture``, ``environment``) whose file
   name is a string literal (``"map.tx"`` or ``"map.tx"[1]``). Each name is looked up
   (:func:`find`): an absolute path as it is; a relative one in the folder of the .sl file,
   then in each texture search folder (``rsl2osl -T DIR``, ``Options.texture_dirs``), then
@@ -31,7 +31,7 @@ from pathlib import Path
 from .diagnostics import Reporter
 from .syntax import ast as A
 
-TEXTURE_CALLS = ("texture", "environment", "bump")
+TEXTURE_CALLS = ("texture", "environment")
 ENV_VAR = "RSL_TEXTURE_PATH"
 
 

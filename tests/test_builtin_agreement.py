@@ -643,6 +643,23 @@ PROBES["misc"] = Probe((
 ))
 
 
+_TEXTURES = Path(__file__).parent / "textures"
+_GRAD, _ENV = _TEXTURES / "gradient.exr", _TEXTURES / "envlatl.exr"
+
+# texture() and environment() on the smooth test textures (tests/textures): Cycles filters
+# over the pixel footprint, the reference makes point lookups; on these maps the two agree
+# within OSL's tolerance (the orientation, channel and filter tests are in
+# tests/test_textures_render.py)
+PROBES["textures"] = Probe((
+    R(f'c = color texture("{_GRAD}", 0.1 + 0.8 * x, 0.1 + 0.8 * y);'),
+    R(f'c = color(float texture("{_GRAD}"[3], 0.2 + 0.6 * x, 0.5), '
+      f'float texture("{_GRAD}"[1], 0.5, 0.2 + 0.6 * y), 0);'),
+    R("float th = 2 * PI * x, ph = PI * (y - 0.5);\n"
+      "vector d = vector(cos(ph) * cos(th), cos(ph) * sin(th), sin(ph));\n"
+      f'c = color environment("{_ENV}", d);'),
+))
+
+
 # ------------------------------------------------------------------ not compared
 
 #: Built-ins the comparison cannot reach, by name: the reason names the side that rejects
@@ -656,9 +673,8 @@ NOT_COMPARED: dict[str, str] = {
              "chain rule has no counterpart there)",
     "area": "derivatives of P: reference E5002",
     "calculatenormal": "derivatives of P: reference E5002",
-    "texture": "texture maps: writer E4001, reference E5002",
-    "environment": "environment maps: writer E4001, reference E5002",
-    "shadow": "shadow maps: writer E4001 (Cycles has none), reference E5002",
+    "shadow": "shadow() in a surface shader (which light?): writer E4001, reference E5002; "
+              "in a light: tests/test_textures_render.py",
     "bump": "bump maps (RISpec 3.1): writer E4001, reference E5002",
     "textureinfo": "texture maps: writer E4001, reference E5002",
     "trace": "ray-traced colour: writer E4001, reference E5002",
@@ -696,8 +712,6 @@ NOT_COMPARED_FORMS: dict[str, str] = {
 REJECTION_CALLS: dict[str, str] = {
     "Du": "float r = Du(s);", "Dv": "float r = Dv(s);", "Deriv": "float r = Deriv(s, t);",
     "area": "float r = area(P);", "calculatenormal": "normal r = calculatenormal(P);",
-    "texture": 'float r = texture("grid.tx");',
-    "environment": 'color r = environment("sky.tx", I);',
     "shadow": 'float r = shadow("key.shad", P);',
     "bump": 'point r = bump("bump.tx", N, dPdu, dPdv);',
     "textureinfo": 'float res[2]; float r = textureinfo("grid.tx", "resolution", res);',

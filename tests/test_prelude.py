@@ -53,6 +53,7 @@ CALLERS: dict[str, str] = {
         acc += a + b[0] + c[0] + d[0];""",
     "rsl_unshadowed": "acc += rsl_unshadowed(P, N, 0) + rsl_unshadowed(P, N, 2);",
     "rsl_texture_check": 'acc += strlen(rsl_texture_check("no such file.tx"));',
+    "rsl_shadow": "acc += rsl_shadow(P, P, vector(0, 0, -1), 0) + rsl_shadow(P, P, N, 1);",
     "rsl_faceforward": """
         vector a = rsl_faceforward(vector(0, 0, 1), I, Ng);
         normal b = rsl_faceforward(N, I, Ng);

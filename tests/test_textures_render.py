@@ -84,3 +84,47 @@ def test_a_name_that_is_not_constant_renders_magenta_with_a_warning(tmp_path: Pa
     img = np.asarray(got["combined"])[..., :3]
     assert np.allclose(img[16, 16], [1, 0, 1])
     assert 'texture "no such file.tx" not found' in got["log"]
+
+
+def _mapspot(shadowname: str):
+    from rsl_bridge.rig import Light, Rig
+
+    light = Light("key", str(SHADERS / "lights" / "mapspot.sl"),
+                  {"intensity": 12.0, "from": (1.2, -0.6, 3.0), "to": (0.0, 0.0, 0.0),
+                   "coneangle": 0.6, "shadowname": shadowname})
+    return Rig([light])
+
+
+def test_shadowspot_with_an_occluder(tmp_path: Path) -> None:
+    """A PRMan-style shadowspot (``Cl *= 1 - shadow(shadowname, Ps)``) over the plane with
+    a square above it: Cycles traces the shadow ray from the light function, the
+    reference traces it against the scene mesh; they agree (measured 1.1e-6), the square's
+    shadow is there, and with no shadowname the plane is lit straight through."""
+    pictures = {}
+    for name in ("key.shd", ""):
+        cmp = compare(SHADERS / "matte.sl", "occluder", "exact", 1, 96, lights=_mapspot(name),
+                      out_dir=tmp_path / (name or "none"))
+        assert cmp.report["passes"] and cmp.report["max_abs_error"] < 1e-4, cmp.report
+        pictures[name] = (cmp.cycles, cmp.reference)
+    (cyc, ref), (lit, _) = pictures["key.shd"], pictures[""]
+    shadow = np.abs(lit - cyc).max(axis=-1) > 0.05
+    assert shadow.sum() > 100, "the square casts no shadow"
+    assert (cyc <= lit + 1e-6).all()
+    assert np.allclose(ref[shadow], 0, atol=1e-6)  # the reference has it in the same place
+
+
+def test_shadow_outside_a_light_is_rejected_on_both_sides() -> None:
+    from rsl_bridge.api import translate_text
+    from rsl_bridge.diagnostics import Reporter
+    from rsl_bridge.reference.images import evaluate_image, scene_info
+    from rsl_bridge.reference.machine import EvalError
+
+    src = 'surface t() { Ci = float shadow("key.shd", P); }'
+    tr = translate_text(src, "t.sl")
+    assert not tr.ok and any(d.code == "E4001" and "shadow()" in str(d)
+                             for d in tr.diagnostics)
+    sc = get_scene("plane")
+    with pytest.raises(EvalError) as exc:
+        evaluate_image(tr.shader, [], shade_scene(sc, 8, 8), scene=scene_info(sc, 8, 8),
+                       reporter=Reporter())
+    assert exc.value.diagnostics[0].code == "E5002"

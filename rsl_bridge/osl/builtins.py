@@ -127,8 +127,7 @@ OSL: dict[str, Impl] = {
     # 15.7 textures
     "texture": emit(T.texture, "rsl_texture_check"),
     "environment": emit(T.environment, "rsl_texture_check"),
-    "shadow": unsupported("shadow maps do not exist in Cycles; set `shadows = true` on the "
-                          "rig light"),
+    "shadow": emit(T.shadow, "rsl_shadow"),
     "bump": unsupported("bump() is obsolete (RISpec 3.1); use calculatenormal()"),
     "textureinfo": unsupported(_QUERY),
     # 15.8 message passing and information

@@ -136,6 +136,7 @@ class LightLoopMixin:
         self.propagate_return(s)
 
     def s_Illuminate(self, s: N.Illuminate) -> None:
+        self.emitting = "illuminate"  # what shadow() traces toward (osl/texcalls.py)
         self.line(f"L = Ps - {self.expr(s.position, 6)};")
         cond = "1"
         if s.axis is not None:
@@ -145,6 +146,7 @@ class LightLoopMixin:
         self.line(f"if ({cond}) {{")
         with self.indented():
             self.block(s.body)
+            self.emitting = None
             self.line("rsl_lit = 1;")
         self.line("}")
 
@@ -155,7 +157,9 @@ class LightLoopMixin:
         self.line(f"L = {self.expr(s.axis)};")
         self.line("{")
         with self.indented():
+            self.emitting = "solar"
             self.block(s.body)
+            self.emitting = None
             self.line("rsl_lit = 1;")
         self.line("}")
 

@@ -22,6 +22,12 @@ Mapping (docs/design.md, "Textures")
   does not exist, and the lookup's ``missingcolor`` is magenta (1, 0, 1), never black.
 - ``environment(name, R)``: OSL's ``environment()`` with R in RSL's current space (world
   in Cycles); OpenImageIO's lat-long convention (y up unless the file says otherwise).
+- ``shadow(name, P)`` (a shadow map in RenderMan; Cycles has none): inside a light
+  shader's ``illuminate`` or ``solar``, a ray traced from P toward that light (the
+  prelude's ``rsl_shadow``), 1 when blocked, 0 when not: a hard shadow. The map's name
+  is not read; ``bias``, ``blur``, ``samples`` and ``width`` are ignored (the ray's
+  ``mindist`` is the bias; no soft shadows). Elsewhere (a surface shader does not know
+  which light it is for) it is rejected.
 """
 
 from __future__ import annotations
@@ -101,3 +107,18 @@ def environment(w: Any, e: N.Call) -> Out:
                 f"(({r[2]} - {r[0]}) + ({r[3]} - {r[1]})) / 2"]
     opts = _options(w, e, e.args[n:], constant)
     return f"{_result_cast(e)}environment({', '.join([name, *args, *opts])})", 8
+
+
+def shadow(w: Any, e: N.Call) -> Out:
+    emitting = getattr(w, "emitting", None)
+    if not w.in_light or emitting is None:
+        w.reject("shadow() outside a light shader's illuminate or solar",
+                 "Cycles has no shadow maps; a light's shadow() becomes a traced ray")
+        return "0", 9
+    if len(e.sig.params) != 2:
+        w.reject("shadow() over four points", "call shadow(name, P)")
+        return "0", 9
+    w.use("rsl_shadow")
+    text = (f"rsl_shadow({w.expr(e.args[1])}, {w.glob('Ps')}, {w.glob('L')}, "
+            f"{int(emitting == 'solar')})")
+    return (f"color({text})", 9) if e.ty.base == "color" else (text, 9)

@@ -107,6 +107,8 @@ def unsupported_constructs(sh: N.Shader, top: bool = True) -> list[tuple[str, in
         for e in walk_expr(root):
             if isinstance(e, N.Call):
                 why = K.unsupported(e)
+                if why is None and e.name == "shadow" and sh.kind != "light":
+                    why = "shadow() outside a light shader (it traces toward its light)"
                 if why is not None:
                     out.append((why, st.line, st.file))
     for st in statements(sh):

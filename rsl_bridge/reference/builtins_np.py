@@ -646,7 +646,24 @@ not_here("ray-traced colour lookups", "trace")
 not_here("texture maps", "bump", "textureinfo")
 kernel("texture")(textures.texture)
 kernel("environment")(textures.environment)
-not_here("shadow maps (use the rig's shadows)", "shadow")
+
+
+def _shadow_limit(e: Any) -> str | None:
+    return "shadow() over four points" if len(e.sig.params) != 2 else None
+
+
+@kernel("shadow", limit=_shadow_limit)
+def _shadow(m, e, a):
+    """A traced ray toward the light being run (lighting.py ``shadow``)."""
+    if not m.in_light or m.emitting is None:
+        from .machine import EvalError
+
+        d = m.rep.report("E5002", construct="shadow() outside a light shader's "
+                         "illuminate or solar")
+        m.locate(d)
+        raise EvalError([d])
+    v = m.shadow(a[1])
+    return m.tri(v) if e.ty.base == "color" else v
 not_here("attribute queries", "attribute")
 not_here("option queries", "option")
 not_here("renderer queries", "rendererinfo")

@@ -87,6 +87,7 @@ class LightingMixin:
         self._light_pure: dict[int, bool] = {}
         self._light_values: dict[int, dict[str, Value]] = {}
         self._shadow_warned: set[int] = set()
+        self.emitting: str | None = None  # inside a light's "illuminate" or "solar"
 
     # ----------------------------------------------------------------- light shaders
     def light_values(self, u: LightShader) -> dict[str, Value]:
@@ -147,7 +148,11 @@ class LightingMixin:
         body = _and(act, cond, self.n)
         if _none(body):
             return
-        self.exec_block(s.body, body)
+        self.emitting = "illuminate"
+        try:
+            self.exec_block(s.body, body)
+        finally:
+            self.emitting = None
         self.mark_lit(body)
 
     def s_Solar(self, s: N.Solar, act: Mask) -> None:
@@ -155,7 +160,11 @@ class LightingMixin:
         axis = self.eval(s.axis)
         self.g["L"] = axis if act is None else where_mask(act, axis, self.g["L"], _T3,
                                                           self.dtype)
-        self.exec_block(s.body, act)
+        self.emitting = "solar"
+        try:
+            self.exec_block(s.body, act)
+        finally:
+            self.emitting = None
         self.mark_lit(act)
 
     def mark_lit(self, body: Mask) -> None:
@@ -257,6 +266,29 @@ class LightingMixin:
                else self.triangles[lanes])
         out = np.ones(self.n, self.dtype)
         out[lanes[occluded(origins, normalize(dirs), maxd, own, mesh)]] = 0.0
+        return out
+
+    def shadow(self, p: Value) -> Value:
+        """RSL ``shadow(name, p)`` in a light's illuminate/solar body: 1 where a ray from
+        ``p`` toward the light (``Ps - L``; along ``-L`` for solar) is blocked, else 0
+        (the prelude's ``rsl_shadow``). No geometry: W5005 once, and 0."""
+        mesh = self.spaces.mesh
+        if mesh is None:
+            self.warn("W5005", light="(a light calling shadow())")
+            return 0.0
+        n, f = self.n, np.float64
+        lanes = np.nonzero(full(self.mask, n))[0]
+        P = np.broadcast_to(np.asarray(p, f), (n, 3))[lanes]
+        L = np.broadcast_to(np.asarray(self.g["L"], f), (n, 3))[lanes]
+        if self.emitting == "solar":
+            dirs, maxd = -L, np.full(len(lanes), np.inf)
+        else:
+            Ps = np.broadcast_to(np.asarray(self.g["Ps"], f), (n, 3))[lanes]
+            dirs = (Ps - L) - P
+            maxd = np.linalg.norm(dirs, axis=1)
+        own = np.full(len(lanes), -1) if self.triangles is None else self.triangles[lanes]
+        out = np.zeros(n, self.dtype)
+        out[lanes[occluded(P, normalize(dirs), maxd, own, mesh)]] = 1.0  # as unshadowed()
         return out
 
 
