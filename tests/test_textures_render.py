@@ -128,3 +128,19 @@ def test_shadow_outside_a_light_is_rejected_on_both_sides() -> None:
         evaluate_image(tr.shader, [], shade_scene(sc, 8, 8), scene=scene_info(sc, 8, 8),
                        reporter=Reporter())
     assert exc.value.diagnostics[0].code == "E5002"
+
+
+def test_blur_smooths_and_parts_from_the_point_reference_by_a_measured_bound(
+        tmp_path: Path) -> None:
+    """blur 0.05 widens the lookup on both sides; OpenImageIO adds the pixel footprint,
+    which the reference (no derivatives yet) does not have: measured max 0.032, RMSE
+    0.0067 at 128 px. Unblurred, the two agree to 2.4e-6 (the orientation test)."""
+    cmp = compare(SHADERS / "tex_blur.sl", "plane", "exact", 1, 128, out_dir=tmp_path)
+    r = cmp.report
+    assert r["max_abs_error"] < 0.05 and r["rmse"] < 0.01, r
+    hit = cmp.reference.max(axis=-1) > 0
+    sharp = compare(SHADERS / "tex_checker.sl", "plane", "exact", 1, 128,
+                    out_dir=tmp_path / "sharp")
+    # the checker's R (0.2 / 0.8) is smoothed: fewer texels at the extremes
+    at_ends = lambda img: (np.abs(img[hit][:, 0] - 0.5) > 0.29).mean()  # noqa: E731
+    assert at_ends(cmp.cycles) < 0.5 * at_ends(sharp.cycles)

@@ -21,7 +21,7 @@ Mapping (docs/design.md, "Textures")
   the call goes through ``rsl_texture_check``, which warns at render time when the file
   does not exist, and the lookup's ``missingcolor`` is magenta (1, 0, 1), never black.
 - ``environment(name, R)``: OSL's ``environment()`` with R in RSL's current space (world
-  in Cycles); OpenImageIO's lat-long convention (y up unless the file says otherwise).
+  in Cycles); OpenImageIO's lat-long convention, y up (docs/design.md, "Textures").
 - ``shadow(name, P)`` (a shadow map in RenderMan; Cycles has none): inside a light
   shader's ``illuminate`` or ``solar``, a ray traced from P toward that light (the
   prelude's ``rsl_shadow``), 1 when blocked, 0 when not: a hard shadow. The map's name
