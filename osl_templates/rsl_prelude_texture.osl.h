@@ -24,3 +24,37 @@ float rsl_shadow(point p, point Ps, vector L, int solar)
     vector toward = (Ps - L) - p;
     return 1 - rsl_unshadowed(p, toward, length(toward));
 }
+
+// @helper rsl_occlusion requires: rsl_hemisphere_dir
+// PRMan's occlusion(P, N, samples): the fraction of k x k rays (k = ceil(sqrt(samples)),
+// at least 1) over the cosine-weighted hemisphere round N that hit something within
+// maxdist (0: unbounded). The rays are the fixed centres of a stratified grid, the
+// same as the reference evaluator's, so the two agree ray for ray.
+float rsl_occlusion(point p, normal n, float samples, float maxdist)
+{
+    int k = max(1, (int)ceil(sqrt(samples)));
+    float eps = 1e-4 * (1 + length(p));
+    int hits = 0;
+    for (int i = 0; i < k; i++) {
+        for (int j = 0; j < k; j++) {
+            vector d = rsl_hemisphere_dir(n, (i + 0.5) / k, (j + 0.5) / k);
+            int hit = maxdist > 0 ? trace(p, d, "mindist", eps, "maxdist", maxdist)
+                                  : trace(p, d, "mindist", eps);
+            hits += hit;
+        }
+    }
+    return hits / (float)(k * k);
+}
+
+// @helper rsl_hemisphere_dir
+// The cosine-weighted direction of grid point (u1, u2) round n: radius sqrt(u1), angle
+// 2 pi u2, in the frame T = normalize(n x a), B = n' x T (a = y when |n'.x| > 0.9, else x).
+vector rsl_hemisphere_dir(normal n, float u1, float u2)
+{
+    vector nn = normalize(n);
+    vector a = abs(nn[0]) > 0.9 ? vector(0, 1, 0) : vector(1, 0, 0);
+    vector T = normalize(cross(nn, a));
+    vector B = cross(nn, T);
+    float r = sqrt(u1), phi = 2 * M_PI * u2;
+    return r * cos(phi) * T + r * sin(phi) * B + sqrt(max(0, 1 - u1)) * nn;
+}

@@ -654,9 +654,12 @@ PROBES["textures"] = Probe((
     R(f'c = color texture("{_GRAD}", 0.1 + 0.8 * x, 0.1 + 0.8 * y);'),
     R(f'c = color(float texture("{_GRAD}"[3], 0.2 + 0.6 * x, 0.5), '
       f'float texture("{_GRAD}"[1], 0.5, 0.2 + 0.6 * y), 0);'),
-    R("float th = 2 * PI * x, ph = PI * (y - 0.5);\n"
+    R("float th = PI * x, ph = 0.5 * PI * (y - 0.5);\n"
       "vector d = vector(cos(ph) * cos(th), cos(ph) * sin(th), sin(ph));\n"
       f'c = color environment("{_ENV}", d);'),
+    # open sky over the lone plane: nothing to hit (the occluder scene's test is in
+    # tests/test_textures_render.py)
+    R("c = color(1 - occlusion(P, normalize(N), 4), x, y);"),
 ))
 
 

@@ -54,6 +54,10 @@ CALLERS: dict[str, str] = {
     "rsl_unshadowed": "acc += rsl_unshadowed(P, N, 0) + rsl_unshadowed(P, N, 2);",
     "rsl_texture_check": 'acc += strlen(rsl_texture_check("no such file.tx"));',
     "rsl_shadow": "acc += rsl_shadow(P, P, vector(0, 0, -1), 0) + rsl_shadow(P, P, N, 1);",
+    "rsl_occlusion": "acc += rsl_occlusion(P, N, 16, 0) + rsl_occlusion(P, N, 1, 2);",
+    "rsl_hemisphere_dir": """
+        vector d = rsl_hemisphere_dir(N, 0.25, 0.75);
+        acc += d[0] + d[2];""",
     "rsl_faceforward": """
         vector a = rsl_faceforward(vector(0, 0, 1), I, Ng);
         normal b = rsl_faceforward(N, I, Ng);

@@ -144,3 +144,24 @@ def test_blur_smooths_and_parts_from_the_point_reference_by_a_measured_bound(
     # the checker's R (0.2 / 0.8) is smoothed: fewer texels at the extremes
     at_ends = lambda img: (np.abs(img[hit][:, 0] - 0.5) > 0.29).mean()  # noqa: E731
     assert at_ends(cmp.cycles) < 0.5 * at_ends(sharp.cycles)
+
+
+@pytest.mark.parametrize(("samples", "maxdist"), [(16, 0.0), (64, 0.0), (64, 0.3)])
+def test_occlusion_under_the_square(samples: float, maxdist: float, tmp_path: Path) -> None:
+    """PRMan's occlusion() in exact mode: k x k stratified hemisphere rays (fixed grid
+    centres, the same on both sides) traced by Cycles and by the reference against the
+    scene mesh: the same rays hit (measured difference 0), the plane under the square is
+    dark, and a maxdist shorter than the square's height (0.6) sees nothing."""
+    from rsl_bridge.api import Options
+
+    opts = Options(params={"samples": float(samples), "maxdist": maxdist})
+    cmp = compare(SHADERS / "occlusion.sl", "occluder", "exact", 1, 96, out_dir=tmp_path,
+                  options=opts)
+    assert cmp.report["passes"] and cmp.report["max_abs_error"] < 1e-4, cmp.report
+    hit = cmp.reference.max(axis=-1) > 0
+    darkest = cmp.cycles[hit].min()
+    if maxdist:
+        assert darkest > 1 - 1e-6  # nothing within 0.3 of the plane or the square
+    else:
+        assert darkest < 0.8, darkest  # under the square a good part of the sky is covered
+        assert (cmp.cycles[hit].max(axis=-1) > 1 - 1e-6).mean() > 0.1  # the square: open

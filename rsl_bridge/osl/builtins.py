@@ -139,6 +139,7 @@ OSL: dict[str, Impl] = {
     "rendererinfo": unsupported(_QUERY), "shadername": emit(C.shadername),
     # RSL 2.0
     "arraylength": native("arraylength"),
+    "occlusion": emit(T.occlusion, "rsl_occlusion"),
     "resize": unsupported(_RESIZE), "reserve": unsupported(_RESIZE),
     "push": unsupported(_RESIZE), "pop": unsupported(_RESIZE),
     "getshader": unsupported(_COSHADER), "getshaders": unsupported(_COSHADER),

@@ -122,3 +122,20 @@ def shadow(w: Any, e: N.Call) -> Out:
     text = (f"rsl_shadow({w.expr(e.args[1])}, {w.glob('Ps')}, {w.glob('L')}, "
             f"{int(emitting == 'solar')})")
     return (f"color({text})", 9) if e.ty.base == "color" else (text, 9)
+
+
+def occlusion(w: Any, e: N.Call) -> Out:
+    """PRMan's ``occlusion(P, N, samples, ["maxdist", d])``: the prelude's stratified
+    hemisphere of traced rays (exact mode; docs/design.md, "Textures")."""
+    maxdist = "0"
+    rest = e.args[3:]
+    for i in range(0, len(rest) - 1, 2):
+        key = rest[i]
+        if isinstance(key, N.Const) and key.value == "maxdist":
+            maxdist = f"(float)({w.expr(rest[i + 1])})"
+        else:
+            what = key.value if isinstance(key, N.Const) else "a name that is not constant"
+            w.reject(f"occlusion() option {what!r}", 'the option is "maxdist"')
+    w.use("rsl_occlusion")
+    args = ", ".join(w.expr(a) for a in e.args[:3])
+    return f"rsl_occlusion({args}, {maxdist})", 9

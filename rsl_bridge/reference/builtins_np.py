@@ -652,6 +652,16 @@ def _shadow_limit(e: Any) -> str | None:
     return "shadow() over four points" if len(e.sig.params) != 2 else None
 
 
+@kernel("occlusion")
+def _occlusion(m, e, a):
+    """PRMan's occlusion(P, N, samples, ["maxdist", d]) (lighting.py ``occlusion``)."""
+    maxdist = 0.0
+    for i in range(3, len(a) - 1, 2):
+        if a[i] == "maxdist":
+            maxdist = float(np.max(a[i + 1]))
+    return m.occlusion(a[0], a[1], float(np.max(a[2])), maxdist)
+
+
 @kernel("shadow", limit=_shadow_limit)
 def _shadow(m, e, a):
     """A traced ray toward the light being run (lighting.py ``shadow``)."""

@@ -268,6 +268,28 @@ class LightingMixin:
         out[lanes[occluded(origins, normalize(dirs), maxd, own, mesh)]] = 0.0
         return out
 
+    def occlusion(self, p: Value, n: Value, samples: float, maxdist: float) -> Value:
+        """PRMan's occlusion(): the fraction of the k x k stratified hemisphere rays
+        (k = ceil(sqrt(samples))) that hit the scene mesh within ``maxdist`` (0: no limit).
+        No geometry: W5005 once, and 0."""
+        mesh = self.spaces.mesh
+        if mesh is None:
+            self.warn("W5005", light="(occlusion())")
+            return 0.0
+        k = max(1, math.ceil(math.sqrt(max(float(samples), 0.0))))
+        nl = self.n
+        lanes = np.nonzero(full(self.mask, nl))[0]
+        P = np.broadcast_to(np.asarray(p, np.float64), (nl, 3))[lanes]
+        Nn = normalize(np.broadcast_to(np.asarray(n, np.float64), (nl, 3))[lanes])
+        own = np.full(len(lanes), -1) if self.triangles is None else self.triangles[lanes]
+        maxd = np.full(len(lanes), maxdist if maxdist > 0 else np.inf)
+        hits = np.zeros(len(lanes))
+        for d in hemisphere_dirs(Nn, k):
+            hits += occluded(P, normalize(d), maxd, own, mesh)
+        out = np.zeros(nl, self.dtype)
+        out[lanes] = hits / (k * k)
+        return out
+
     def shadow(self, p: Value) -> Value:
         """RSL ``shadow(name, p)`` in a light's illuminate/solar body: 1 where a ray from
         ``p`` toward the light (``Ps - L``; along ``-L`` for solar) is blocked, else 0
@@ -290,6 +312,22 @@ class LightingMixin:
         out = np.zeros(n, self.dtype)
         out[lanes[occluded(P, normalize(dirs), maxd, own, mesh)]] = 1.0  # as unshadowed()
         return out
+
+
+def hemisphere_dirs(n: np.ndarray, k: int) -> list[np.ndarray]:
+    """The k x k cosine-weighted directions round unit normals ``n`` (R, 3) at the centres
+    of a stratified grid: the prelude's rsl_hemisphere_dir, grid point by grid point."""
+    a = np.where(np.abs(n[:, :1]) > 0.9, [[0.0, 1.0, 0.0]], [[1.0, 0.0, 0.0]])
+    T = normalize(np.cross(n, a))
+    B = np.cross(n, T)
+    out = []
+    for i in range(k):
+        for j in range(k):
+            u1, u2 = (i + 0.5) / k, (j + 0.5) / k
+            r, phi = math.sqrt(u1), 2 * math.pi * u2
+            out.append(r * math.cos(phi) * T + r * math.sin(phi) * B
+                       + math.sqrt(max(0.0, 1 - u1)) * n)
+    return out
 
 
 def occluded(origins: np.ndarray, dirs: np.ndarray, maxdist: np.ndarray, own: np.ndarray,

@@ -544,6 +544,14 @@ _r(
     types=ARRAYABLE,
     varying="uniform",
 )
+# PRMan's ray-traced ambient occlusion (PRMan 13+ RSL): the fraction of the hemisphere
+# round N, sampled by `samples` rays, that hits geometry; options "maxdist"
+_r(
+    "float occlusion(point P; normal N; float samples; ...pairs)",
+    "ray-traced ambient occlusion of the hemisphere round N (0 open .. 1 covered)",
+    varying="varying",
+    pure=False,  # depends on the scene
+)
 _rs = {"types": ARRAYABLE, "resizes": True, "pure": False}
 _r("void resize(output {T}[] a; float n)", "set a resizable array's length", **_rs)
 _r("void reserve(output {T}[] a; float n)", "reserve capacity of a resizable array", **_rs)
