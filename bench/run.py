@@ -10,7 +10,8 @@ import time
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-BENCHMARKS = ["parse_speed.py", "reference_speed.py", "model_only.py", "speed_accuracy.py"]
+BENCHMARKS = ["parse_speed.py", "reference_speed.py", "model_only.py", "speed_accuracy.py",
+              "occlusion.py"]
 
 
 def main() -> int:
