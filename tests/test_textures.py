@@ -178,3 +178,29 @@ def test_reference_point_lookups_of_the_gradient() -> None:
     s, t = 0.2 + 0.6 * pts["s"][hit], 0.2 + 0.6 * pts["t"][hit]
     assert np.allclose(got[:, 0], s, atol=1e-6) and np.allclose(got[:, 1], t, atol=1e-6)
     assert np.allclose(got[:, 2], 0.25 + 0.5 * s * t + 0.75, atol=2e-3)  # bilinear of s t
+
+
+FORMS = [
+    'Ci = color texture("{tx}");',
+    'Ci = float texture("{tx}"[2], s, t, "swidth", 2, "twidth", 0.5, "sblur", 0.01, '
+    '"tblur", 0.02, "width", 1);',
+    'Ci = color texture("{tx}", s, t, s + 0.01, t, s, t + 0.01, s + 0.01, t + 0.01, "blur", 0.1);',
+    'Ci = color environment("{env}", normalize(I), "fill", 1);',
+    'Ci = float environment("{env}"[1], I, I + dPdu, I + dPdv, I + dPdu + dPdv);',
+    'Ci = 1 - occlusion(P, normalize(N), 4, "maxdist", 2);',
+    'string m = "{tx}"; Ci = color texture(m, s, t) + float environment(m, I);',
+]
+
+
+@pytest.mark.bpy
+@pytest.mark.parametrize("mode", ["exact", "physical"])
+def test_every_form_compiles_with_cycles(mode: str) -> None:
+    from rsl_bridge.api import compile_osl
+
+    body = "\n".join("    " + f.format(tx=TEX / "checker.tx", env=TEX / "envlatl.exr")
+                     for f in FORMS)
+    tr = translate_text(f"surface forms()\n{{\n{body}\n    Ci *= diffuse(N);\n}}\n", "f.sl",
+                        Options(mode=mode))
+    assert tr.ok, [str(d) for d in tr.diagnostics]
+    res = compile_osl(tr)
+    assert res.ok, res.messages

@@ -165,3 +165,16 @@ def test_occlusion_under_the_square(samples: float, maxdist: float, tmp_path: Pa
     else:
         assert darkest < 0.8, darkest  # under the square a good part of the sky is covered
         assert (cmp.cycles[hit].max(axis=-1) > 1 - 1e-6).mean() > 0.1  # the square: open
+
+
+@pytest.mark.parametrize("texels", [0.5, 3.0, 8.0])
+def test_four_point_form_filters_the_same_on_both_sides(texels: float, tmp_path: Path) -> None:
+    """The 4-point form gives both sides the same centre and derivatives, so the filtered
+    (MIP-mapped, minified up to 8 texels) lookups agree: measured 8.5e-6 at most."""
+    from rsl_bridge.api import Options
+
+    cmp = compare(SHADERS / "tex_fourpoint.sl", "plane", "exact", 1, 64, out_dir=tmp_path,
+                  options=Options(params={"texels": texels}))
+    assert cmp.report["passes"] and cmp.report["max_abs_error"] < 1e-4, cmp.report
+    hit = cmp.reference.max(axis=-1) > 0
+    assert np.ptp(cmp.reference[hit][:, 0]) > 0.3  # the checker is there, not a blank
