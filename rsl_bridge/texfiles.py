@@ -10,7 +10,9 @@ Contract
   replaced by the absolute path, so both back ends read the same file. A name that is
   not found, a folder, an empty file, a file that is not an image (by its first bytes)
   or a constant channel past the image's channels is error E4007 at the literal, with
-  the paths tried and the search path. Names that are not constants are left alone: the
+  the paths tried and the search path. A shader parameter passed straight as the name
+  has its string default found the same way (made absolute when found; left as it is,
+  without an error, when not: a socket may change it). Other names are left alone: the
   OSL back end checks them at render time (docs/design.md, "Textures").
 - :func:`image_header` reads the channel count of PNG, JPEG, TIFF (``.tif``, ``.tx``,
   ``.tex``) and OpenEXR files from their headers; other formats OpenImageIO reads
@@ -142,6 +144,7 @@ def resolve_textures(program: A.Program, source_name: str | None,
     base = Path(source_name).resolve().parent if source_name and source_name != "<string>" \
         else Path.cwd()
     folders = search_path(base, [Path(d) for d in texture_dirs])
+    defaults = _param_defaults(program)
     for node in A.walk(program):
         if not isinstance(node, A.Call) or node.name not in TEXTURE_CALLS or not node.args:
             continue
@@ -150,6 +153,35 @@ def resolve_textures(program: A.Program, source_name: str | None,
             arg, channel = arg.base, arg.index
         if isinstance(arg, A.StringLit):
             _resolve(arg, channel, folders, reporter)
+        elif isinstance(arg, A.Name) and id(arg.sym) in defaults:
+            _resolve_default(defaults[id(arg.sym)], folders)
+
+
+def _param_defaults(program: A.Program) -> dict[int, A.StringLit]:
+    """The string-literal defaults of the shaders' parameters, by their symbol."""
+    out: dict[int, A.StringLit] = {}
+    for item in program.items:
+        if isinstance(item, A.ShaderDef):
+            for vd in item.params:
+                for d in vd.declarators:
+                    if isinstance(d.init, A.StringLit) and d.sym is not None:
+                        out[id(d.sym)] = d.init
+    return out
+
+
+def _resolve_default(lit: A.StringLit, folders: list[Path]) -> None:
+    """A shader parameter's default file name, found as a constant name is; one that is
+    not found (or empty) stays as it is: a socket may change it, so the render checks."""
+    if not lit.value:
+        return
+    path, _ = find(lit.value, folders)
+    if path is None:
+        return
+    try:
+        image_header(path)
+    except TextureFileError:
+        return
+    lit.value = str(path)
 
 
 def _resolve(lit: A.StringLit, channel: A.Expr | None, folders: list[Path],

@@ -204,3 +204,16 @@ def test_every_form_compiles_with_cycles(mode: str) -> None:
     assert tr.ok, [str(d) for d in tr.diagnostics]
     res = compile_osl(tr)
     assert res.ok, res.messages
+
+
+def test_a_parameter_default_is_found_like_a_constant(tmp_path: Path) -> None:
+    """The production form `string texname = "map.tx"`: the default becomes the absolute
+    path of the file next to the shader; a default not found stays, for the render."""
+    _copy(tmp_path, "checker.tx")
+    src = tmp_path / "p.sl"
+    src.write_text('surface p(string texname = "checker.tx"; string other = "gone.tx")\n'
+                   '{ Ci = color texture(texname) + color texture(other); }\n')
+    tr = translate_file(src)
+    assert tr.ok, [str(d) for d in tr.diagnostics]
+    assert f'string texname = "{(tmp_path / "checker.tx").resolve()}"' in tr.osl
+    assert 'string other = "gone.tx"' in tr.osl
