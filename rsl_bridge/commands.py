@@ -20,6 +20,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "render": ("rsl_bridge.cli_render", "render a shader headless with Cycles"),
     "compare": ("rsl_bridge.compare", "render with Cycles and compare with the reference"),
     "batch": ("rsl_bridge.cli_render", "render many shaders on a scene, with progress"),
+    "maketx": ("rsl_bridge.maketx_cli", "build a MIP-mapped .tx texture with OpenImageIO's "
+               "maketx"),
 }
 
 

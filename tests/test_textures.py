@@ -217,3 +217,16 @@ def test_a_parameter_default_is_found_like_a_constant(tmp_path: Path) -> None:
     assert tr.ok, [str(d) for d in tr.diagnostics]
     assert f'string texname = "{(tmp_path / "checker.tx").resolve()}"' in tr.osl
     assert 'string other = "gone.tx"' in tr.osl
+
+
+def test_maketx_command(tmp_path: Path, capsys) -> None:
+    from rsl_bridge.commands import rsl_bridge_main
+
+    out = tmp_path / "c.tx"
+    assert rsl_bridge_main(["maketx", str(TEX / "checker.png"), "-o", str(out)]) == 0
+    assert image_header(out).channels == 3  # a tiled TIFF with its MIP levels
+    (tmp_path / "bad.png").write_text("not a png")
+    assert rsl_bridge_main(["maketx", str(tmp_path / "bad.png")]) == 1
+    assert "error[E0001]" in capsys.readouterr().err
+    assert rsl_bridge_main(["maketx", str(tmp_path / "none.png")]) == 2
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.png", "c.tx"]  # no partials
