@@ -159,6 +159,16 @@ def standard_lights() -> dict[str, N.Shader]:
 def light_file_shaders(path: Path, reporter: Reporter) -> dict[str, N.Shader]:
     """The light shaders of an .sl file; its errors go to ``reporter``."""
     fe = front_end_path(path)
+    if fe.ok and fe.program is not None:  # its texture names, relative to its own folder
+        from .texfiles import resolve_textures
+
+        before = len(fe.reporter.items)
+        resolve_textures(fe.program, str(path), (), fe.reporter)
+        for d in fe.reporter.items[before:]:  # located in the light's file, not the shader's
+            if d.span is not None and fe.smap is not None:
+                loc, width = fe.smap.locate_span(d.span)
+                if loc is not None:
+                    d.origin, d.span = (loc.file, loc.offset, width), None
     reporter.extend([d for d in fe.diagnostics if d.is_error])
     if not fe.ok or fe.checked is None:
         return {}

@@ -230,3 +230,27 @@ def test_maketx_command(tmp_path: Path, capsys) -> None:
     assert "error[E0001]" in capsys.readouterr().err
     assert rsl_bridge_main(["maketx", str(tmp_path / "none.png")]) == 2
     assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.png", "c.tx"]  # no partials
+
+
+def test_a_light_files_texture_is_found_next_to_it(tmp_path: Path, capsys) -> None:
+    """A gobo-style light file of the rig names its slide relative to its own folder; a
+    missing one is E4007 pointing into the light's file."""
+    lights = tmp_path / "lights"
+    lights.mkdir()
+    (lights / "gobo.sl").write_text(
+        'light gobo(float intensity = 1; point from = point "shader" (0, 0, 3))\n{\n'
+        '    illuminate(from) {\n'
+        '        Cl = intensity * color texture("slide.tx", 0.5, 0.5) / (L . L);\n'
+        '    }\n}\n')
+    (tmp_path / "rig.toml").write_text('[[light]]\nname = "g"\nshader = "lights/gobo.sl"\n')
+    shader = TEX.parent / "shaders" / "matte.sl"
+    out = tmp_path / "o.osl"
+    assert rsl2osl_main([str(shader), "--lights", str(tmp_path / "rig.toml"), "-o",
+                         str(out)]) == 1
+    err = capsys.readouterr().err
+    assert "gobo.sl:4:40: error[E4007]" in err and not out.exists()
+    _copy(lights, "checker.tx")
+    shutil.move(lights / "checker.tx", lights / "slide.tx")
+    assert rsl2osl_main([str(shader), "--lights", str(tmp_path / "rig.toml"), "-o",
+                         str(out)]) == 0
+    assert str((lights / "slide.tx").resolve()) in out.read_text()
