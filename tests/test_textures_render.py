@@ -178,3 +178,25 @@ def test_four_point_form_filters_the_same_on_both_sides(texels: float, tmp_path:
     assert cmp.report["passes"] and cmp.report["max_abs_error"] < 1e-4, cmp.report
     hit = cmp.reference.max(axis=-1) > 0
     assert np.ptp(cmp.reference[hit][:, 0]) > 0.3  # the checker is there, not a blank
+
+
+def test_grazing_angle_is_filtered_not_aliased(tmp_path: Path) -> None:
+    """The periodic checker 8 x 8 times over the oblique plane: Cycles filters each
+    lookup by the derivatives of s and t (RenderMan's behaviour), so in the far rows the
+    cells average toward grey; "width" 0 (a point lookup) keeps the full contrast there,
+    aliased. Measured std of R in the 6 farthest rows: 0.156 filtered, 0.286 point."""
+    from rsl_bridge.api import Options, translate_file
+    from rsl_bridge.blender.client import render_subprocess
+
+    far = {}
+    for width in (1.0, 0.0):
+        tr = translate_file(SHADERS / "tex_grazing.sl", Options(params={"width": width}))
+        got = render_subprocess(tr.osl, "displace", tr.rig, resolution=128, samples=1,
+                                out_dir=tmp_path / str(width), passes=False)
+        img = np.asarray(got["combined"])[..., :3]
+        hit = img.max(axis=-1) > 0
+        top = np.nonzero(hit.any(axis=1))[0].min()
+        far[width] = img[top:top + 6][hit[top:top + 6]][:, 0]
+    assert far[1.0].size > 100
+    assert far[1.0].std() < 0.7 * far[0.0].std(), (far[1.0].std(), far[0.0].std())
+    assert abs(far[1.0].mean() - far[0.0].mean()) < 0.03  # filtering keeps the average

@@ -14,7 +14,8 @@ Uses the PyPI OpenImageIO (this process imports no bpy) and its ``maketx``.
   convention with y up (s = atan2(-x, z) / 2pi + 0.5, t = 0.5 - asin(y) / pi; the file
   says ``oiio:updirection = y``): each texel holds 0.5 + 0.5 d, d the unit direction
   of its centre, so a lookup in direction R returns about 0.5 + 0.5 R.
-- ``checker.tx``: ``checker.png`` as a tiled MIP map made by ``maketx``.
+- ``checker.tx``: ``checker.png`` as a tiled MIP map made by ``maketx``;
+  ``checker_periodic.tx`` the same with wrap mode periodic (it tiles for s, t past 1).
 """
 
 from __future__ import annotations
@@ -77,9 +78,10 @@ def write(path: Path, pixels: np.ndarray, fmt, attrs: dict[str, str] | None = No
     out.close()
 
 
-def maketx(src: Path, dst: Path) -> None:
+def maketx(src: Path, dst: Path, wrap: str = "black") -> None:
     exe = shutil.which("maketx") or str(Path(sys.executable).parent / "maketx")
-    subprocess.run([exe, "--no-history", "--filter", "box", "-o", str(dst), str(src)], check=True)
+    subprocess.run([exe, "--no-history", "--filter", "box", "--wrap", wrap, "-o", str(dst),
+                    str(src)], check=True)
 
 
 def main() -> None:
@@ -87,6 +89,7 @@ def main() -> None:
     write(HERE / "gradient.exr", gradient(), oiio.FLOAT)
     write(HERE / "envlatl.exr", envlatl(), oiio.FLOAT, {"oiio:updirection": "y"})
     maketx(HERE / "checker.png", HERE / "checker.tx")
+    maketx(HERE / "checker.png", HERE / "checker_periodic.tx", "periodic")
     for p in sorted(HERE.glob("*.*")):
         print(p.name, p.stat().st_size)
 
