@@ -15,8 +15,9 @@ Contract
   without an error, when not: a socket may change it). Other names are left alone: the
   OSL back end checks them at render time (docs/design.md, "Textures").
 - :func:`image_header` reads the channel count of PNG, JPEG, TIFF (``.tif``, ``.tx``,
-  ``.tex``) and OpenEXR files from their headers; other formats OpenImageIO reads
-  (``.hdr``) are accepted by their signature with the channel count unknown. It imports
+  ``.tex``) and OpenEXR files from their headers; Radiance ``.hdr`` and BigTIFF by their
+  signature, and other formats OpenImageIO reads (``.tga``, ``.bmp``, ...) by their
+  suffix (:data:`OTHER_FORMATS`), with the channel count unknown. It imports
   neither bpy nor OpenImageIO (the translation path must not).
 - ``shadow()`` names a shadow map that Cycles has no use for (the OSL back end traces a
   ray instead); its name is not looked up.
@@ -34,6 +35,10 @@ from .diagnostics import Reporter
 from .syntax import ast as A
 
 TEXTURE_CALLS = ("texture", "environment")
+#: other formats OpenImageIO reads, accepted by their suffix with the channels unknown
+OTHER_FORMATS = frozenset((".tga", ".bmp", ".dds", ".psd", ".gif", ".webp", ".ptex", ".dpx",
+                           ".cin", ".ico", ".sgi", ".rgb", ".pic", ".iff", ".pnm", ".ppm",
+                           ".pgm", ".pbm", ".heic", ".avif", ".jp2", ".j2k", ".fits"))
 ENV_VAR = "RSL_TEXTURE_PATH"
 
 
@@ -78,6 +83,8 @@ def image_header(path: Path) -> Header:
     for magic, reader in _READERS:
         if head.startswith(magic):
             return reader(head)
+    if path.suffix.lower() in OTHER_FORMATS:  # formats without a checked signature
+        return Header(path.suffix.lower().lstrip("."), None)
     raise TextureFileError("it is not an image file OpenImageIO reads (unknown first bytes)")
 
 
@@ -132,6 +139,8 @@ _READERS = (
     (b"\xff\xd8\xff", _jpeg),
     (b"II*\0", _tiff),
     (b"MM\0*", _tiff),
+    (b"II+\0", lambda h: Header("tiff", None)),  # BigTIFF: the header is not read
+    (b"MM\0+", lambda h: Header("tiff", None)),
     (b"v/1\x01", _exr),
     (b"#?RADIANCE", lambda h: Header("hdr", 3)),
     (b"#?RGBE", lambda h: Header("hdr", 3)),

@@ -254,3 +254,11 @@ def test_a_light_files_texture_is_found_next_to_it(tmp_path: Path, capsys) -> No
     assert rsl2osl_main([str(shader), "--lights", str(tmp_path / "rig.toml"), "-o",
                          str(out)]) == 0
     assert str((lights / "slide.tx").resolve()) in out.read_text()
+
+
+def test_formats_without_a_read_header_are_accepted_by_suffix(tmp_path: Path) -> None:
+    (tmp_path / "a.tga").write_bytes(b"\0\0\2" + b"\0" * 15)
+    assert image_header(tmp_path / "a.tga").channels is None
+    (tmp_path / "b.tx").write_bytes(b"\0\0\2" + b"\0" * 15)  # a .tx must be a TIFF
+    with pytest.raises(TextureFileError, match="not an image file"):
+        image_header(tmp_path / "b.tx")
