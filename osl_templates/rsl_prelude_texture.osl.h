@@ -58,3 +58,37 @@ vector rsl_hemisphere_dir(normal n, float u1, float u2)
     float r = sqrt(u1), phi = 2 * M_PI * u2;
     return r * cos(phi) * T + r * sin(phi) * B + sqrt(max(0, 1 - u1)) * nn;
 }
+
+// @helper rsl_textureinfo_resolution
+// RSL textureinfo(name, "resolution", float v[2]): OSL's int[2], as floats; 0 when the
+// file cannot be read (v unchanged).
+float rsl_textureinfo_resolution(string name, output float v[2])
+{
+    int r[2] = {0, 0};
+    if (!gettextureinfo(name, "resolution", r)) return 0;
+    v[0] = r[0];
+    v[1] = r[1];
+    return 1;
+}
+
+// @helper rsl_textureinfo_channels
+// RSL textureinfo(name, "channels", float v).
+float rsl_textureinfo_channels(string name, output float v)
+{
+    int n = 0;
+    if (!gettextureinfo(name, "channels", n)) return 0;
+    v = n;
+    return 1;
+}
+
+// @helper rsl_textureinfo_type
+// RSL textureinfo(name, "type", string v): "texture", "environment" or "shadow", from
+// OpenImageIO's textureformat ("Plain Texture", "LatLong Environment", "Shadow", ...).
+float rsl_textureinfo_type(string name, output string v)
+{
+    string f = "";
+    if (!gettextureinfo(name, "textureformat", f)) return 0;
+    v = regex_search(f, "Environment") ? "environment"
+        : (regex_search(f, "Shadow") ? "shadow" : "texture");
+    return 1;
+}

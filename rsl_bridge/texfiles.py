@@ -13,7 +13,9 @@ Contract
   the paths tried and the search path. A shader parameter passed straight as the name
   has its string default found the same way (made absolute when found; left as it is,
   without an error, when not: a socket may change it). Other names are left alone: the
-  OSL back end checks them at render time (docs/design.md, "Textures").
+  OSL back end checks them at render time (docs/design.md, "Textures"). A constant
+  ``textureinfo()`` name is made absolute when found and left as it is otherwise (the
+  query answers 0 then, as in RenderMan).
 - :func:`image_header` reads the channel count of PNG, JPEG, TIFF (``.tif``, ``.tx``,
   ``.tex``) and OpenEXR files from their headers; Radiance ``.hdr`` and BigTIFF by their
   signature, and other formats OpenImageIO reads (``.tga``, ``.bmp``, ...) by their
@@ -155,6 +157,10 @@ def resolve_textures(program: A.Program, source_name: str | None,
     folders = search_path(base, [Path(d) for d in texture_dirs])
     defaults = _param_defaults(program)
     for node in A.walk(program):
+        if isinstance(node, A.Call) and node.name == "textureinfo" and node.args and \
+                isinstance(node.args[0], A.StringLit):
+            _resolve_default(node.args[0], folders)  # a query: not found is its answer (0)
+            continue
         if not isinstance(node, A.Call) or node.name not in TEXTURE_CALLS or not node.args:
             continue
         arg, channel = node.args[0], None

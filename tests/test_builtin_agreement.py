@@ -660,6 +660,13 @@ PROBES["textures"] = Probe((
     # open sky over the lone plane: nothing to hit (the occluder scene's test is in
     # tests/test_textures_render.py)
     R("c = color(1 - occlusion(P, normalize(N), 4), x, y);"),
+    # textureinfo(): resolution and channels of a found file; 0 for a missing one
+    # ("type", a string, in tests/test_textures_render.py: strings must be uniform)
+    R("float res[2] = {0, 0}, nc = 0;\n"
+      f'float ok = textureinfo("{_GRAD}", "resolution", res);\n'
+      f'ok += textureinfo("{_ENV}", "channels", nc);\n'
+      'float no = textureinfo("no such file.tx", "channels", nc);\n'
+      "c = color(ok / 2 * x, (res[0] + res[1]) / 128 + nc / 8, 0.5 + 0.25 * no);"),
 ))
 
 
@@ -679,7 +686,6 @@ NOT_COMPARED: dict[str, str] = {
     "shadow": "shadow() in a surface shader (which light?): writer E4001, reference E5002; "
               "in a light: tests/test_textures_render.py",
     "bump": "bump maps (RISpec 3.1): writer E4001, reference E5002",
-    "textureinfo": "texture maps: writer E4001, reference E5002",
     "trace": "ray-traced colour: writer E4001, reference E5002",
     "atmosphere": "message passing: writer E4001, reference E5002",
     "displacement": "message passing: writer E4001, reference E5002",
@@ -717,7 +723,6 @@ REJECTION_CALLS: dict[str, str] = {
     "area": "float r = area(P);", "calculatenormal": "normal r = calculatenormal(P);",
     "shadow": 'float r = shadow("key.shad", P);',
     "bump": 'point r = bump("bump.tx", N, dPdu, dPdv);',
-    "textureinfo": 'float res[2]; float r = textureinfo("grid.tx", "resolution", res);',
     "trace": "color r = trace(P, N);",
     "atmosphere": 'float v = 0; float r = atmosphere("Kd", v);',
     "displacement": 'float v = 0; float r = displacement("Kd", v);',

@@ -54,6 +54,15 @@ CALLERS: dict[str, str] = {
     "rsl_unshadowed": "acc += rsl_unshadowed(P, N, 0) + rsl_unshadowed(P, N, 2);",
     "rsl_texture_check": 'acc += strlen(rsl_texture_check("no such file.tx"));',
     "rsl_shadow": "acc += rsl_shadow(P, P, vector(0, 0, -1), 0) + rsl_shadow(P, P, N, 1);",
+    "rsl_textureinfo_resolution": """
+        float r[2] = {0, 0};
+        acc += rsl_textureinfo_resolution("no such file.tx", r) + r[0];""",
+    "rsl_textureinfo_channels": """
+        float n = 0;
+        acc += rsl_textureinfo_channels("no such file.tx", n) + n;""",
+    "rsl_textureinfo_type": """
+        string k = "";
+        acc += rsl_textureinfo_type("no such file.tx", k) + strlen(k);""",
     "rsl_occlusion": "acc += rsl_occlusion(P, N, 16, 0) + rsl_occlusion(P, N, 1, 2);",
     "rsl_hemisphere_dir": """
         vector d = rsl_hemisphere_dir(N, 0.25, 0.75);

@@ -200,3 +200,18 @@ def test_grazing_angle_is_filtered_not_aliased(tmp_path: Path) -> None:
     assert far[1.0].size > 100
     assert far[1.0].std() < 0.7 * far[0.0].std(), (far[1.0].std(), far[0.0].std())
     assert abs(far[1.0].mean() - far[0.0].mean()) < 0.03  # filtering keeps the average
+
+
+def test_textureinfo_type_resolution_and_channels(tmp_path: Path) -> None:
+    src = tmp_path / "info.sl"
+    tx = SHADERS.parent / "textures" / "checker.tx"
+    src.write_text('surface info() {\n    string k = "";\n    float r[2] = {0, 0}, n = 0;\n'
+                   f'    float ok = textureinfo("{tx}", "type", k);\n'
+                   f'    ok += textureinfo("{tx}", "resolution", r);\n'
+                   f'    ok += textureinfo("{tx}", "channels", n);\n'
+                   '    Ci = color(ok / 3, (k == "texture") * 0.5 + r[0] / 256, n / 8);\n'
+                   '    Oi = 1;\n}\n')
+    cmp = compare(src, "plane", "exact", 1, 24, out_dir=tmp_path)
+    assert cmp.report["passes"], cmp.report
+    hit = cmp.reference.max(axis=-1) > 0
+    assert np.allclose(cmp.cycles[hit], [1.0, 0.5 + 64 / 256, 3 / 8], atol=1e-6)

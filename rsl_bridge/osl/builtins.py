@@ -129,7 +129,7 @@ OSL: dict[str, Impl] = {
     "environment": emit(T.environment, "rsl_texture_check"),
     "shadow": emit(T.shadow, "rsl_shadow"),
     "bump": unsupported("bump() is obsolete (RISpec 3.1); use calculatenormal()"),
-    "textureinfo": unsupported(_QUERY),
+    "textureinfo": emit(T.textureinfo, *(h for _, h in T.TEXTUREINFO.values())),
     # 15.8 message passing and information
     "atmosphere": unsupported(_MESSAGE), "displacement": unsupported(_MESSAGE),
     "surface": unsupported(_MESSAGE), "incident": unsupported(_MESSAGE),

@@ -139,3 +139,24 @@ def occlusion(w: Any, e: N.Call) -> Out:
     w.use("rsl_occlusion")
     args = ", ".join(w.expr(a) for a in e.args[:3])
     return f"rsl_occlusion({args}, {maxdist})", 9
+
+
+#: textureinfo() queries: RSL name -> (the RSL type of the variable, the prelude helper)
+TEXTUREINFO = {"resolution": ("float[2]", "rsl_textureinfo_resolution"),
+               "channels": ("float", "rsl_textureinfo_channels"),
+               "type": ("string", "rsl_textureinfo_type")}
+
+
+def textureinfo(w: Any, e: N.Call) -> Out:
+    """RSL textureinfo(name, query, variable) for "resolution", "channels" and "type"
+    (OSL's gettextureinfo); 0 when the file cannot be read."""
+    name, query, out = e.args
+    got = TEXTUREINFO.get(query.value) if isinstance(query, N.Const) else None
+    if got is None or str(out.ty) != got[0]:
+        w.reject("textureinfo() of " + (repr(query.value) if isinstance(query, N.Const)
+                                         else "a query that is not constant"),
+                 "the queries are " + ", ".join(f"{k} ({t})" for k, (t, _) in
+                                                TEXTUREINFO.items()))
+        return "0", 9
+    w.use(got[1])
+    return f"{got[1]}({w.expr(name)}, {w.expr(out)})", 9

@@ -643,7 +643,8 @@ def _arraylength(m, e, a):
 
 not_here("derivatives are not evaluated yet", "Du", "Dv", "Deriv", "area", "calculatenormal")
 not_here("ray-traced colour lookups", "trace")
-not_here("texture maps", "bump", "textureinfo")
+not_here("texture maps", "bump")
+kernel("textureinfo")(textures.textureinfo)
 kernel("texture")(textures.texture)
 kernel("environment")(textures.environment)
 

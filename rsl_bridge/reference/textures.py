@@ -138,3 +138,25 @@ def environment(m: Any, e: Any, a: list) -> Any:
         out[i] = ts.environment(name, opt, tuple(map(float, r[i])), tuple(map(float, dx[i])),
                                 tuple(map(float, dy[i])), nch)
     return _result(e, out)
+
+
+def textureinfo(m: Any, e: Any, a: list) -> Any:
+    """RSL textureinfo(name, query, variable) for "resolution" (float[2]), "channels"
+    (float) and "type" (string: texture, environment, shadow); 0 when unreadable."""
+    _oiio, ts = system()
+    spec = ts.imagespec(a[0])
+    if spec is None:
+        ts.geterror()
+        return 0.0
+    query, out = a[1], e.args[2]
+    if query == "resolution" and out.ty.is_array:
+        m.store(out, [float(spec.width), float(spec.height)])
+    elif query == "channels" and out.ty.is_float:
+        m.store(out, float(spec.nchannels))
+    elif query == "type" and out.ty.base == "string":
+        fmt = spec.get_string_attribute("textureformat")
+        m.store(out, "environment" if "Environment" in fmt else
+                "shadow" if "Shadow" in fmt else "texture")
+    else:
+        return 0.0
+    return 1.0
