@@ -1,6 +1,7 @@
-"""OSL code for RSL's texture-map built-ins (RISpec 3.2 section 15.7): ``texture`` and
-``environment`` (emitters of ``osl/builtins.py``, signature ``fn(w, e) -> (text, prec)``
-as in ``osl/calls.py``).
+"""OSL code for RSL's texture-map built-ins (RISpec 3.2 section 15.7) and PRMan's
+``occlusion``: ``texture``, ``environment``, ``shadow``, ``textureinfo``, ``occlusion``
+(emitters of ``osl/builtins.py``, signature ``fn(w, e) -> (text, prec)`` as in
+``osl/calls.py``).
 
 Mapping (docs/design.md, "Textures")
 - Coordinates: RenderMan's t runs DOWN the image (t = 0 is the top row), and so does

@@ -1,6 +1,7 @@
-"""Texture-map lookups of the reference evaluator: ``texture()`` and ``environment()``
-read the same files as Cycles with OpenImageIO's own TextureSystem (the PyPI wheel's
-Python binding offers ``texture`` and ``environment`` lookups), one call per lane.
+"""Texture-map lookups of the reference evaluator: ``texture()``, ``environment()`` and
+``textureinfo()`` read the same files as Cycles with OpenImageIO's own TextureSystem
+(the PyPI wheel's Python binding offers ``texture`` and ``environment`` lookups), one
+call per lane.
 
 Contract
 - The kernels (registered in ``builtins_np.py``) take the call's evaluated arguments as
