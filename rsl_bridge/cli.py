@@ -2,9 +2,9 @@
 
 Contract (docs/design.md)::
 
-    rsl2osl [-I DIR]... [-D NAME[=VAL]]... [-o OUT|-] [--mode exact|physical]
-            [--lights RIG.toml] [--check] [--compile] [--diagnostics text|json]
-            [--max-errors N] [--max-input-size BYTES] FILE.sl
+    rsl2osl [-I DIR]... [-T DIR]... [-D NAME[=VAL]]... [-o OUT|-] [--mode exact|physical]
+            [--lights RIG.toml] [--profile NAME] [--check] [--compile]
+            [--diagnostics text|json] [--max-errors N] [--max-input-size BYTES] FILE.sl
     exit 0 success (warnings allowed) | 1 errors in the input | 2 usage or I/O error
          3 a bug in rsl_bridge (an internal error)
 
@@ -63,6 +63,8 @@ def _rsl2osl_parser() -> argparse.ArgumentParser:
     p.add_argument("file", metavar="FILE.sl", help="the RSL source file")
     p.add_argument("-I", dest="include", action="append", default=[], metavar="DIR",
                    help="add DIR to the #include search path")
+    p.add_argument("-T", dest="texture_dirs", action="append", default=[], metavar="DIR",
+                   help="look for relative texture names here too (after the .sl's folder)")
     p.add_argument("-D", dest="define", action="append", default=[], metavar="NAME[=VAL]",
                    help="define a preprocessor macro")
     p.add_argument("-o", dest="output", metavar="OUT|-",
@@ -192,7 +194,8 @@ def run_rsl2osl(argv: list[str]) -> int:
               file=sys.stderr)
         return EXIT_USAGE
     options = api.Options(include_dirs=[Path(d) for d in args.include], defines=defines,
-                          mode=args.mode, profile=args.profile)
+                          mode=args.mode, profile=args.profile,
+                          texture_dirs=[Path(d) for d in args.texture_dirs])
 
     def emit(diags: list[Diagnostic], smap: SourceMap | None) -> None:
         emit_diagnostics(diags, smap, args.diagnostics, args.max_errors)

@@ -42,6 +42,8 @@ class Options:
     # parameter values that replace the RSL defaults (socket defaults in the OSL)
     params: Mapping[str, object] = field(default_factory=dict)
     profile: str = DEFAULT_PROFILE  # profiles.PROFILES: the renderer a shader was tuned on
+    # folders a relative texture name is looked up in after the .sl file's (texfiles.py)
+    texture_dirs: Sequence[Path] = ()
 
 
 @dataclass
@@ -163,6 +165,10 @@ def light_file_shaders(path: Path, reporter: Reporter) -> dict[str, N.Shader]:
     ``reporter``, located in the light's own file (they would otherwise be rendered
     against the source map of the surface being translated)."""
     fe = front_end_path(path)
+    if fe.ok and fe.program is not None:  # its texture names, relative to its own folder
+        from .texfiles import resolve_textures
+
+        resolve_textures(fe.program, str(path), (), fe.reporter)
     shaders = lower_front(fe) if fe.ok and fe.checked is not None else []
     reporter.extend([_in_own_file(d, fe.smap) for d in fe.diagnostics])
     return {sh.name: sh for sh in shaders if sh.kind == "light"}

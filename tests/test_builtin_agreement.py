@@ -668,6 +668,32 @@ PROBES["derivatives"] = Probe((
       "c = color(fw * 5, 1 + Du(noise(P * 3)) * 0.2, 1 + Dv(noise(x * 4, y)) * 0.05);"),
 ))
 
+_TEXTURES = Path(__file__).parent / "textures"
+_GRAD, _ENV = _TEXTURES / "gradient.exr", _TEXTURES / "envlatl.exr"
+
+# texture() and environment() on the smooth test textures (tests/textures): Cycles filters
+# over the pixel footprint, the reference makes point lookups; on these maps the two agree
+# within OSL's tolerance (the orientation, channel and filter tests are in
+# tests/test_textures_render.py)
+PROBES["textures"] = Probe((
+    R(f'c = color texture("{_GRAD}", 0.1 + 0.8 * x, 0.1 + 0.8 * y);'),
+    R(f'c = color(float texture("{_GRAD}"[3], 0.2 + 0.6 * x, 0.5), '
+      f'float texture("{_GRAD}"[1], 0.5, 0.2 + 0.6 * y), 0);'),
+    R("float th = PI * x, ph = 0.5 * PI * (y - 0.5);\n"
+      "vector d = vector(cos(ph) * cos(th), cos(ph) * sin(th), sin(ph));\n"
+      f'c = color environment("{_ENV}", d);'),
+    # open sky over the lone plane: nothing to hit (the occluder scene's test is in
+    # tests/test_textures_render.py)
+    R("c = color(1 - occlusion(P, normalize(N), 4), x, y);"),
+    # textureinfo(): resolution and channels of a found file; 0 for a missing one
+    # ("type", a string, in tests/test_textures_render.py: strings must be uniform)
+    R("float res[2] = {0, 0}, nc = 0;\n"
+      f'float ok = textureinfo("{_GRAD}", "resolution", res);\n'
+      f'ok += textureinfo("{_ENV}", "channels", nc);\n'
+      'float no = textureinfo("no such file.tx", "channels", nc);\n'
+      "c = color(ok / 2 * x, (res[0] + res[1]) / 128 + nc / 8, 0.5 + 0.25 * no);"),
+))
+
 
 # ------------------------------------------------------------------ not compared
 
@@ -675,11 +701,9 @@ PROBES["derivatives"] = Probe((
 #: each and its code (E4001: the OSL writer; E5002: the reference evaluator). The probe in
 #: :data:`REJECTION_CALLS` calls it; ``test_not_compared_is_rejected`` checks the codes.
 NOT_COMPARED: dict[str, str] = {
-    "texture": "texture maps: writer E4001, reference E5002",
-    "environment": "environment maps: writer E4001, reference E5002",
-    "shadow": "shadow maps: writer E4001 (Cycles has none), reference E5002",
+    "shadow": "shadow() in a surface shader (which light?): writer E4001, reference E5002; "
+              "in a light: tests/test_textures_render.py",
     "bump": "bump maps (RISpec 3.1): writer E4001, reference E5002",
-    "textureinfo": "texture maps: writer E4001, reference E5002",
     "trace": "ray-traced colour: writer E4001, reference E5002",
     "atmosphere": "message passing: writer E4001, reference E5002",
     "displacement": "message passing: writer E4001, reference E5002",
@@ -714,11 +738,8 @@ NOT_COMPARED_FORMS: dict[str, str] = {
 
 #: RSL statements that call each entry of NOT_COMPARED and NOT_COMPARED_FORMS.
 REJECTION_CALLS: dict[str, str] = {
-    "texture": 'float r = texture("grid.tx");',
-    "environment": 'color r = environment("sky.tx", I);',
     "shadow": 'float r = shadow("key.shad", P);',
     "bump": 'point r = bump("bump.tx", N, dPdu, dPdv);',
-    "textureinfo": 'float res[2]; float r = textureinfo("grid.tx", "resolution", res);',
     "trace": "color r = trace(P, N);",
     "atmosphere": 'float v = 0; float r = atmosphere("Kd", v);',
     "displacement": 'float v = 0; float r = displacement("Kd", v);',

@@ -30,6 +30,7 @@ from typing import Any, Literal
 
 from ..sema import builtins as B
 from . import calls as C
+from . import texcalls as T
 
 How = Literal["native", "helper", "emit", "lowered", "unsupported"]
 Emitter = Callable[[Any, Any], tuple[str, int]]
@@ -76,7 +77,6 @@ def unsupported(reason: str) -> Impl:
 _MESSAGE = "message passing between shaders is not available in Cycles"
 _COSHADER = "co-shaders are not translated yet"
 _RESIZE = "OSL arrays have a fixed length"
-_TEXTURE = "texture, environment and shadow maps are not translated yet"
 _QUERY = "not available in Cycles' OSL"
 
 OSL: dict[str, Impl] = {
@@ -126,11 +126,11 @@ OSL: dict[str, Impl] = {
     "trace": unsupported("RSL trace() returns the colour seen along a ray; Cycles' OSL can "
                          "only test hits (use the physical mode for reflections)"),
     # 15.7 textures
-    "texture": unsupported(_TEXTURE), "environment": unsupported(_TEXTURE),
-    "shadow": unsupported("shadow maps do not exist in Cycles; set `shadows = true` on the "
-                          "rig light"),
+    "texture": emit(T.texture, "rsl_texture_check"),
+    "environment": emit(T.environment, "rsl_texture_check"),
+    "shadow": emit(T.shadow, "rsl_shadow"),
     "bump": unsupported("bump() is obsolete (RISpec 3.1); use calculatenormal()"),
-    "textureinfo": unsupported(_QUERY),
+    "textureinfo": emit(T.textureinfo, *(h for _, h in T.TEXTUREINFO.values())),
     "bake3d": unsupported("point clouds do not exist in Cycles"),
     "texture3d": unsupported("point clouds and brick maps do not exist in Cycles"),
     "visibility": unsupported("Pixie's visibility() is not translated yet (a traced ray)"),
@@ -143,6 +143,7 @@ OSL: dict[str, Impl] = {
     "rendererinfo": unsupported(_QUERY), "shadername": emit(C.shadername),
     # RSL 2.0
     "arraylength": native("arraylength"),
+    "occlusion": emit(T.occlusion, "rsl_occlusion"),
     "resize": unsupported(_RESIZE), "reserve": unsupported(_RESIZE),
     "push": unsupported(_RESIZE), "pop": unsupported(_RESIZE),
     "getshader": unsupported(_COSHADER), "getshaders": unsupported(_COSHADER),

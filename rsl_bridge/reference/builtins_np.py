@@ -14,7 +14,7 @@ Contract
   at the end of this module raises when a table name is missing or an entry is not in
   the table (docs/design.md, "Adding a built-in").
 - :func:`unsupported` tells, before anything runs, why a call cannot be evaluated (the
-  machine reports E5002 then): texture and shadow maps, ``trace``,
+  machine reports E5002 then): ``bump``, ``trace``,
   message passing, attribute queries, resizable arrays and co-shaders.
 - Semantics are those of ``mathlib`` (its ``SEMANTICS`` table) and of the OSL prelude
   (``osl_templates/rsl_prelude.osl.h``), which agree: safe division (0), clamped
@@ -39,6 +39,7 @@ import numpy as np
 from ..sema import builtins as B
 from . import mathlib as ml
 from . import noise as nz
+from . import textures
 from .spaces import UnknownSpace
 from .values import fl, to_triple
 
@@ -632,11 +633,40 @@ def _arraylength(m, e, a):
 # -- not evaluated here (E5002 with the reason) ---------------------------------------------
 
 not_here("ray-traced colour lookups", "trace")
-not_here("texture maps", "texture", "bump", "textureinfo")
+not_here("texture maps", "bump")
 not_here("point clouds", "bake3d", "texture3d")
 not_here("ray-traced visibility", "visibility")
-not_here("environment maps", "environment")
-not_here("shadow maps (use the rig's shadows)", "shadow")
+kernel("textureinfo")(textures.textureinfo)
+kernel("texture")(textures.texture)
+kernel("environment")(textures.environment)
+
+
+def _shadow_limit(e: Any) -> str | None:
+    return "shadow() over four points" if len(e.sig.params) != 2 else None
+
+
+@kernel("occlusion")
+def _occlusion(m, e, a):
+    """PRMan's occlusion(P, N, samples, ["maxdist", d]) (lighting.py ``occlusion``)."""
+    maxdist = 0.0
+    for i in range(3, len(a) - 1, 2):
+        if a[i] == "maxdist":
+            maxdist = float(np.max(a[i + 1]))
+    return m.occlusion(a[0], a[1], float(np.max(a[2])), maxdist)
+
+
+@kernel("shadow", limit=_shadow_limit)
+def _shadow(m, e, a):
+    """A traced ray toward the light being run (lighting.py ``shadow``)."""
+    if not m.in_light or m.emitting is None:
+        from .machine import EvalError
+
+        d = m.rep.report("E5002", construct="shadow() outside a light shader's "
+                         "illuminate or solar")
+        m.locate(d)
+        raise EvalError([d])
+    v = m.shadow(a[1])
+    return m.tri(v) if e.ty.base == "color" else v
 not_here("attribute queries", "attribute")
 not_here("option queries", "option")
 not_here("renderer queries", "rendererinfo")

@@ -1,0 +1,217 @@
+"""Texture maps rendered by Cycles against the reference evaluator (exact mode, 1 spp, the
+plane scene; the test textures of tests/textures).
+
+Cycles filters each lookup over the pixel's footprint (OSL takes the derivatives of s and
+t); the reference makes point lookups (it has no derivatives of arbitrary expressions
+yet). Where the texture is magnified (a footprint under one texel) OpenImageIO's
+bilinear lookup at MIP level 0 is what both sides compute, so the shaders here magnify:
+the checker at 128 px shows 32 texels over 72 pixels. Measured max |Cycles - reference|
+on this machine: checker 2.4e-6 (128 px), gradient 3.0e-6 (64 px, smooth, so the filter
+changes little), environment 3.8e-3 at 64 px (Cycles filters over about 1.3 texels of
+the 64 x 32 map there) and 6e-7 at 128 px; all within OSL's tolerance.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from rsl_bridge.compare import compare
+from rsl_bridge.scenes import get_scene, shade_scene
+
+pytestmark = pytest.mark.bpy
+SHADERS = Path(__file__).parent / "shaders"
+
+
+def _st(size: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    pts = shade_scene(get_scene("plane"), size, size)
+    hit = pts["hit"] if "hit" in pts else np.isfinite(pts["s"]) & (pts["N"] != 0).any(-1)
+    return pts["s"], pts["t"], hit
+
+
+def test_texture_orientation_and_channel_selection(tmp_path: Path) -> None:
+    """The checker's G rises with s and B with t DOWN the image (RenderMan's t): in
+    Cycles' picture G = s and B = t wherever the lookup is off the letter, so the image
+    is neither flipped nor rotated; B comes from the float lookup of channel 2."""
+    cmp = compare(SHADERS / "tex_checker.sl", "plane", "exact", 1, 128, out_dir=tmp_path)
+    r = cmp.report
+    assert r["hit_pixels"] > 5000 and r["passes"], r
+    assert r["max_abs_error"] < 1e-4, r  # measured 2.4e-6
+    s, t, _ = _st(128)
+    hit = cmp.reference.max(axis=-1) > 0
+    ss, tt = 0.25 + 0.5 * s[hit], 0.25 + 0.5 * t[hit]
+    g, b = cmp.cycles[hit][:, 1], cmp.cycles[hit][:, 2]
+    on_ramp = (np.abs(g - ss) < 0.01) & (np.abs(b - tt) < 0.01)
+    assert on_ramp.mean() > 0.95, on_ramp.mean()
+    # the checker in R: both values, in cells 8 texels wide
+    assert np.isclose(cmp.cycles[hit][:, 0], 0.8, atol=0.01).mean() > 0.2
+    assert np.isclose(cmp.cycles[hit][:, 0], 0.2, atol=0.01).mean() > 0.2
+
+
+def test_implicit_st_and_the_alpha_channel(tmp_path: Path) -> None:
+    cmp = compare(SHADERS / "tex_gradient.sl", "plane", "exact", 1, 64, out_dir=tmp_path)
+    r = cmp.report
+    assert r["passes"], r
+    assert np.ptp(cmp.reference) > 0.5
+
+
+def test_environment_direction_convention(tmp_path: Path) -> None:
+    """The lat-long map holds 0.5 + 0.5 d for direction d in OpenImageIO's convention
+    (y toward the top row): environment(R) in Cycles returns 0.5 + 0.5 R with R in
+    RSL's current space (Blender's world), the same as the reference."""
+    cmp = compare(SHADERS / "tex_environment.sl", "plane", "exact", 1, 64, out_dir=tmp_path)
+    r = cmp.report
+    assert r["passes"], r
+    s, t, _ = _st(64)
+    hit = cmp.reference.max(axis=-1) > 0
+    theta, phi = 2 * np.pi * s[hit], np.pi * (t[hit] - 0.5)
+    R = np.stack([np.cos(phi) * np.cos(theta), np.cos(phi) * np.sin(theta), np.sin(phi)], -1)
+    err = np.abs(cmp.cycles[hit] - (0.5 + 0.5 * R))
+    # the map's 64 x 32 texels (5.6 degrees) are bilinear: measured max 0.0038, 99% 0.0027
+    assert np.percentile(err, 99) < 0.01 and err.max() < 0.02, (err.max(), np.percentile(err, 99))
+
+
+def test_a_name_that_is_not_constant_renders_magenta_with_a_warning(tmp_path: Path) -> None:
+    from rsl_bridge.api import translate_text
+    from rsl_bridge.blender.client import render_subprocess
+
+    tr = translate_text('surface t(string map = "no such file.tx") '
+                        '{ Ci = color texture(map); Oi = 1; }', "t.sl")
+    got = render_subprocess(tr.osl, "plane", tr.rig, resolution=32, samples=1,
+                            out_dir=tmp_path, passes=False)
+    img = np.asarray(got["combined"])[..., :3]
+    assert np.allclose(img[16, 16], [1, 0, 1])
+    assert 'texture "no such file.tx" not found' in got["log"]
+
+
+def _mapspot(shadowname: str):
+    from rsl_bridge.rig import Light, Rig
+
+    light = Light("key", str(SHADERS / "lights" / "mapspot.sl"),
+                  {"intensity": 12.0, "from": (1.2, -0.6, 3.0), "to": (0.0, 0.0, 0.0),
+                   "coneangle": 0.6, "shadowname": shadowname})
+    return Rig([light])
+
+
+def test_shadowspot_with_an_occluder(tmp_path: Path) -> None:
+    """A PRMan-style shadowspot (``Cl *= 1 - shadow(shadowname, Ps)``) over the plane with
+    a square above it: Cycles traces the shadow ray from the light function, the
+    reference traces it against the scene mesh; they agree (measured 1.1e-6), the square's
+    shadow is there, and with no shadowname the plane is lit straight through."""
+    pictures = {}
+    for name in ("key.shd", ""):
+        cmp = compare(SHADERS / "matte.sl", "occluder", "exact", 1, 96, lights=_mapspot(name),
+                      out_dir=tmp_path / (name or "none"))
+        assert cmp.report["passes"] and cmp.report["max_abs_error"] < 1e-4, cmp.report
+        pictures[name] = (cmp.cycles, cmp.reference)
+    (cyc, ref), (lit, _) = pictures["key.shd"], pictures[""]
+    shadow = np.abs(lit - cyc).max(axis=-1) > 0.05
+    assert shadow.sum() > 100, "the square casts no shadow"
+    assert (cyc <= lit + 1e-6).all()
+    assert np.allclose(ref[shadow], 0, atol=1e-6)  # the reference has it in the same place
+
+
+def test_shadow_outside_a_light_is_rejected_on_both_sides() -> None:
+    from rsl_bridge.api import translate_text
+    from rsl_bridge.diagnostics import Reporter
+    from rsl_bridge.reference.images import evaluate_image, scene_info
+    from rsl_bridge.reference.machine import EvalError
+
+    src = 'surface t() { Ci = float shadow("key.shd", P); }'
+    tr = translate_text(src, "t.sl")
+    assert not tr.ok and any(d.code == "E4001" and "shadow()" in str(d)
+                             for d in tr.diagnostics)
+    sc = get_scene("plane")
+    with pytest.raises(EvalError) as exc:
+        evaluate_image(tr.shader, [], shade_scene(sc, 8, 8), scene=scene_info(sc, 8, 8),
+                       reporter=Reporter())
+    assert exc.value.diagnostics[0].code == "E5002"
+
+
+def test_blur_smooths_and_parts_from_the_point_reference_by_a_measured_bound(
+        tmp_path: Path) -> None:
+    """blur 0.05 widens the lookup on both sides; OpenImageIO adds the pixel footprint,
+    which the reference (no derivatives yet) does not have: measured max 0.032, RMSE
+    0.0067 at 128 px. Unblurred, the two agree to 2.4e-6 (the orientation test)."""
+    cmp = compare(SHADERS / "tex_blur.sl", "plane", "exact", 1, 128, out_dir=tmp_path)
+    r = cmp.report
+    assert r["max_abs_error"] < 0.05 and r["rmse"] < 0.01, r
+    hit = cmp.reference.max(axis=-1) > 0
+    sharp = compare(SHADERS / "tex_checker.sl", "plane", "exact", 1, 128,
+                    out_dir=tmp_path / "sharp")
+    # the checker's R (0.2 / 0.8) is smoothed: fewer texels at the extremes
+    at_ends = lambda img: (np.abs(img[hit][:, 0] - 0.5) > 0.29).mean()  # noqa: E731
+    assert at_ends(cmp.cycles) < 0.5 * at_ends(sharp.cycles)
+
+
+@pytest.mark.parametrize(("samples", "maxdist"), [(16, 0.0), (64, 0.0), (64, 0.3)])
+def test_occlusion_under_the_square(samples: float, maxdist: float, tmp_path: Path) -> None:
+    """PRMan's occlusion() in exact mode: k x k stratified hemisphere rays (fixed grid
+    centres, the same on both sides) traced by Cycles and by the reference against the
+    scene mesh: the same rays hit (measured difference 0), the plane under the square is
+    dark, and a maxdist shorter than the square's height (0.6) sees nothing."""
+    from rsl_bridge.api import Options
+
+    opts = Options(params={"samples": float(samples), "maxdist": maxdist})
+    cmp = compare(SHADERS / "occlusion.sl", "occluder", "exact", 1, 96, out_dir=tmp_path,
+                  options=opts)
+    assert cmp.report["passes"] and cmp.report["max_abs_error"] < 1e-4, cmp.report
+    hit = cmp.reference.max(axis=-1) > 0
+    darkest = cmp.cycles[hit].min()
+    if maxdist:
+        assert darkest > 1 - 1e-6  # nothing within 0.3 of the plane or the square
+    else:
+        assert darkest < 0.8, darkest  # under the square a good part of the sky is covered
+        assert (cmp.cycles[hit].max(axis=-1) > 1 - 1e-6).mean() > 0.1  # the square: open
+
+
+@pytest.mark.parametrize("texels", [0.5, 3.0, 8.0])
+def test_four_point_form_filters_the_same_on_both_sides(texels: float, tmp_path: Path) -> None:
+    """The 4-point form gives both sides the same centre and derivatives, so the filtered
+    (MIP-mapped, minified up to 8 texels) lookups agree: measured 8.5e-6 at most."""
+    from rsl_bridge.api import Options
+
+    cmp = compare(SHADERS / "tex_fourpoint.sl", "plane", "exact", 1, 64, out_dir=tmp_path,
+                  options=Options(params={"texels": texels}))
+    assert cmp.report["passes"] and cmp.report["max_abs_error"] < 1e-4, cmp.report
+    hit = cmp.reference.max(axis=-1) > 0
+    assert np.ptp(cmp.reference[hit][:, 0]) > 0.3  # the checker is there, not a blank
+
+
+def test_grazing_angle_is_filtered_not_aliased(tmp_path: Path) -> None:
+    """The periodic checker 8 x 8 times over the oblique plane: Cycles filters each
+    lookup by the derivatives of s and t (RenderMan's behaviour), so in the far rows the
+    cells average toward grey; "width" 0 (a point lookup) keeps the full contrast there,
+    aliased. Measured std of R in the 6 farthest rows: 0.156 filtered, 0.286 point."""
+    from rsl_bridge.api import Options, translate_file
+    from rsl_bridge.blender.client import render_subprocess
+
+    far = {}
+    for width in (1.0, 0.0):
+        tr = translate_file(SHADERS / "tex_grazing.sl", Options(params={"width": width}))
+        got = render_subprocess(tr.osl, "displace", tr.rig, resolution=128, samples=1,
+                                out_dir=tmp_path / str(width), passes=False)
+        img = np.asarray(got["combined"])[..., :3]
+        hit = img.max(axis=-1) > 0
+        top = np.nonzero(hit.any(axis=1))[0].min()
+        far[width] = img[top:top + 6][hit[top:top + 6]][:, 0]
+    assert far[1.0].size > 100
+    assert far[1.0].std() < 0.7 * far[0.0].std(), (far[1.0].std(), far[0.0].std())
+    assert abs(far[1.0].mean() - far[0.0].mean()) < 0.03  # filtering keeps the average
+
+
+def test_textureinfo_type_resolution_and_channels(tmp_path: Path) -> None:
+    src = tmp_path / "info.sl"
+    tx = SHADERS.parent / "textures" / "checker.tx"
+    src.write_text('surface info() {\n    string k = "";\n    float r[2] = {0, 0}, n = 0;\n'
+                   f'    float ok = textureinfo("{tx}", "type", k);\n'
+                   f'    ok += textureinfo("{tx}", "resolution", r);\n'
+                   f'    ok += textureinfo("{tx}", "channels", n);\n'
+                   '    Ci = color(ok / 3, (k == "texture") * 0.5 + r[0] / 256, n / 8);\n'
+                   '    Oi = 1;\n}\n')
+    cmp = compare(src, "plane", "exact", 1, 24, out_dir=tmp_path)
+    assert cmp.report["passes"], cmp.report
+    hit = cmp.reference.max(axis=-1) > 0
+    assert np.allclose(cmp.cycles[hit], [1.0, 0.5 + 64 / 256, 3 / 8], atol=1e-6)
