@@ -446,12 +446,13 @@ def test_matrix_spaces_and_matrix_transforms() -> None:
 
 
 def test_unsupported_builtins_are_e5002_with_the_line() -> None:
-    sh = ir('surface t() {\n  Ci = 0;\n  Ci = trace(P, N);\n  Oi = Du(s);\n}')
+    sh = ir('surface t() {\n  Ci = 0;\n  Ci = trace(P, N);\n  float v = 0;\n'
+            '  Oi = isshadingcontext("surface");\n}')
     rep = Reporter()
     with pytest.raises(EvalError) as info:
         evaluate(sh, [], {"P": point(0, 0, 0)}, reporter=rep)
     got = [(d.code, d.where[1]) for d in info.value.diagnostics]
-    assert got == [("E5002", 3), ("E5002", 4)]
+    assert got == [("E5002", 3), ("E5002", 5)]
     assert "trace" in info.value.diagnostics[0].message
 
 
