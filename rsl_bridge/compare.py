@@ -305,12 +305,16 @@ def write_picture(cmp: Comparison, path: Path) -> None:
 # ------------------------------------------------------------------ command line
 
 
+from .cli_render import positive_int  # noqa: E402  (--size/--spp: whole numbers >= 1)
+
+
 def add_arguments(p) -> None:
     p.add_argument("file", metavar="FILE.sl")
     p.add_argument("--scene", default="plane", help="plane, patch, sphere or a .blend file")
     p.add_argument("--mode", choices=("exact", "physical"), default="exact")
-    p.add_argument("--spp", type=int, default=1, help="samples per pixel (default 1)")
-    p.add_argument("--size", type=int, default=64, help="image size in pixels (default 64)")
+    p.add_argument("--spp", type=positive_int, default=1, help="samples per pixel (default 1)")
+    p.add_argument("--size", type=positive_int, default=64,
+                   help="image size in pixels (default 64)")
     p.add_argument("--filter-width", type=float, default=None, metavar="PX",
                    help="Cycles' pixel filter width (default: 0.01 = the pixel centre at "
                         "1 spp, Cycles' 1.5 above); the reference integrates the same filter")

@@ -105,3 +105,10 @@ def test_render_stops_at_its_timeout(tmp_path: Path, capsys) -> None:
                             "--timeout", "3", "-o", str(out)]) == 1
     assert "did not finish in 3 s" in capsys.readouterr().err
     assert not out.exists()
+
+
+def test_compare_sizes_and_samples_must_be_positive(tmp_path: Path, capsys) -> None:
+    for flag, value in (("--size", "0"), ("--size", "-4"), ("--spp", "-3")):
+        assert rsl_bridge_main(["compare", str(SEED / "plastic.sl"), flag, value,
+                                "-o", str(tmp_path)]) == 2
+        assert "E0003" in capsys.readouterr().err
