@@ -20,6 +20,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "render": ("rsl_bridge.cli_render", "render a shader headless with Cycles"),
     "compare": ("rsl_bridge.compare", "render with Cycles and compare with the reference"),
     "batch": ("rsl_bridge.cli_render", "render many shaders on a scene, with progress"),
+    "imager": ("rsl_bridge.cli_imager", "run an imager shader over a rendered image "
+               "(the reference evaluator, no Blender needed)"),
 }
 
 

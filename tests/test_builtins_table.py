@@ -269,7 +269,7 @@ def test_globals_follow_rispec_chapter_12() -> None:
     assert disp["P"].writable and disp["N"].writable and "Ci" not in disp
     assert B.GLOBALS["volume"]["Ci"].writable and "N" not in B.GLOBALS["volume"]
     imager = B.GLOBALS["imager"]
-    assert imager["alpha"].type == FLOAT and not imager["alpha"].varying
+    assert imager["alpha"].type == FLOAT and imager["alpha"].varying and imager["alpha"].writable
     assert B.GLOBALS["class"] is surf
     assert B.global_var("imager", "N") is None
     assert B.global_var("surface", "P") is surf["P"]

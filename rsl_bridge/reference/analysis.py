@@ -7,7 +7,7 @@
   ``cos(coneangle)``, ``color "rgb" (1, 0, 0)``, ...
 - :func:`unsupported_constructs`: what the evaluator cannot run, with the RSL line, for
   E5002 before anything runs (built-ins it has no kernel for, ``solar()`` without an
-  axis, resizable arrays, shader kinds other than surface, displacement and light).
+  axis, resizable arrays, shader kinds other than surface, displacement, imager and light).
 - :func:`calls_random`: whether a shader (or light) calls ``random()`` (its light results
   then cannot be cached).
 
@@ -23,7 +23,7 @@ from ..ir.walk import assigned_vars, children, exprs_of, walk_expr, walk_stmts
 from . import builtins_np as K
 
 #: The shader kinds the evaluator runs on their own (light shaders run inside a rig).
-EVALUATED_KINDS = ("surface", "displacement")
+EVALUATED_KINDS = ("surface", "displacement", "imager")
 
 
 def bodies(sh: N.Shader) -> Iterator[N.Block]:

@@ -1,13 +1,15 @@
 """The reference evaluator: runs an IR shader over N shading points at once, in numpy.
 
 Contract
-- Input: an IR ``nodes.Shader`` (surface or displacement), the rig's ``LightShader``
+- Input: an IR ``nodes.Shader`` (surface, displacement or imager), the rig's ``LightShader``
   list (``pipeline.light_shaders``), the RSL globals per point (``inputs``: ``P``,
   ``N``, ``Ng``, ``I``, ``E``, ``s``, ``t``, ``u``, ``v``, ``du``, ``dv``, ``dPdu``,
   ``dPdv``, ``Cs``, ``Os``, ``time``, and ``triangle`` for shadow rays; ``(N,)`` /
   ``(N, 3)`` arrays, uniform ones may be scalars / ``(3,)``), parameter overrides.
-  Output (:func:`evaluate`): ``Ci`` and ``Oi`` as ``(N, 3)`` arrays (and ``P``, ``N``
-  for a displacement shader), finite, in the requested dtype.
+  An imager shader's inputs are its raster ``P``, ``Ci``, ``Oi`` and ``alpha`` per pixel
+  (``imager.py``). Output (:func:`evaluate`): ``Ci`` and ``Oi`` as ``(N, 3)`` arrays
+  (and ``P``, ``N`` for a displacement shader, ``alpha`` ``(N,)`` for an imager; see
+  ``OUTPUTS``), finite, in the requested dtype.
 - Semantics are those of the exact-mode OSL the writer emits (``osl/writer.py``): RSL
   globals (``I = P - E``, ``N``/``Ng`` in the surface's own orientation, ``Cs`` = the
   object colour (white), ``Os = 1``, ``Ci = 0``, ``Oi = 1``, ``time = 0.5`` as Cycles
@@ -69,7 +71,12 @@ from .values import (
 )
 
 TRIPLE_GLOBALS = ("P", "N", "Ng", "I", "E", "dPdu", "dPdv", "Cs", "Os", "dPdtime")
-FLOAT_GLOBALS = ("s", "t", "u", "v", "du", "dv", "time", "dtime")
+FLOAT_GLOBALS = ("s", "t", "u", "v", "du", "dv", "time", "dtime", "alpha")
+#: What an imager shader reads from the image (``imager.py``) besides its raster ``P``.
+IMAGE_GLOBALS = ("Ci", "Oi")
+#: The outputs of :func:`evaluate`, by shader kind (``Ci``, ``Oi`` for the others).
+OUTPUTS: dict[str, tuple[str, ...]] = {"displacement": ("P", "N", "Ci", "Oi"),
+                                       "imager": ("Ci", "Oi", "alpha")}
 #: Values of globals the inputs do not give (the writer's GLOBAL_INIT; Cycles' time).
 DEFAULTS: dict[str, Any] = {"Cs": (1.0, 1.0, 1.0), "Os": (1.0, 1.0, 1.0), "Ci": (0.0,) * 3,
                             "Oi": (1.0, 1.0, 1.0), "Ol": (1.0, 1.0, 1.0), "time": 0.5,
@@ -152,11 +159,11 @@ class Machine(LightingMixin):
             return self.outputs()
 
     def outputs(self) -> dict[str, np.ndarray]:
-        names = ("P", "N", "Ci", "Oi") if self.sh.kind == "displacement" else ("Ci", "Oi")
         out = {}
-        for name in names:
-            v = np.asarray(self.g.get(name, zero(_T3)), dtype=self.dtype)
-            out[name] = finite(np.ascontiguousarray(np.broadcast_to(v, (self.n, 3))))
+        for name in OUTPUTS.get(self.sh.kind, ("Ci", "Oi")):
+            shape = (self.n,) if name == "alpha" else (self.n, 3)
+            v = np.asarray(self.g.get(name, 0.0), dtype=self.dtype)
+            out[name] = finite(np.ascontiguousarray(np.broadcast_to(v, shape)))
         return out
 
     def setup_globals(self, inputs: dict[str, Any]) -> None:
@@ -165,9 +172,9 @@ class Machine(LightingMixin):
         for name, value in DEFAULTS.items():
             g[name] = const(value, _T3 if isinstance(value, tuple) else _TF, d)
         g["E"] = np.asarray(self.spaces.eye, d)
-        for name in TRIPLE_GLOBALS + FLOAT_GLOBALS:
+        for name in TRIPLE_GLOBALS + FLOAT_GLOBALS + IMAGE_GLOBALS:
             if name in inputs and inputs[name] is not None:
-                g[name] = coerce(inputs[name], _T3 if name in TRIPLE_GLOBALS else _TF, self.n, d)
+                g[name] = coerce(inputs[name], _TF if name in FLOAT_GLOBALS else _T3, self.n, d)
         for name in TRIPLE_GLOBALS:
             g.setdefault(name, np.zeros(3, d))
         for name in FLOAT_GLOBALS:
@@ -683,7 +690,7 @@ def evaluate(shader_ir: N.Shader, lights: list[LightShader], inputs: dict[str, A
     takes its value in that space, as the Blender socket does). ``scene``: camera, image
     size and geometry for the camera/screen/raster/NDC spaces and shadow rays.
     Returns ``{"Ci", "Oi"}`` (``(N, 3)``; plus ``"P"``, ``"N"`` for a displacement
-    shader). Raises EvalError (diagnostics E5xxx) when the shader cannot run; warnings go
+    shader, ``"alpha"`` ``(N,)`` for an imager). Raises EvalError (diagnostics E5xxx) when the shader cannot run; warnings go
     to ``reporter``. Raises ValueError for inputs or params of the wrong shape or name.
     """
     n = _lane_count(inputs)

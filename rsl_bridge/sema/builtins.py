@@ -684,7 +684,7 @@ _IMAGER: dict[str, GlobalVar] = {
     "P": _v(POINT, "pixel raster position"),
     "Ci": _v(COLOR, "pixel colour", w=True),
     "Oi": _v(COLOR, "pixel opacity", w=True),
-    "alpha": _v(FLOAT, "fractional pixel coverage", u=True),
+    "alpha": _v(FLOAT, "fractional pixel coverage; set to the new coverage", w=True),
     **_TIME,
 }
 
