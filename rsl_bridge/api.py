@@ -31,6 +31,7 @@ from .pipeline import (
     load_rig,
     lower_front,
     read_source,
+    with_atmosphere,
 )
 from .rig import Rig
 from .source import SourceFile, SourceMap
@@ -81,7 +82,9 @@ def translate_front(fe: FrontEnd, options: Options, lights=None,
     if not shaders:
         rep.report("E0004")
         return tr
-    chosen = choose_shader(shaders, shader)
+    chosen = with_atmosphere(choose_shader(shaders, shader), options, rep)
+    if chosen is None:
+        return tr
     tr.shader = chosen
     rig = load_rig(lights, rep)
     if rig is None:

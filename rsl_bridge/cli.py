@@ -3,7 +3,8 @@
 Contract (docs/design.md)::
 
     rsl2osl [-I DIR]... [-D NAME[=VAL]]... [-o OUT|-] [--mode exact|physical]
-            [--lights RIG.toml] [--check] [--compile] [--diagnostics text|json] FILE.sl
+            [--lights RIG.toml] [--atmosphere VOLUME.sl] [--check] [--compile]
+            [--diagnostics text|json] FILE.sl
     exit 0 success (warnings allowed) | 1 errors in the input | 2 usage or I/O error
 
 No input gives a Python traceback or a partial output file: output is written to a
@@ -50,6 +51,8 @@ def _rsl2osl_parser() -> argparse.ArgumentParser:
     p.add_argument("--mode", choices=MODES, default=DEFAULT_MODE,
                    help="lighting mode (default: exact)")
     p.add_argument("--lights", metavar="RIG.toml", help="the light rig (default: built-in)")
+    p.add_argument("--atmosphere", metavar="VOLUME.sl",
+                   help="apply this volume shader to the surface's colour (exact mode)")
     p.add_argument("--check", action="store_true",
                    help="preprocess, parse and check only; write nothing")
     p.add_argument("--compile", action="store_true",
@@ -101,7 +104,7 @@ def run_rsl2osl(argv: list[str]) -> int:
               file=sys.stderr)
         return EXIT_USAGE
     options = api.Options(include_dirs=[Path(d) for d in args.include], defines=defines,
-                          mode=args.mode)
+                          mode=args.mode, atmosphere=args.atmosphere)
     if args.check:
         fe = api.check_file(args.file, options)
         emit_diagnostics(fe.diagnostics, fe.smap, args.diagnostics)

@@ -40,6 +40,8 @@ class Options:
     mode: str = DEFAULT_MODE  # kinds.MODES
     # parameter values that replace the RSL defaults (socket defaults in the OSL)
     params: Mapping[str, object] = field(default_factory=dict)
+    # a volume shader file applied as the surface's atmosphere (ir/atmosphere.py)
+    atmosphere: str | Path | None = None
 
 
 @dataclass
@@ -142,6 +144,36 @@ def choose_shader(shaders: list[N.Shader], name: str | None = None) -> N.Shader:
             if sh.kind == kind:
                 return sh
     return shaders[0]
+
+
+def with_atmosphere(shader: N.Shader, options: Options, reporter: Reporter) -> N.Shader | None:
+    """``shader`` with ``options.atmosphere`` (a volume .sl file) applied to it
+    (``ir/atmosphere.py``); ``shader`` itself when there is none; None after reporting
+    (the volume file's own diagnostics carry their file positions)."""
+    if options.atmosphere is None:
+        return shader
+    from .ir.atmosphere import attach_atmosphere
+
+    if options.mode != DEFAULT_MODE:
+        reporter.report("E4001", construct="an atmosphere shader", mode=options.mode,
+                        hint="atmospheres apply to the exact mode's colour; use --mode exact")
+        return None
+    rep = Reporter()
+    fe = front_end_path(options.atmosphere, Options(options.include_dirs, options.defines))
+    shaders = lower_front(fe, rep) if fe.ok and fe.checked is not None else []
+    for d in fe.diagnostics + rep.items:
+        if d.span is not None and d.origin is None and fe.smap is not None:
+            loc, width = fe.smap.locate_span(d.span)
+            if loc is not None:
+                d.origin, d.span = (loc.file, loc.offset, width), None
+        reporter.extend([d])
+    if fe.ok and not rep.has_errors and not any(s.kind == "volume" for s in shaders):
+        reporter.report("E4007", shader=shader.name, reason=f"'{options.atmosphere}' has "
+                        "no volume shader")
+    if reporter.has_errors:
+        return None
+    volume = next(s for s in shaders if s.kind == "volume")
+    return attach_atmosphere(shader, volume, reporter)
 
 
 # ------------------------------------------------------------------ lights

@@ -116,6 +116,7 @@ _CODES: list[Code] = [
     Code("W4001", "{construct} cannot become a Cycles closure here; it falls back to exact "
          "mode", "{hint}"),
     Code("E4006", "recursive call to '{name}' cannot be inlined into OSL"),
+    Code("E4007", "cannot apply the atmosphere to '{shader}': {reason}"),
     # --- reference evaluator ---------------------------------------------------------------
     Code("E5002", "{construct} is not supported by the reference evaluator"),
     Code("W5001", "division by zero (the result is 0, as RenderMan renderers give)"),

@@ -64,7 +64,7 @@ class _Section:
     indent: int = 0
     fn: N.Function | None = None
     light: N.Shader | None = None
-    last_line: int = -1
+    last_line: tuple[str, int] = ("", -1)
 
 
 class Writer(LightLoopMixin):
@@ -369,9 +369,9 @@ class Writer(LightLoopMixin):
             self.stmt(s)
 
     def stmt(self, s: N.Stmt) -> None:
-        if s.line and s.line != self.at.last_line:
+        if s.line and (s.file, s.line) != self.at.last_line:
             self.line(f"// {comment(os.path.basename(s.file) or self.source_name)}:{s.line}")
-            self.at.last_line = s.line
+            self.at.last_line = (s.file, s.line)  # (an atmosphere's lines are another file's)
         if self.plan is not None and id(s) in self.plan.statements:
             self.closure_statement(s)
             return

@@ -31,7 +31,16 @@ import numpy as np
 from ..diagnostics import Reporter
 from ..ir import nodes as N
 from ..ir.lights import LightShader
-from ..pipeline import choose_shader, front_end, light_shaders, load_rig, lower_front, read_source
+from ..pipeline import Options as PipelineOptions
+from ..pipeline import (
+    choose_shader,
+    front_end,
+    light_shaders,
+    load_rig,
+    lower_front,
+    read_source,
+    with_atmosphere,
+)
 from ..rig import Rig
 from ..scenes import Camera, Scene, get_scene, shade_scene
 from .machine import EvalError, Machine, Options, evaluate
@@ -137,7 +146,10 @@ def load_shader(source: Any, rep: Reporter, options: Any = None,
     if not shaders:
         rep.report("E0004")
         raise EvalError(rep.errors)
-    return choose_shader(shaders, name), None
+    chosen = with_atmosphere(choose_shader(shaders, name), options or PipelineOptions(), rep)
+    if chosen is None:
+        raise EvalError(rep.errors)
+    return chosen, None
 
 
 def inputs_from_passes(passes: dict[str, np.ndarray], camera: Camera) -> dict[str, np.ndarray]:
