@@ -802,9 +802,11 @@ def test_class_shaders_with_public_methods() -> None:
                "    float scale(float x) { return x * Kd; }\n"
                "}\n")
     assert fe.checked is not None
-    (info,) = fe.checked.shaders
+    info, disp = fe.checked.shaders  # surface and displacement methods: two shaders
     assert info.kind == "surface" and info.name == "Layered"
     assert [p.name for p in info.params] == ["Kd", "layername"]
+    assert disp.kind == "displacement" and disp.name == "Layered_displacement"
+    assert disp.params == info.params
 
 
 def test_class_method_named_after_a_shader_type_runs_as_that_type() -> None:

@@ -27,7 +27,7 @@ from ..sema.types import ERROR, FLOAT, STRING, Type
 from ..source import SourceMap
 from ..syntax import ast as A
 from . import nodes as N
-from .walk import exprs_of, root_var, walk_expr, walk_stmts
+from .walk import exprs_of, has_return, root_var, walk_expr, walk_stmts
 
 
 @dataclass(frozen=True)
@@ -114,17 +114,30 @@ class Lowerer:
         stmts: list[N.Stmt] = []
         for group in node.members:
             stmts.extend(self.vardecl(group))
-        method = next((m for m in node.methods if m.name == info.kind), None)
-        if method is not None and method.body is not None:
+        # a surface runs the class's displacement method first (typecheck.class_displacement)
+        kinds = ("displacement", "surface") if info.kind == "surface" else (info.kind,)
+        for kind in kinds:
+            method = next((m for m in node.methods if m.name == kind), None)
+            if method is None or method.body is None:
+                continue
             # `public void surface(output color Ci, Oi)`: these formals are the globals
             for group in method.formals:
                 for d in group.declarators:
                     sym = _declared_symbol(d)
-                    glob = B.global_var(info.kind, d.name)
+                    glob = B.global_var(kind, d.name)
                     if sym is not None and glob is not None:
                         self.vars[sym.uid] = self.var_for(Symbol(d.name, "global", glob.type,
                                                                  glob.varying))
-            stmts.extend(self.block(method.body).stmts)
+            body = self.block(method.body)
+            if kind != info.kind:  # its locals in a scope of their own
+                if has_return(body):
+                    self.rep.report("E4001", method.span, construct="a return in the displacement method "
+                                    "of a class that also has a surface method", mode="any",
+                                    hint="the surface runs the displacement method first; "
+                                    "a return would end both")
+                stmts.append(body)
+            else:
+                stmts.extend(body.stmts)
         return N.Block(line, file, stmts)
 
     def ordered_functions(self) -> list[N.Function]:

@@ -30,7 +30,8 @@ Rules implemented here (each with a test in tests/test_sema.py):
 - output arguments need assignable variables (E3016) of the parameter's type; an array
   of any length fits an output ``T[]`` (``attribute()``, ``textureinfo()``) except in
   the resizing built-ins (``push``, ``resize``...);
-- a class method named after a shader type (``light()``) is checked as that type;
+- a class method named after a shader type (``light()``) is checked as that type; a
+  class with ``surface`` and ``displacement`` methods gives two shaders (``class_displacement``);
 - a built-in without outputs whose value is dropped (``normalize(N);``) warns (W3003).
 """
 
@@ -213,7 +214,24 @@ class Checker(CallsMixin):
         self.ctx = _Ctx(kind, shader=info)
         self.pop()
         self.pop()
+        self.class_displacement(node, info)
         self.finish_info(info)
+
+    def class_displacement(self, node: A.ClassDef, info: ShaderInfo) -> None:
+        """A class with both ``surface`` and ``displacement`` methods is two shaders: the
+        surface (which runs the displacement method first, for the member values and the
+        displaced P and N it sees, as RenderMan runs displacement before surface) and
+        ``<Class>_displacement`` (members and the displacement method only)."""
+        method = next((m for m in node.methods if m.name == "displacement"), None)
+        if info.kind != "surface" or method is None:
+            return
+        fn = self.node_fn[id(method)]
+        self.note_run_method(info, fn)
+        disp = ShaderInfo(node, "displacement", f"{node.name}_displacement",
+                          params=list(info.params))
+        self.shaders.append(disp)
+        self.note_run_method(disp, fn)
+        self.finish_info(disp)
 
     def note_run_method(self, info: ShaderInfo, fn: FunctionSym) -> None:
         """The method a class runs as its shader (``surface()``...) is the shader's body:
