@@ -633,6 +633,16 @@ PROBES["misc"] = Probe((
       "          match(\"o.?b\", concat(\"pr\", \"o\", \"be\")) + 0.5 * match(\"x\", \"abc\")"
       " + 0.25 * match(\"^k=2 c=1 1 1$\", format(\"k=%g c=%c\", 2, color(1))),\n"
       "          arraylength(ar) * 0.1 + x);"),
+    # attribute(), option(), rendererinfo() (rsl_bridge/messages.py): Sides, the render's
+    # size (SIZE), the clipping planes (Cycles' far plane is 5.5e-4 relative further, as
+    # depth's: scaled by 1e-4), the version. (The string answers, which the reference
+    # cannot set inside a band's varying branch, are compared in tests/test_messages.py.)
+    R('float fmt[3] = {0, 0, 0}, cl[2] = {0, 0}, ver[4] = {0, 0, 0, 0}, sd = 0, ar = 0;\n'
+      'float ok = option("Format", fmt) + option("Clipping", cl) + attribute("Sides", sd)\n'
+      '    + option("FrameAspectRatio", ar) + rendererinfo("version", ver);\n'
+      f'c = color(ok * 0.1 + ver[1] * 0.2, fmt[0] / {2 * SIZE} + fmt[1] / {4 * SIZE}'
+      ' + fmt[2] * 0.1,\n'
+      '          cl[0] * 10 + cl[1] * 1e-4 + sd * 0.1 + ar * 0.05 + x);'),
     R(f"c = color(random(), {_P_BITS});", check=_random_check(1, None)),
     R("float a = random();\n"
       f"color b = random();\nc = color(comp(b, 1) + 0 * a, {_P_BITS});",
@@ -667,9 +677,6 @@ NOT_COMPARED: dict[str, str] = {
     "surface": "message passing: writer E4001, reference E5002",
     "incident": "message passing: writer E4001, reference E5002",
     "opposite": "message passing: writer E4001, reference E5002",
-    "attribute": "attribute queries: writer E4001, reference E5002",
-    "option": "option queries: writer E4001, reference E5002",
-    "rendererinfo": "renderer queries: writer E4001, reference E5002",
     "isshadingcontext": "shading contexts: writer E4001, reference E5002",
     "isoutput": "output queries: writer E4001, reference E5002",
     "resize": "resizable arrays: writer E4001, reference E5002",
@@ -707,9 +714,6 @@ REJECTION_CALLS: dict[str, str] = {
     "surface": 'float v = 0; float r = surface("Kd", v);',
     "incident": 'float v = 0; float r = incident("Kd", v);',
     "opposite": 'float v = 0; float r = opposite("Kd", v);',
-    "attribute": 'float v = 0; float r = attribute("identifier:name", v);',
-    "option": 'float v[2]; float r = option("Format", v);',
-    "rendererinfo": 'string v = ""; float r = rendererinfo("renderer", v);',
     "isshadingcontext": 'float r = isshadingcontext("surface");',
     "isoutput": "float v = 0; float r = isoutput(v);",
     "resize": "float a[] = {1, 2}; resize(a, 3);",

@@ -29,6 +29,13 @@ from rsl_bridge.osl.prelude import Prelude, PreludeError, UnknownHelperError
 # declares `float acc`, `color cacc` and `float rsl_rand_seq`. Every overload is
 # called, so that oslc type-checks all of them. Each snippet is its own scope.
 CALLERS: dict[str, str] = {
+    "rsl_raster_size": """
+        point r = rsl_raster_size();
+        acc += r[0] + r[1];""",
+    "rsl_clip_planes": """
+        float cn, cf;
+        rsl_clip_planes(cn, cf);
+        acc += cn + cf * u;""",
     "rsl_translate": """
         matrix m = rsl_translate(matrix(1), vector(u, 2, 3));
         acc += m[3][0];""",

@@ -116,6 +116,9 @@ _CODES: list[Code] = [
     Code("W4001", "{construct} cannot become a Cycles closure here; it falls back to exact "
          "mode", "{hint}"),
     Code("E4006", "recursive call to '{name}' cannot be inlined into OSL"),
+    Code("W4002", "{function}(\"{name}\") into a {type} has no answer in Cycles: it "
+         "returns 0 and leaves the output unchanged", "rsl_bridge/messages.py lists the "
+         "answered queries"),
     Code("E4007", "cannot apply the atmosphere to '{shader}': {reason}"),
     # --- reference evaluator ---------------------------------------------------------------
     Code("E5002", "{construct} is not supported by the reference evaluator"),

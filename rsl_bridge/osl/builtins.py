@@ -29,6 +29,7 @@ from typing import Any, Literal
 
 from ..sema import builtins as B
 from . import calls as C
+from . import messages as MSG
 
 How = Literal["native", "helper", "emit", "lowered", "unsupported"]
 Emitter = Callable[[Any, Any], tuple[str, int]]
@@ -135,8 +136,10 @@ OSL: dict[str, Impl] = {
     "surface": unsupported(_MESSAGE), "incident": unsupported(_MESSAGE),
     "opposite": unsupported(_MESSAGE),
     "lightsource": emit(C.lightsource, statement=C.lightsource_statement),
-    "attribute": unsupported(_QUERY), "option": unsupported(_QUERY),
-    "rendererinfo": unsupported(_QUERY), "shadername": emit(C.shadername),
+    "attribute": emit(MSG.query, *MSG.HELPERS),
+    "option": emit(MSG.query, *MSG.HELPERS),
+    "rendererinfo": emit(MSG.query, *MSG.HELPERS),
+    "shadername": emit(C.shadername),
     # RSL 2.0
     "arraylength": native("arraylength"),
     "resize": unsupported(_RESIZE), "reserve": unsupported(_RESIZE),

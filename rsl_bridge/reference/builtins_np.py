@@ -16,7 +16,8 @@ Contract
 - :func:`unsupported` tells, before anything runs, why a call cannot be evaluated (the
   machine reports E5002 then): derivatives (``Du``, ``Dv``, ``Deriv``, ``area``,
   ``calculatenormal``, two-value ``filterstep``), texture and shadow maps, ``trace``,
-  message passing, attribute queries, resizable arrays and co-shaders.
+  message passing, resizable arrays and co-shaders (attribute(), option() and
+  rendererinfo() are ``reference/messages.py``).
 - Semantics are those of ``mathlib`` (its ``SEMANTICS`` table) and of the OSL prelude
   (``osl_templates/rsl_prelude.osl.h``), which agree: safe division (0), clamped
   domains, ``faceforward = sign(-I.Nref) N``, the seed's ``specularbrdf``, box
@@ -39,6 +40,7 @@ import numpy as np
 
 from ..sema import builtins as B
 from . import mathlib as ml
+from . import messages as RM
 from . import noise as nz
 from .spaces import UnknownSpace
 from .values import fl, to_triple
@@ -645,9 +647,9 @@ not_here("ray-traced colour lookups", "trace")
 not_here("texture maps", "texture", "bump", "textureinfo")
 not_here("environment maps", "environment")
 not_here("shadow maps (use the rig's shadows)", "shadow")
-not_here("attribute queries", "attribute")
-not_here("option queries", "option")
-not_here("renderer queries", "rendererinfo")
+kernel("attribute", limit=RM.limit)(RM.query)
+kernel("option", limit=RM.limit)(RM.query)
+kernel("rendererinfo", limit=RM.limit)(RM.query)
 not_here("shading contexts", "isshadingcontext")
 not_here("output queries", "isoutput")
 not_here("resizable arrays", "resize", "reserve", "push", "pop")

@@ -92,8 +92,9 @@ def evaluate_image(shader: N.Shader, lights: list[LightShader],
 
 
 def scene_info(scene: Scene, width: int, height: int) -> SceneInfo:
-    """The evaluator's view of a built-in scene (identity object transform)."""
-    return SceneInfo(scene.camera, width, height, mesh=scene.mesh)
+    """The evaluator's view of a built-in scene (identity object transform; the shaded
+    object is named after the scene, as ``blender/scenes.py`` names it)."""
+    return SceneInfo(scene.camera, width, height, mesh=scene.mesh, object_name=scene.name)
 
 
 def evaluate_scene(translation_or_path: Any, scene_name: str, width: int = 64,

@@ -57,6 +57,7 @@ class SceneInfo:
 
     ``object_to_world``: 4x4 row-vector matrix of the shaded object (None = identity).
     ``mesh``: the scene geometry in world space, for shadow rays (None: no shadows).
+    ``object_name``: the shaded object's name (``rsl_bridge/messages.py``).
     """
 
     camera: Camera | None = None
@@ -66,6 +67,7 @@ class SceneInfo:
     object_to_world: np.ndarray | None = None
     mesh: Mesh | None = None
     extra: dict[str, np.ndarray] = field(default_factory=dict)
+    object_name: str = ""  # attribute("identifier:name") ("" = unknown: 0)
 
     @property
     def eye(self) -> np.ndarray:

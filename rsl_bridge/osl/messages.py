@@ -1,0 +1,73 @@
+"""Emitters of ``attribute()``, ``option()`` and ``rendererinfo()`` for the OSL back end
+(``osl/builtins.py`` names them): each call with a constant name becomes a helper of its
+own that fills the output argument with the answer of ``rsl_bridge/messages.py`` and
+returns 1; a query that table does not answer for the output's type returns 0 and leaves
+the output alone (W4002 says so); a name computed at run time is rejected (E4001).
+Emitter signature as in ``osl/calls.py``: ``fn(w, e) -> (text, precedence)``.
+"""
+
+from __future__ import annotations
+
+import re
+from typing import Any
+
+from .. import messages as M
+from ..ir import nodes as N
+
+HELPERS = ("rsl_raster_size", "rsl_clip_planes")
+
+
+def query(w: Any, e: N.Call) -> tuple[str, int]:
+    """``attribute(name, v)``, ``option(name, v)``, ``rendererinfo(name, v)``."""
+    name_arg, out = e.args[0], e.args[1]
+    if not isinstance(name_arg, N.Const):
+        w.reject(f"{e.name}() with a name computed at run time",
+                 "give the name as a string literal")
+        return "0", 9
+    ty = out.ty
+    if ty.is_array and ty.array == 0:
+        w.reject(f"{e.name}() into a resizable array", "give the array a length")
+        return "0", 9
+    length = ty.array if ty.is_array else 0
+    base = ty.element.base if ty.is_array else ty.base
+    answer = M.answer(e.name, name_arg.value, base, length)
+    if answer is None:
+        d = w.rep.report("W4002", function=e.name, name=name_arg.value, type=str(ty))
+        file, line = w.at.last_line  # the RSL statement being written
+        if line > 0:
+            d.where = (file or w.source_name, line, 1)
+        return "0", 9
+    body = _body(w, e.name, name_arg.value, length)
+    tag = re.sub(r"\W", "_", name_arg.value)
+    helper = f"rsl_{e.name}_{tag}{length or ''}"
+    text = "\n".join([f"int {helper}(output {w.decl(ty, 'v')})", "{", *body, "}"]) + "\n"
+    w.own_helper(helper, text)
+    return f"{helper}({w.expr(out)})", 9
+
+
+def _fill(values: list[str], length: int) -> list[str]:
+    return [f"    v[{i}] = {v};" for i, v in enumerate(values[:length])]
+
+
+def _body(w: Any, function: str, name: str, length: int) -> list[str]:
+    """The helper's statements (its output is ``v``)."""
+    key = (function, name)
+    if key == ("attribute", "identifier:name"):
+        return ['    string n = "";', '    if (!getattribute("geom:name", n)) return 0;',
+                "    v = n;", "    return 1;"]
+    if key == ("attribute", "Sides"):
+        return ["    v = 2;", "    return 1;"]
+    if key in (("option", "Format"), ("option", "FrameAspectRatio")):
+        w.use("rsl_raster_size")
+        head = ["    point r = rsl_raster_size();"]
+        if name == "Format":
+            return head + _fill(["r[0]", "r[1]", "1"], length) + ["    return 1;"]
+        return head + ["    v = r[1] != 0 ? r[0] / r[1] : 1;", "    return 1;"]
+    if key == ("option", "Clipping"):
+        w.use("rsl_clip_planes")
+        return (["    float cn, cf;", "    rsl_clip_planes(cn, cf);"]
+                + _fill(["cn", "cf"], length) + ["    return 1;"])
+    if key == ("rendererinfo", "version"):
+        return _fill([f"{x:.1f}" for x in M.VERSION], length) + ["    return 1;"]
+    text = M.RENDERER if name == "renderer" else M.VERSION_STRING
+    return [f'    v = "{text}";', "    return 1;"]
