@@ -10,8 +10,7 @@ output has another type, returns 0 and leaves the output unchanged, as RISpec sa
 a name the renderer does not know; the OSL back end warns (W4002) when it writes one.
 The name must be a constant string (a computed name is rejected: E4001, E5002).
 
-This module imports nothing from the package beyond ``kinds``-level data: any stage may
-import it.
+This module imports nothing from the package: any stage may import it.
 """
 
 from __future__ import annotations

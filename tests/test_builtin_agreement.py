@@ -643,6 +643,12 @@ PROBES["misc"] = Probe((
       f'c = color(ok * 0.1 + ver[1] * 0.2, fmt[0] / {2 * SIZE} + fmt[1] / {4 * SIZE}'
       ' + fmt[2] * 0.1,\n'
       '          cl[0] * 10 + cl[1] * 1e-4 + sd * 0.1 + ar * 0.05 + x);'),
+    # resizable arrays (a fixed bound of 64 in OSL): push, reserve, resize (growing with
+    # zeros, then shrinking), pop, arraylength, an array declared without elements
+    R("float a[] = {x, y};\npush(a, 0.5);\nreserve(a, 8);\nresize(a, 5);\na[3] = 0.25;\n"
+      "float p = pop(a);\nresize(a, 3);\ncolor b[];\npush(b, color(x, y, 1));\n"
+      "c = color(a[0] + a[2] + p, a[1] + arraylength(a) * 0.1,\n"
+      "          arraylength(b) * 0.1 + comp(b[0], 0) + pop(b)[2] * 0.5);"),
     R(f"c = color(random(), {_P_BITS});", check=_random_check(1, None)),
     R("float a = random();\n"
       f"color b = random();\nc = color(comp(b, 1) + 0 * a, {_P_BITS});",
@@ -679,10 +685,6 @@ NOT_COMPARED: dict[str, str] = {
     "opposite": "message passing: writer E4001, reference E5002",
     "isshadingcontext": "shading contexts: writer E4001, reference E5002",
     "isoutput": "output queries: writer E4001, reference E5002",
-    "resize": "resizable arrays: writer E4001, reference E5002",
-    "reserve": "resizable arrays: writer E4001, reference E5002",
-    "push": "resizable arrays: writer E4001, reference E5002",
-    "pop": "resizable arrays: writer E4001, reference E5002",
     "getshader": "co-shaders: writer E4001, reference E5002",
     "getshaders": "co-shaders: writer E4001, reference E5002",
     "getlights": "co-shaders: writer E4001, reference E5002",
@@ -716,10 +718,6 @@ REJECTION_CALLS: dict[str, str] = {
     "opposite": 'float v = 0; float r = opposite("Kd", v);',
     "isshadingcontext": 'float r = isshadingcontext("surface");',
     "isoutput": "float v = 0; float r = isoutput(v);",
-    "resize": "float a[] = {1, 2}; resize(a, 3);",
-    "reserve": "float a[] = {1, 2}; reserve(a, 3);",
-    "push": "float a[] = {1, 2}; push(a, 3);",
-    "pop": "float a[] = {1, 2}; float r = pop(a);",
     "getshader": 'shader h = getshader("other");',
     "getshaders": "shader h[] = getshaders();",
     "getlights": "shader h[] = getlights();",

@@ -129,6 +129,8 @@ _CODES: list[Code] = [
     Code("W5003", "index {index} out of range for '{name}' of length {length} (clamped, "
          "as OSL does)"),
     Code("W5004", "unknown coordinate system: {space} (the identity is used)"),
+    Code("W5006", "{call}() on resizable array '{name}' beyond its bound of {bound} "
+         "elements (dropped, as the OSL translation drops it)"),
     Code("W5005", "shadows of light '{light}' are not computed: the scene gives no geometry "
          "to trace against"),
 ]

@@ -28,6 +28,7 @@ from dataclasses import dataclass
 from typing import Any, Literal
 
 from ..sema import builtins as B
+from . import arrays as ARR
 from . import calls as C
 from . import messages as MSG
 
@@ -75,7 +76,6 @@ def unsupported(reason: str) -> Impl:
 
 _MESSAGE = "message passing between shaders is not available in Cycles"
 _COSHADER = "co-shaders are not translated yet"
-_RESIZE = "OSL arrays have a fixed length"
 _TEXTURE = "texture, environment and shadow maps are not translated yet"
 _QUERY = "not available in Cycles' OSL"
 
@@ -141,9 +141,9 @@ OSL: dict[str, Impl] = {
     "rendererinfo": emit(MSG.query, *MSG.HELPERS),
     "shadername": emit(C.shadername),
     # RSL 2.0
-    "arraylength": native("arraylength"),
-    "resize": unsupported(_RESIZE), "reserve": unsupported(_RESIZE),
-    "push": unsupported(_RESIZE), "pop": unsupported(_RESIZE),
+    "arraylength": emit(ARR.arraylength),
+    "resize": emit(ARR.resize), "reserve": emit(ARR.reserve),
+    "push": emit(ARR.push), "pop": emit(ARR.pop),
     "getshader": unsupported(_COSHADER), "getshaders": unsupported(_COSHADER),
     "getlights": unsupported(_COSHADER), "getvar": unsupported(_COSHADER),
     "hasvar": unsupported(_COSHADER), "hasmethod": unsupported(_COSHADER),

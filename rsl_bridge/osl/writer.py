@@ -32,7 +32,7 @@ from ..ir import nodes as N
 from ..ir.lights import LightShader
 from ..ir.walk import assigned_vars, captured_vars, has_return
 from ..sema.types import Type
-from . import physical
+from . import arrays, physical
 from .builtins import OSL
 from .lightloop import LightLoopMixin, light_function_name
 from .names import comment, safe
@@ -408,6 +408,8 @@ class Writer(LightLoopMixin):
         self.line("}")
 
     def s_Declare(self, s: N.Declare) -> None:
+        if s.var.ty.is_array and s.var.ty.array == 0:
+            return arrays.declare(self, s)  # a resizable array: fixed bound + length
         name = self.var_name(s.var)
         if s.init is not None:
             self.line(f"{self.decl(s.var.ty, name)} = {self.expr(s.init)};")
@@ -417,6 +419,8 @@ class Writer(LightLoopMixin):
             self.line(f"{self.decl(s.var.ty, name)} = {zero(s.var.ty)};")
 
     def s_Assign(self, s: N.Assign) -> None:
+        if arrays.is_resizable(s.target):
+            self.reject("assigning a whole resizable array", "copy it element by element")
         self.line(f"{self.expr(s.target)} = {self.expr(s.value)};")
 
     def s_Eval(self, s: N.Eval) -> None:

@@ -7,7 +7,7 @@
   ``cos(coneangle)``, ``color "rgb" (1, 0, 0)``, ...
 - :func:`unsupported_constructs`: what the evaluator cannot run, with the RSL line, for
   E5002 before anything runs (built-ins it has no kernel for, ``solar()`` without an
-  axis, resizable arrays, shader kinds other than surface, displacement, imager and light).
+  axis, shader kinds other than surface, displacement, imager and light).
 - :func:`calls_random`: whether a shader (or light) calls ``random()`` (its light results
   then cannot be cached).
 
@@ -112,8 +112,6 @@ def unsupported_constructs(sh: N.Shader, top: bool = True) -> list[tuple[str, in
     for st in statements(sh):
         if isinstance(st, N.Solar) and st.axis is None:
             out.append(("solar() without an axis (an environment light)", st.line, st.file))
-        if isinstance(st, N.Declare) and st.var.ty.is_array and st.var.ty.array == 0:
-            out.append(("a resizable array", st.line, st.file))
     return out
 
 

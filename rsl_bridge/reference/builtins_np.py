@@ -16,8 +16,8 @@ Contract
 - :func:`unsupported` tells, before anything runs, why a call cannot be evaluated (the
   machine reports E5002 then): derivatives (``Du``, ``Dv``, ``Deriv``, ``area``,
   ``calculatenormal``, two-value ``filterstep``), texture and shadow maps, ``trace``,
-  message passing, resizable arrays and co-shaders (attribute(), option() and
-  rendererinfo() are ``reference/messages.py``).
+  message passing and co-shaders (attribute(), option() and rendererinfo() are
+  ``reference/messages.py``, resizable arrays ``reference/arrays.py``).
 - Semantics are those of ``mathlib`` (its ``SEMANTICS`` table) and of the OSL prelude
   (``osl_templates/rsl_prelude.osl.h``), which agree: safe division (0), clamped
   domains, ``faceforward = sign(-I.Nref) N``, the seed's ``specularbrdf``, box
@@ -39,6 +39,7 @@ from typing import Any
 import numpy as np
 
 from ..sema import builtins as B
+from . import arrays as RA
 from . import mathlib as ml
 from . import messages as RM
 from . import noise as nz
@@ -652,7 +653,10 @@ kernel("option", limit=RM.limit)(RM.query)
 kernel("rendererinfo", limit=RM.limit)(RM.query)
 not_here("shading contexts", "isshadingcontext")
 not_here("output queries", "isoutput")
-not_here("resizable arrays", "resize", "reserve", "push", "pop")
+kernel("resize")(RA.resize)
+kernel("reserve")(RA.reserve)
+kernel("push")(RA.push)
+kernel("pop")(RA.pop)
 not_here("co-shaders", "getshader", "getshaders", "getlights", "getvar", "hasvar", "hasmethod")
 not_here("message passing between shaders", "atmosphere", "displacement", "surface",
          "incident", "opposite")

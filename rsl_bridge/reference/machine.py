@@ -119,6 +119,7 @@ class Machine(LightingMixin):
         self.mask: Mask = None
         self.stmt: N.Stmt | None = None
         self._warned: set[tuple] = set()
+        self.array_masks: dict[int, Mask] = {}  # resizable array -> mask at its declaration
         self._ev = {cls: getattr(self, "e_" + cls.__name__) for cls in (
             N.Const, N.Ref, N.Convert, N.Unary, N.Binary, N.Select, N.Construct, N.SpaceTo,
             N.ColorFrom, N.Call, N.CallUser, N.Index, N.ArrayLit)}
@@ -559,6 +560,8 @@ class Machine(LightingMixin):
         self.mask, self.stmt = act, s
         var = s.var
         value = self.eval(s.init) if s.init is not None else zero(var.ty, self.dtype)
+        if var.ty.array == 0:  # a resizable array: the lanes that hold it (arrays.py)
+            self.array_masks[id(var)] = act
         table = self.frame.locals
         key = id(var)
         if act is not None and key in table:

@@ -14,6 +14,9 @@ from dataclasses import dataclass
 
 TRIPLES = ("point", "vector", "normal", "color")
 POINTLIKE = ("point", "vector", "normal")
+#: The most elements a resizable array (``T a[]``) holds once translated: OSL arrays
+#: have a fixed length (osl/arrays.py); the reference evaluator keeps the same bound.
+RESIZABLE_BOUND = 64
 
 
 @dataclass(frozen=True, slots=True)
