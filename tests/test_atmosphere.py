@@ -49,6 +49,12 @@ def test_translation_appends_the_volume_body() -> None:
     assert tr.shader is not None and tr.shader.kind == "surface"
 
 
+def test_a_volume_alone_points_to_the_flag() -> None:
+    tr = translate_file(FOG)
+    (d,) = [d for d in tr.diagnostics if d.is_error]
+    assert d.code == "E4001" and "--atmosphere" in d.args["hint"]
+
+
 def test_rsl2osl_atmosphere_flag(tmp_path: Path, capsys) -> None:
     out = tmp_path / "m.osl"
     assert rsl2osl([str(MATTE), "--atmosphere", str(DEPTHCUE), "-o", str(out)]) == 0

@@ -97,9 +97,10 @@ def write_osl(sh: N.Shader, lights: list[LightShader], mode: str, reporter: Repo
     ``generic`` writes the baseline that models nothing (all prelude helpers, every light
     type, the rig as arrays looped over at run time): only the benchmarks use it."""
     if sh.kind not in TRANSLATED_KINDS:
-        hint = ("an imager runs on a rendered image: rsl-bridge imager SHADER.sl IN.exr "
-                "-o OUT.exr" if sh.kind == ShaderKind.IMAGER else
-                "only surface, displacement and light shaders translate yet")
+        hint = {ShaderKind.IMAGER: "an imager runs on a rendered image: rsl-bridge imager "
+                "SHADER.sl IN.exr -o OUT.exr", ShaderKind.VOLUME: "a volume shader applies "
+                "to a surface as its atmosphere: rsl2osl SURFACE.sl --atmosphere VOLUME.sl"
+                }.get(sh.kind, "only surface, displacement and light shaders translate yet")
         article = "an" if sh.kind[0] in "aeiou" else "a"
         reporter.report("E4001", construct=f"{article} {sh.kind} shader", mode="this version's",
                         hint=hint)
