@@ -550,6 +550,25 @@ class BlenderLightSettings:
 _SPOT_IN_BLENDER = ("intensity", "lightcolor", "from", "to", "coneangle", "conedeltaangle")
 
 
+def physical_drops(light: Light) -> list[str]:
+    """What of ``light`` the Blender lamp that stands in for it in physical mode cannot
+    reproduce (``blender_light_settings``): an RSL light shader file altogether (its lamp
+    is a zero-energy carrier of the RSL data), a spot's ``beamdistribution`` (Cycles'
+    spot has no cos^N falloff inside the cone), a shadowspot's shadow map."""
+    if not light.is_standard:
+        return [f"its RSL shader '{light.shader}' (Cycles' lamps run no RSL light code: "
+                "the lamp stands in with zero energy)"]
+    p = light.resolved_params()
+    out: list[str] = []
+    beam = p.get("beamdistribution")
+    if isinstance(beam, float | int) and beam != 0:
+        out.append(f"beamdistribution {beam:g} (the cos^{beam:g} falloff inside the cone; "
+                   "Cycles' spot has none)")
+    if p.get("shadowname"):
+        out.append(f"shadowname '{p['shadowname']}' (shadow maps; Cycles traces shadows)")
+    return out
+
+
 def blender_light_settings(light: Light) -> BlenderLightSettings | None:
     """The Blender light for a standard RSL light (the inverse of the ``from_blender_*``
     conversions); None for a light shader file, which has no Blender equivalent."""

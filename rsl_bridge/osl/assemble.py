@@ -24,6 +24,7 @@ from ..ir import nodes as N
 from ..ir.lights import LightShader, coerce, fold, reaching
 from ..ir.walk import assigned_vars, captured_vars, walk_stmts
 from ..kinds import NORMAL_SOCKET, ShaderKind
+from ..rig import physical_drops
 from ..sema.builtins import global_var
 from ..sema.types import STRING, Type
 from . import physical, prelude
@@ -129,6 +130,10 @@ def plan_lighting(sh: N.Shader, lights: list[LightShader], mode: str, rep: Repor
     plan = None
     if mode == "physical" and sh.kind == ShaderKind.SURFACE:
         plan = physical.plan(sh)
+        if plan.statements:  # closures that Cycles' own lamps light
+            for u in lights:
+                for dropped in physical_drops(u.light):
+                    rep.report("W4003", light=u.light.name, dropped=dropped)
         for construct, file, line in dict.fromkeys(plan.fallbacks):
             diag = rep.report("W4001", construct=construct, hint="it is computed over the "
                               "light rig as in exact mode and added as emission; only "
