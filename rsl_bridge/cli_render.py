@@ -1,12 +1,15 @@
 """``rsl-bridge render`` and ``rsl-bridge batch``: headless Cycles renders of shaders.
 
     rsl-bridge render FILE.sl [--scene NAME|FILE.blend] [--mode exact|physical] [--spp N]
-                      [--size N] [--lights RIG.toml] [-I DIR] [-D NAME[=VAL]] -o OUT.png|OUT.exr
+                      [--size N] [--lights RIG.toml] [--atmosphere VOLUME.sl]
+                      [--imager IMAGER.sl] [-I DIR] [-D NAME[=VAL]] -o OUT.png|OUT.exr
     rsl-bridge batch FILE.sl... [--scene ...] [--mode ...] [--spp N] [--size N] -o DIR
 
 The shader is translated here (no bpy in this process) and rendered by a child bpy
 process (``rsl_bridge.blender.client``). ``batch`` renders each file to DIR/<name>.png,
 shows its progress, carries on past a shader that fails, and exits 1 if any failed.
+``--imager`` runs an imager shader over each render's Combined pass with the reference
+evaluator (``reference/imager.py``) before the image is written.
 Exit codes: 0 success, 1 errors in a shader or a failed render, 2 usage or I/O errors.
 """
 
@@ -30,6 +33,11 @@ def add_arguments(p) -> None:
                    help="samples per pixel (default: 1 exact, 32 physical)")
     p.add_argument("--size", type=int, default=256, help="image size in pixels (256)")
     p.add_argument("--lights", metavar="RIG.toml", help="the light rig (default: built-in)")
+    p.add_argument("--atmosphere", metavar="VOLUME.sl",
+                   help="a volume shader applied to the surface's colour (exact mode)")
+    p.add_argument("--imager", metavar="IMAGER.sl",
+                   help="an imager shader run on the rendered image (the reference "
+                        "evaluator, pixel by pixel)")
     p.add_argument("-I", dest="include", action="append", default=[], metavar="DIR")
     p.add_argument("-D", dest="define", action="append", default=[], metavar="NAME[=VAL]")
     p.add_argument("-o", dest="out", required=True,
@@ -53,7 +61,12 @@ def render_one(path: str, args, target: Path) -> int:
 
     defines = dict((d.split("=", 1) + ["1"])[:2] for d in args.define)
     opts = Options(include_dirs=[Path(d) for d in args.include], defines=defines,
-                   mode=args.mode)
+                   mode=args.mode, atmosphere=args.atmosphere)
+    imager = None
+    if args.imager:
+        imager = _imager(args.imager, opts)
+        if isinstance(imager, int):
+            return imager
     tr = translate_file(path, opts, lights=args.lights)
     if tr.diagnostics:
         print(render_all_text(tr.diagnostics, tr.smap), file=sys.stderr)
@@ -69,7 +82,11 @@ def render_one(path: str, args, target: Path) -> int:
             return 1
         try:
             target.parent.mkdir(parents=True, exist_ok=True)
-            if target.suffix.lower() == ".exr":
+            if imager is not None:
+                code = _apply_imager(imager, result["combined"], target)
+                if code:
+                    return code
+            elif target.suffix.lower() == ".exr":
                 shutil.copyfile(result["exr"], target)
             else:
                 save_png(target, result["combined"][..., :3])
@@ -77,6 +94,45 @@ def render_one(path: str, args, target: Path) -> int:
             _err(f"cannot write '{target}': {exc}")
             return 2
     print(f"{target}  ({result['seconds']:.2f} s render, {spp} spp)")
+    return 0
+
+
+def _imager(path: str, opts):
+    """(the imager IR shader, its source map), or the exit code after its diagnostics."""
+    from .cli import emit_diagnostics
+    from .cli_imager import _load_imager
+    from .diagnostics import Reporter
+    from .pipeline import Options
+
+    rep = Reporter()
+    shader, smap = _load_imager(path, Options(opts.include_dirs, opts.defines), None, rep)
+    if shader is None:
+        emit_diagnostics(rep.items, smap, "text")
+        return _status(rep.errors)
+    return shader, smap
+
+
+def _apply_imager(imager, combined, target: Path) -> int:
+    """Run the imager over the render's Combined pass and write ``target`` (RGBA EXR, or
+    the RGB of a PNG as the renders' PNGs are)."""
+    from .cli import emit_diagnostics
+    from .diagnostics import Reporter
+    from .reference.imager import apply_imager, as_rgba, write_rgba
+    from .reference.machine import EvalError
+
+    shader, smap = imager
+    rep = Reporter()
+    try:
+        rgba = apply_imager(shader, as_rgba(combined), reporter=rep)
+    except EvalError:
+        emit_diagnostics(rep.items, smap, "text")
+        return 1
+    if rep.items:
+        emit_diagnostics(rep.items, smap, "text")
+    try:
+        write_rgba(target, rgba if target.suffix.lower() == ".exr" else rgba[..., :3])
+    except ValueError as exc:
+        raise OSError(str(exc)) from None
     return 0
 
 

@@ -159,3 +159,23 @@ def test_background_over_a_cycles_render(tmp_path: Path) -> None:
     expected = before[..., :3] + (1 - alpha) * np.array([0.2, 0.3, 0.4], np.float32)
     assert np.allclose(after[..., :3], expected, atol=1e-6)
     assert np.allclose(after[..., 3], 1.0)
+
+
+@pytest.mark.bpy
+def test_render_command_runs_the_imager(tmp_path: Path) -> None:
+    """``rsl-bridge render --imager``: the same as rendering, then ``rsl-bridge imager``."""
+    plain, direct = tmp_path / "plain.exr", tmp_path / "direct.exr"
+    assert rsl_bridge_main(["render", str(SEED / "plastic.sl"), "--scene", "sphere",
+                            "--size", "24", "-o", str(plain)]) == 0
+    assert rsl_bridge_main(["render", str(SEED / "plastic.sl"), "--scene", "sphere",
+                            "--size", "24", "--imager", str(IMAGERS / "background.sl"),
+                            "-o", str(direct)]) == 0
+    after = tmp_path / "after.exr"
+    assert rsl_bridge_main(["imager", str(IMAGERS / "background.sl"), str(plain),
+                            "-o", str(after)]) == 0
+    got, want = _read(direct), _read(after)
+    assert np.allclose(got, want, atol=1e-6) and np.allclose(got[..., 3], 1.0)
+    assert rsl_bridge_main(["render", str(SEED / "plastic.sl"), "--scene", "sphere",
+                            "--imager", str(SEED / "plastic.sl"),
+                            "-o", str(tmp_path / "x.exr")]) == 1
+    assert not (tmp_path / "x.exr").exists()
