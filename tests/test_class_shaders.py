@@ -81,3 +81,38 @@ def test_the_class_surface_matches_the_reference(scene: str, tmp_path: Path) -> 
     r = cmp.report
     assert r["hit_pixels"] > 200 and r["passes"], r
     assert np.ptp(cmp.reference) > 0.2
+
+
+BEGIN = """\
+class Counted(float Kd = 0.5)
+{
+    varying float count = 0;
+    varying color tint = 0;
+    public void construct() { count = 10; }
+    public void begin() { count += 1; tint = color(Kd, s, 0.25); }
+    public void surface(output color Ci, Oi) { Oi = Os; Ci = tint * count * 0.1; }
+}
+"""
+
+
+def test_construct_and_begin_run_before_the_surface_method() -> None:
+    tr = translate_text(BEGIN, "counted.sl")
+    assert tr.ok
+    osl = tr.osl
+    assert osl.index("count = 10.0;") < osl.index("count = count + 1.0;") < osl.index("g.Ci = tint")
+    img = evaluate_scene(tr, "plane", 16)
+    pts = shade_scene(get_scene("plane"), 16, 16)
+    hit = img["hit"]
+    s = pts["s"][hit]
+    want = np.stack([np.full_like(s, 0.5), s, np.full_like(s, 0.25)], -1) * 1.1
+    assert np.allclose(img["Ci"][hit], want, atol=1e-12)
+
+
+@pytest.mark.bpy
+def test_construct_and_begin_render_as_the_reference(tmp_path: Path) -> None:
+    from rsl_bridge.compare import compare
+
+    src = tmp_path / "counted.sl"
+    src.write_text(BEGIN)
+    cmp = compare(src, "plane", "exact", 1, 32, out_dir=tmp_path)
+    assert cmp.report["passes"], cmp.report

@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 from ..diagnostics import Reporter
 from ..sema import builtins as B
 from ..sema.scopes import FunctionSym, Symbol
-from ..sema.typecheck import Checked, ShaderInfo
+from ..sema.typecheck import CLASS_SETUP_METHODS, Checked, ShaderInfo
 from ..sema.types import ERROR, FLOAT, STRING, Type
 from ..source import SourceMap
 from ..syntax import ast as A
@@ -114,9 +114,10 @@ class Lowerer:
         stmts: list[N.Stmt] = []
         for group in node.members:
             stmts.extend(self.vardecl(group))
-        # a surface runs the class's displacement method first (typecheck.class_displacement)
+        # construct() and begin() first, then a surface runs the class's displacement
+        # method before its own (typecheck.class_displacement)
         kinds = ("displacement", "surface") if info.kind == "surface" else (info.kind,)
-        for kind in kinds:
+        for kind in (*CLASS_SETUP_METHODS, *kinds):
             method = next((m for m in node.methods if m.name == kind), None)
             if method is None or method.body is None:
                 continue
@@ -131,10 +132,10 @@ class Lowerer:
             body = self.block(method.body)
             if kind != info.kind:  # its locals in a scope of their own
                 if has_return(body):
-                    self.rep.report("E4001", method.span, construct="a return in the displacement method "
-                                    "of a class that also has a surface method", mode="any",
-                                    hint="the surface runs the displacement method first; "
-                                    "a return would end both")
+                    self.rep.report("E4001", method.span, construct=f"a return in the {kind} "
+                                    "method of a class", mode="any", hint=f"{kind}() runs "
+                                    f"before {info.kind}() in one shader; a return would end "
+                                    "both")
                 stmts.append(body)
             else:
                 stmts.extend(body.stmts)

@@ -62,6 +62,8 @@ from .types import (
 POINT_SPACES = ("current", "object", "shader", "world", "camera", "screen", "raster", "NDC")
 COLOR_SPACES = ("rgb", "hsv", "hsl", "YIQ", "xyz", "XYZ", "xyY")
 _UIDS = itertools.count(1)
+#: RSL 2.0 class methods that run, in this order, before the method of the shader's kind.
+CLASS_SETUP_METHODS = ("construct", "begin")
 LIGHT_LOOPS = {"illuminance": "an illuminance loop", "illuminate": "illuminate or solar"}
 
 
@@ -211,6 +213,9 @@ class Checker(CallsMixin):
                 self.pop()
             if method.name == kind:
                 self.note_run_method(info, self.node_fn[id(method)])
+        for method in node.methods:
+            if method.name in CLASS_SETUP_METHODS:  # run before the kind's method
+                self.note_run_method(info, self.node_fn[id(method)])
         self.ctx = _Ctx(kind, shader=info)
         self.pop()
         self.pop()
@@ -230,6 +235,9 @@ class Checker(CallsMixin):
         disp = ShaderInfo(node, "displacement", f"{node.name}_displacement",
                           params=list(info.params))
         self.shaders.append(disp)
+        for m in node.methods:
+            if m.name in CLASS_SETUP_METHODS:
+                self.note_run_method(disp, self.node_fn[id(m)])
         self.note_run_method(disp, fn)
         self.finish_info(disp)
 
