@@ -116,3 +116,13 @@ def test_construct_and_begin_render_as_the_reference(tmp_path: Path) -> None:
     src.write_text(BEGIN)
     cmp = compare(src, "plane", "exact", 1, 32, out_dir=tmp_path)
     assert cmp.report["passes"], cmp.report
+
+
+def test_methods_of_stages_a_translation_lacks_are_named() -> None:
+    tr = translate_text("class O(float k = 1)\n{\n"
+                        "    public void opacity(output color Oi) { Oi = 0.5; }\n"
+                        "    public void surface(output color Ci, Oi) { Ci = k; Oi = 1; }\n"
+                        "}\n", "o.sl")
+    assert tr.ok
+    (w,) = [d for d in tr.diagnostics if d.code == "W4004"]
+    assert "opacity()" in w.message and "'O'" in w.message

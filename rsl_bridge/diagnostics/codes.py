@@ -116,6 +116,8 @@ _CODES: list[Code] = [
     Code("W4001", "{construct} cannot become a Cycles closure here; it falls back to exact "
          "mode", "{hint}"),
     Code("E4006", "recursive call to '{name}' cannot be inlined into OSL"),
+    Code("W4004", "the {method}() method of class '{cls}' is not run",
+         "a translated {kind} runs construct(), begin(), displacement() and {kind}()"),
     Code("W4003", "physical mode drops {dropped} of light '{light}'",
          "Cycles lights the closures with its own lamp; exact mode runs the RSL light"),
     Code("W4002", "{function}(\"{name}\") into a {type} has no answer in Cycles: it "

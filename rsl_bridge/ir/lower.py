@@ -39,6 +39,11 @@ class Definitions:
     smap: SourceMap | None = None
 
 
+#: RSL 2.0 methods a renderer calls at stages a translated shader does not have (W4004).
+UNRUN_METHODS = ("opacity", "prelighting", "lighting", "postlighting", "diffuselighting",
+                 "specularlighting")
+
+
 class Lowerer:
     def __init__(self, reporter: Reporter, smap: SourceMap | None,
                  definitions: Definitions | None = None) -> None:
@@ -114,6 +119,10 @@ class Lowerer:
         stmts: list[N.Stmt] = []
         for group in node.members:
             stmts.extend(self.vardecl(group))
+        for m in node.methods:
+            if m.name in UNRUN_METHODS:
+                self.rep.report("W4004", m.name_span or m.span, method=m.name,
+                                cls=node.name, kind=info.kind)
         # construct() and begin() first, then a surface runs the class's displacement
         # method before its own (typecheck.class_displacement)
         kinds = ("displacement", "surface") if info.kind == "surface" else (info.kind,)
