@@ -29,6 +29,7 @@ from pathlib import Path
 import bpy
 
 from ..api import Translation, translate_file, translate_text
+from ..diagnostics import Reporter
 from ..diagnostics.render import render_all_text, render_text
 from ..pipeline import Options
 from ..rig import Rig
@@ -258,7 +259,10 @@ def _apply(context: bpy.types.Context, settings: ImportSettings, search: SearchP
            log: Log) -> bpy.types.Node | None:
     """Translate and put the result into ``node`` (None: a new node) of ``material``."""
     scene = context.scene
-    rig, bindings = lights.rig_from_scene(scene, search.shaders)
+    rep = Reporter()
+    rig, bindings = lights.rig_from_scene(scene, search.shaders, rep)
+    for d in rep.items:
+        log.warning(d.message)
     try:
         tr = translate(settings, rig, search)
     except Exception:  # a translator bug must not leave a half-made material

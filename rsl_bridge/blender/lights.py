@@ -9,7 +9,9 @@ name order, and the world:
 - POINT -> ``pointlight``, SUN -> ``distantlight``, SPOT -> ``spotlight``, AREA ->
   ``pointlight`` at its centre (rsl_bridge.rig's ``from_blender_*`` conversions);
 - an object whose RSL light panel (``obj.rsl_light``) names a standard light (e.g.
-  ``shadowspot``) or an RSL light shader file uses that, with the panel's parameter values;
+  ``shadowspot``) or an RSL light shader file uses that, with the panel's parameter values
+  (a standard light that does not fit the light's type, a ``shadowspot`` on a Point
+  light, is warning W4005 and the type's own shader is used);
   the ``rsl_shader`` / ``rsl_category`` / ``rsl_shadows`` / ``rsl_extra`` custom properties
   that rsl_bridge.blender.scenes writes are read the same way when the panel is empty;
 - the world colour (the Background node feeding the World Output, else ``world.color``)
@@ -91,21 +93,29 @@ def _extra(obj: bpy.types.Object) -> dict[str, ParamValue]:
     return {k: tuple(v) if isinstance(v, list) else v for k, v in extra.items()}
 
 
-def _shader_choice(obj: bpy.types.Object, search: list[str]) -> str | None:
-    """The panel's (or the custom property's) light shader, when it applies."""
+def _shader_choice(obj: bpy.types.Object, search: list[str],
+                   reporter: Reporter | None = None) -> str | None:
+    """The panel's (or the custom property's) light shader, when it applies; a standard
+    shader that does not fit the light's type is W4005 (the type's own shader is used)."""
     pg = getattr(obj, "rsl_light", None)
     chosen = (getattr(pg, "shader", "") or "").strip() or str(obj.get("rsl_shader", ""))
     if chosen.endswith(".sl"):
         base = bpy.path.abspath("//") if bpy.data.filepath else None
         found = find_shader(bpy.path.abspath(chosen), search, base)
         return str(found) if found else chosen
-    if chosen in STANDARD_LIGHTS and chosen in _COMPATIBLE.get(obj.data.type, ()):
+    fits = _COMPATIBLE.get(obj.data.type, ())
+    if chosen in STANDARD_LIGHTS and chosen in fits:
         return chosen
+    if chosen and reporter is not None:
+        reporter.report("W4005", light=obj.name, shader=chosen, kind=obj.data.type,
+                        used=fits[0] if fits else "pointlight",
+                        fits=", ".join(k for k, v in _COMPATIBLE.items() if chosen in v)
+                        or "none (not a standard light)")
     return None
 
 
 def light_from_object(
-    obj: bpy.types.Object, name: str, search: list[str]
+    obj: bpy.types.Object, name: str, search: list[str], reporter: Reporter | None = None
 ) -> tuple[Light, Binding]:
     """The rig light for a light object (see the module docstring)."""
     lamp = obj.data
@@ -120,7 +130,7 @@ def light_from_object(
         light = from_blender_area(lamp.energy, lamp.color, loc, name)
     else:
         light = from_blender_point(lamp.energy, lamp.color, loc, name)
-    shader = _shader_choice(obj, search)
+    shader = _shader_choice(obj, search, reporter)
     panel = panel_values(obj)
     extra = _extra(obj)
     if shader is not None and shader.endswith(".sl"):
@@ -168,16 +178,19 @@ def light_from_world(world: bpy.types.World, name: str) -> tuple[Light, Binding]
 
 
 def rig_from_scene(
-    scene: bpy.types.Scene, search: list[str] | None = None
+    scene: bpy.types.Scene, search: list[str] | None = None,
+    reporter: Reporter | None = None
 ) -> tuple[Rig, dict[str, Binding]]:
-    """The scene's lights as a rig, and where each light came from (by rig name)."""
+    """The scene's lights as a rig, and where each light came from (by rig name);
+    warnings (W4005: a light's RSL shader that does not fit its type) go to ``reporter``."""
     taken: set[str] = set()
     rig = Rig()
     bindings: dict[str, Binding] = {}
     objects = sorted((o for o in scene.objects if o.type == "LIGHT" and not o.hide_render),
                      key=lambda o: o.name)
     for obj in objects:
-        light, binding = light_from_object(obj, _unique(obj.name, taken), search or [])
+        light, binding = light_from_object(obj, _unique(obj.name, taken), search or [],
+                                           reporter)
         rig.lights.append(light)
         bindings[light.name] = binding
     if scene.world is not None:

@@ -118,6 +118,8 @@ _CODES: list[Code] = [
     Code("E4006", "recursive call to '{name}' cannot be inlined into OSL"),
     Code("W4004", "the {method}() method of class '{cls}' is not run",
          "a translated {kind} runs construct(), begin(), displacement() and {kind}()"),
+    Code("W4005", "light '{light}': '{shader}' does not fit a Blender {kind} light; it "
+         "is lit as {used}", "'{shader}' fits these light types: {fits}"),
     Code("W4003", "physical mode drops {dropped} of light '{light}'",
          "Cycles lights the closures with its own lamp; exact mode runs the RSL light"),
     Code("W4002", "{function}(\"{name}\") into a {type} has no answer in Cycles: it "
