@@ -649,6 +649,9 @@ PROBES["misc"] = Probe((
       "float p = pop(a);\nresize(a, 3);\ncolor b[];\npush(b, color(x, y, 1));\n"
       "c = color(a[0] + a[2] + p, a[1] + arraylength(a) * 0.1,\n"
       "          arraylength(b) * 0.1 + comp(b[0], 0) + pop(b)[2] * 0.5);"),
+    # surface() outside a light asks no surface: 0, the output unchanged (a light's
+    # surface() is compared in tests/test_messages.py)
+    R('float v = 0.5;\nfloat r = surface("Kd", v);\nc = color(r, v, x);'),
     R(f"c = color(random(), {_P_BITS});", check=_random_check(1, None)),
     R("float a = random();\n"
       f"color b = random();\nc = color(comp(b, 1) + 0 * a, {_P_BITS});",
@@ -680,7 +683,6 @@ NOT_COMPARED: dict[str, str] = {
     "trace": "ray-traced colour: writer E4001, reference E5002",
     "atmosphere": "message passing: writer E4001, reference E5002",
     "displacement": "message passing: writer E4001, reference E5002",
-    "surface": "message passing: writer E4001, reference E5002",
     "incident": "message passing: writer E4001, reference E5002",
     "opposite": "message passing: writer E4001, reference E5002",
     "isshadingcontext": "shading contexts: writer E4001, reference E5002",
@@ -713,7 +715,6 @@ REJECTION_CALLS: dict[str, str] = {
     "trace": "color r = trace(P, N);",
     "atmosphere": 'float v = 0; float r = atmosphere("Kd", v);',
     "displacement": 'float v = 0; float r = displacement("Kd", v);',
-    "surface": 'float v = 0; float r = surface("Kd", v);',
     "incident": 'float v = 0; float r = incident("Kd", v);',
     "opposite": 'float v = 0; float r = opposite("Kd", v);',
     "isshadingcontext": 'float r = isshadingcontext("surface");',

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from rsl_bridge import messages as M
-from rsl_bridge.api import translate_text
+from rsl_bridge.api import compile_osl, translate_text
 from rsl_bridge.reference.images import evaluate_scene
 from rsl_bridge.reference.machine import EvalError
 
@@ -121,3 +121,50 @@ def test_attribute_name_is_the_blender_objects(tmp_path: Path) -> None:
     assert hit.sum() > 50
     assert np.allclose(img[hit][:, 0], 0.5, atol=1e-6)  # "sphere"
     assert np.allclose(img[hit][:, 2], 0.9, atol=1e-6)  # renderer and version strings
+
+
+MESSAGES = ROOT / "tests" / "shaders" / "messages"
+
+
+def _tinted_rig(tmp_path: Path) -> Path:
+    rig = tmp_path / "rig.toml"
+    rig.write_text(f'[[light]]\nname = "key"\nshader = "{MESSAGES / "tinted.sl"}"\n')
+    return rig
+
+
+def test_a_light_reads_the_surface_parameter_with_surface(tmp_path: Path) -> None:
+    """tinted.sl asks surface("lighttint") (tintable.sl has it: (1, 0.5, 0.25)) and
+    surface("lightscale") (no surface has it: the light uses 0.5)."""
+    from rsl_bridge.api import Options, translate_file
+
+    rig = _tinted_rig(tmp_path)
+    tinted = evaluate_scene(translate_file(MESSAGES / "tintable.sl", Options(), rig),
+                            "plane", 16)
+    plain = evaluate_scene(translate_file(ROOT / "tests" / "shaders" / "matte.sl",
+                                          Options(), rig), "plane", 16)
+    hit = tinted["hit"]
+    ci = tinted["Ci"][hit]
+    assert np.allclose(ci[:, 1] / ci[:, 0], 0.5) and np.allclose(ci[:, 2] / ci[:, 0], 0.25)
+    grey = plain["Ci"][hit]
+    assert np.allclose(grey[:, 0], grey[:, 2]) and grey[:, 0].max() > 0.1  # no lighttint
+    # the light at 40 / d^2 * 0.5 (lightscale unanswered), Kd 1: Ci = 20 cos / d^2
+    assert 0.1 < ci[:, 0].max() < 1.5
+
+
+def test_a_light_shader_alone_asks_no_surface() -> None:
+    from rsl_bridge.api import translate_file
+
+    tr = translate_file(MESSAGES / "tinted.sl")
+    assert tr.ok and compile_osl(tr).ok
+    assert "rsl_has_lighttint_color" in tr.osl
+
+
+@pytest.mark.bpy
+@pytest.mark.parametrize("surface", ["tintable.sl", "../matte.sl"])
+def test_surface_messages_render_as_the_reference(surface: str, tmp_path: Path) -> None:
+    from rsl_bridge.compare import compare
+
+    cmp = compare(MESSAGES / surface, "plane", "exact", 1, 32, lights=_tinted_rig(tmp_path),
+                  out_dir=tmp_path)
+    assert cmp.report["passes"], cmp.report
+    assert cmp.reference.max() > 0.1

@@ -29,6 +29,7 @@ from ..sema.builtins import global_var
 from ..sema.types import STRING, Type
 from . import physical, prelude
 from .generic import make_generic
+from .messages import query_field, surface_queries
 from .names import comment, safe
 from .writer import SPACE_HELPER, WriteError, Writer, const_text, zero
 
@@ -232,7 +233,19 @@ def lights_struct(w: Writer) -> list[str]:
     for u in w.lights:
         for p in u.shader.params:
             out.append(f"    {w.decl(p.var.ty, u.prefix + safe(p.var.name))};")
+    for name, ty in surface_messages(w):  # surface() in a light (osl/messages.py)
+        value, has = query_field(name, ty)
+        out += [f"    {w.decl(ty, value)};", f"    int {has};"]
     return [*out, "};", ""]
+
+
+def surface_messages(w: Writer) -> list[tuple[str, Type]]:
+    """Every (name, type) the rig's light shaders ask surface() for."""
+    seen: dict[str, tuple[str, Type]] = {}
+    for u in w.lights:
+        for name, ty in surface_queries(u.shader):
+            seen.setdefault(query_field(name, ty)[0], (name, ty))
+    return list(seen.values())
 
 
 def function_sections(w: Writer) -> list[tuple[int, list[str]]]:

@@ -133,7 +133,7 @@ OSL: dict[str, Impl] = {
     "textureinfo": unsupported(_QUERY),
     # 15.8 message passing and information
     "atmosphere": unsupported(_MESSAGE), "displacement": unsupported(_MESSAGE),
-    "surface": unsupported(_MESSAGE), "incident": unsupported(_MESSAGE),
+    "surface": emit(MSG.surface_query), "incident": unsupported(_MESSAGE),
     "opposite": unsupported(_MESSAGE),
     "lightsource": emit(C.lightsource, statement=C.lightsource_statement),
     "attribute": emit(MSG.query, *MSG.HELPERS),

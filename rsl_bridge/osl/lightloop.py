@@ -22,7 +22,13 @@ from typing import Any
 
 from ..ir import nodes as N
 from ..ir.lights import LightShader, reaching
+from .messages import query_field, surface_answer, surface_queries
 from .names import comment, safe
+
+
+def zero_of(ty: Any) -> str:
+    """An OSL zero of a surface() query's type (no surface answers it)."""
+    return '""' if ty.base == "string" else ("matrix(0)" if ty.base == "matrix" else "0")
 
 
 @dataclass
@@ -52,6 +58,7 @@ class LightLoopMixin:
             for p in u.shader.params:
                 name = u.prefix + safe(p.var.name)
                 self.line(f"lights.{name} = {name};")
+        self.surface_message_setup()
         ambient = [u for u in self.lights if u.ambient]
         if "ambient" not in self.sh.builtins or not ambient:
             return
@@ -64,16 +71,35 @@ class LightLoopMixin:
                 self.line("g.rsl_ambient += Cl;")
         self.line("}")
 
+    def surface_message_setup(self) -> None:
+        """The surface's answers to its lights' surface() queries (osl/messages.py)."""
+        seen: set[str] = set()
+        for u in self.lights:
+            for name, ty in surface_queries(u.shader):
+                value, has = query_field(name, ty)
+                if value in seen:
+                    continue
+                seen.add(value)
+                p = surface_answer(self.sh, name, ty)
+                given = self.var_name(p.var) if p is not None else zero_of(ty)
+                if p is not None and p.var.ty != ty:
+                    given = f"{self.type_name(ty)}({given})"
+                self.line(f"lights.{value} = {given};")
+                self.line(f"lights.{has} = {int(p is not None)};")
+
     def light_call(self, u: LightShader, ps: str) -> str:
+        asks = [f"lights.{f}" for name, ty in surface_queries(u.shader)
+                for f in query_field(name, ty)]
         args = [ps, *[f"lights.{u.prefix}{safe(p.var.name)}" for p in u.shader.params],
-                "L", "Cl"]
+                *asks, "L", "Cl"]
         return f"{light_function_name(u.shader)}({', '.join(args)})"
 
     def light_preview(self) -> None:
         """A light shader on its own: the surface shows the light that arrives at each of
         its points (Cl with Ps = P); its parameters are the shader's sockets."""
         sh = self.sh
-        args = ", ".join(["P", *[self.var_name(p.var) for p in sh.params], "L", "Cl"])
+        asks = [x for _name, ty in surface_queries(sh) for x in (zero_of(ty), "0")]
+        args = ", ".join(["P", *[self.var_name(p.var) for p in sh.params], *asks, "L", "Cl"])
         self.line("// a light shader on its own: show the light it casts on this surface")
         self.line("vector L = 0;")
         self.line("color Cl = 0;")

@@ -71,3 +71,58 @@ def _body(w: Any, function: str, name: str, length: int) -> list[str]:
         return _fill([f"{x:.1f}" for x in M.VERSION], length) + ["    return 1;"]
     text = M.RENDERER if name == "renderer" else M.VERSION_STRING
     return [f'    v = "{text}";', "    return 1;"]
+
+
+# --------------------------------------------------------------------- surface() in a light
+# In exact mode a light shader runs inside the surface's OSL, so ``surface("name", v)`` in
+# a light (RISpec 3.2 15.8) is answered at translation time: the surface's parameter
+# ``name`` of v's type (a float parameter also answers a triple, as lightsource() does)
+# travels in ``RslLights`` as ``rsl_surface_<name>_<type>`` with a found flag
+# ``rsl_has_<name>_<type>``, and each light function that asks takes both as arguments.
+
+
+def surface_queries(light: N.Shader) -> list[tuple[str, Any]]:
+    """The (name, type) pairs a light shader's own body asks ``surface()`` for."""
+    from ..ir.walk import calls_in
+
+    found: dict[tuple[str, str], tuple[str, Any]] = {}
+    for call in calls_in(light.body):
+        if call.name == "surface" and isinstance(call.args[0], N.Const):
+            ty = call.args[1].ty
+            found[(call.args[0].value, str(ty))] = (call.args[0].value, ty)
+    return [found[k] for k in sorted(found)]
+
+
+def query_field(name: str, ty: Any) -> tuple[str, str]:
+    """The RslLights fields (value, found flag) of one surface() query."""
+    tag = re.sub(r"\W", "_", f"{name}_{ty}")
+    return f"rsl_surface_{tag}", f"rsl_has_{tag}"
+
+
+def surface_answer(surface: N.Shader, name: str, ty: Any) -> N.Param | None:
+    """The surface parameter that answers ``surface(name, v)`` for v of type ``ty``."""
+    if surface.kind != "surface":
+        return None
+    for p in surface.params:
+        pty = p.var.ty
+        if p.var.name == name and (pty == ty or (pty.is_float and ty.is_triple)):
+            return p
+    return None
+
+
+def surface_query(w: Any, e: N.Call) -> tuple[str, int]:
+    """``surface("name", v)`` inside a light function (see above)."""
+    name_arg, out = e.args[0], e.args[1]
+    if not w.in_light:
+        return "0", 9  # no surface shader is asked (the reference answers 0 too)
+    if w.at.fn is not None or not isinstance(name_arg, N.Const):
+        w.reject("surface() in a function a light calls, or with a computed name",
+                 "call it in the light shader's body, with a string literal")
+        return "0", 9
+    ty = out.ty
+    value, has = query_field(name_arg.value, ty)
+    t = w.type_name(ty)
+    helper = f"rsl_surface_get_{ty.base}"
+    w.own_helper(helper, f"int {helper}(output {t} v, {t} value, int has)\n{{\n"
+                 "    if (has) { v = value; return 1; }\n    return 0;\n}\n")
+    return f"{helper}({w.expr(out)}, {value}, {has})", 9

@@ -35,6 +35,7 @@ from ..sema.types import Type
 from . import arrays, physical
 from .builtins import OSL
 from .lightloop import LightLoopMixin, light_function_name
+from .messages import query_field, surface_queries
 from .names import comment, safe
 
 OSL_TYPE = {"float": "float", "point": "point", "vector": "vector", "normal": "normal",
@@ -181,6 +182,9 @@ class Writer(LightLoopMixin):
         ``Ps`` (its illuminate or solar ran)."""
         with self.section(light=sh) as lines:
             params = [self.decl(p.var.ty, safe(p.var.name)) for p in sh.params]
+            for name, ty in surface_queries(sh):  # surface() answers (osl/messages.py)
+                value, has = query_field(name, ty)
+                params += [self.decl(ty, value), f"int {has}"]
             sig = ", ".join(["point Ps", *params, "output vector L", "output color Cl"])
             self.line(f"// light shader '{sh.name}' "
                       f"({comment(os.path.basename(sh.source) or 'stdlights.sl')})")

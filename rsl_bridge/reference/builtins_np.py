@@ -658,8 +658,9 @@ kernel("reserve")(RA.reserve)
 kernel("push")(RA.push)
 kernel("pop")(RA.pop)
 not_here("co-shaders", "getshader", "getshaders", "getlights", "getvar", "hasvar", "hasmethod")
-not_here("message passing between shaders", "atmosphere", "displacement", "surface",
+not_here("message passing between shaders", "atmosphere", "displacement",
          "incident", "opposite")
+kernel("surface", limit=RM.surface_limit)(RM.surface)
 for _name in B.all_names():
     if B.overloads(_name)[0].lowered:
         REFERENCE[_name] = LOWERED

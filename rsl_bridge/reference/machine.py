@@ -116,6 +116,7 @@ class Machine(LightingMixin):
         self.g: dict[str, Value] = {}
         self.frame = Frame()
         self.top = self.frame
+        self.shader_frame = self.top  # the shader's own parameters (lights' surface())
         self.mask: Mask = None
         self.stmt: N.Stmt | None = None
         self._warned: set[tuple] = set()

@@ -58,3 +58,29 @@ def _value(scene: Any, function: str, name: str) -> Any:
         ("rendererinfo", "versionstring"): M.VERSION_STRING,
     }
     return values[key]
+
+
+def surface(m: Any, e: Any, a: list) -> float:
+    """``surface("name", v)`` in a light shader: the running surface's parameter (the
+    rule of ``osl/messages.py``: the same type, or a float parameter for a triple v);
+    0 outside a light, for another kind of shader or a parameter it lacks."""
+    out = e.args[1]
+    sh = m.sh
+    if not m.in_light or sh.kind != "surface" or not isinstance(a[0], str):
+        return 0.0
+    want = out.ty
+    for p in sh.params:
+        pty = p.var.ty
+        if p.var.name == a[0] and (pty == want or (pty.is_float and want.is_triple)):
+            value = m.shader_frame.locals[id(p.var)]
+            m.store(out, m.tri(value) if pty != want else value)
+            return 1.0
+    return 0.0
+
+
+def surface_limit(e: Any) -> str | None:
+    from ..ir import nodes as N
+
+    if not isinstance(e.args[0], N.Const):
+        return "surface() with a name computed at run time"
+    return None
