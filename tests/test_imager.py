@@ -179,3 +179,11 @@ def test_render_command_runs_the_imager(tmp_path: Path) -> None:
                             "--imager", str(SEED / "plastic.sl"),
                             "-o", str(tmp_path / "x.exr")]) == 1
     assert not (tmp_path / "x.exr").exists()
+
+
+def test_reference_on_a_scene_refuses_an_imager(tmp_path: Path, capsys) -> None:
+    code = rsl_bridge_main(["reference", str(IMAGERS / "background.sl"), "--scene", "plane",
+                            "--size", "8", "-o", str(tmp_path / "r.exr")])
+    err = capsys.readouterr().err
+    assert code == 1 and "error[E0006]" in err and "rsl-bridge imager" in err
+    assert not (tmp_path / "r.exr").exists()

@@ -74,6 +74,13 @@ def evaluate_image(shader: N.Shader, lights: list[LightShader],
                    reporter: Reporter | None = None,
                    options: Options | None = None) -> dict[str, np.ndarray]:
     """``shader`` at every hit pixel of ``points``; see the module docstring."""
+    if shader.kind == "imager":  # it runs on an image, not on shading points
+        rep = reporter if reporter is not None else Reporter()
+        d = rep.report("E0006", shader=shader.name, kind=shader.kind,
+                       command="a scene's shading points",
+                       expected="a surface or displacement shader (run imagers with "
+                                "rsl-bridge imager)")
+        raise EvalError([d])
     flat, hit = flatten(points)
     out: dict[str, np.ndarray] = {"hit": hit}
     names = ("Ci", "Oi", "P", "N") if shader.kind == "displacement" else ("Ci", "Oi")
