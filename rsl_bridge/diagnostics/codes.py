@@ -37,7 +37,7 @@ _CODES: list[Code] = [
     Code("E0004", "the input has no shader definition", "a .sl file needs a `surface`, "
          "`light`, `displacement`, `volume`, `imager` or `class` definition to translate"),
     Code("E0005", "cannot read light rig '{path}': {reason}"),
-    Code("E0006", "'{shader}' is a {kind} shader; {command} needs {expected}"),
+    Code("E0006", "'{shader}' is a shader of type {kind}; {command} needs {expected}"),
     # --- preprocessor ----------------------------------------------------------------------
     Code("E1001", "include file '{name}' not found", "searched: {searched}"),
     Code("E1002", "#include cycle: '{name}' includes itself through {chain}"),

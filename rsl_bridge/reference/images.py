@@ -77,7 +77,7 @@ def evaluate_image(shader: N.Shader, lights: list[LightShader],
     if shader.kind == "imager":  # it runs on an image, not on shading points
         rep = reporter if reporter is not None else Reporter()
         d = rep.report("E0006", shader=shader.name, kind=shader.kind,
-                       command="a scene's shading points",
+                       command="evaluating on a scene",
                        expected="a surface or displacement shader (run imagers with "
                                 "rsl-bridge imager)")
         raise EvalError([d])
