@@ -10,6 +10,7 @@ rsl_bridge.sync_lights         regenerate every RSL shader for the scene's curre
 rsl_bridge.setup_scene         Cycles + CPU + Open Shading Language
 rsl_bridge.edit_source         open the node's .sl in a text block; Reload then translates it
 rsl_bridge.load_light_params   fill a light's RSL panel from its light shader's parameters
+rsl_bridge.run_imager          run an RSL imager shader over the render result (imager_post.py)
 =============================  ==================================================================
 """
 
@@ -259,6 +260,26 @@ class RSL_OT_load_light_params(bpy.types.Operator):
         return {"FINISHED"}
 
 
+class RSL_OT_run_imager(bpy.types.Operator, ImportHelper):
+    """Run an RSL imager shader over the last render (image 'RSL Imager Result')"""
+
+    bl_idname = "rsl_bridge.run_imager"
+    bl_label = "Run Imager on Render"
+    bl_options = {"REGISTER"}
+
+    filename_ext = ".sl"
+    filter_glob: StringProperty(default="*.sl", options={"HIDDEN"})  # type: ignore[valid-type]
+
+    def execute(self, context: bpy.types.Context) -> set[str]:
+        from .importer import Log
+        from .imager_post import run_imager
+
+        log = Log()
+        image = run_imager(context, self.filepath, log)
+        drain(self, log)
+        return {"FINISHED"} if image is not None else {"CANCELLED"}
+
+
 CLASSES = (
     RSL_OT_import_shader,
     RSL_OT_reload_shader,
@@ -266,4 +287,5 @@ CLASSES = (
     RSL_OT_setup_scene,
     RSL_OT_edit_source,
     RSL_OT_load_light_params,
+    RSL_OT_run_imager,
 )

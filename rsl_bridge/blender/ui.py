@@ -46,6 +46,7 @@ def draw_rsl_panel(layout: bpy.types.UILayout, context: bpy.types.Context) -> No
         box.label(text="Script nodes need Cycles, CPU, OSL", icon="ERROR")
         box.operator("rsl_bridge.setup_scene")
     layout.operator(IMPORT, text="Import Shader...", icon="IMPORT")
+    layout.operator("rsl_bridge.run_imager", text="Run Imager on Render...", icon="IMAGE")
     material, node = active_rsl_node(context)
     if node is None:
         layout.label(text="No RSL node in the active material")
