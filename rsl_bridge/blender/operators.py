@@ -271,8 +271,8 @@ class RSL_OT_run_imager(bpy.types.Operator, ImportHelper):
     filter_glob: StringProperty(default="*.sl", options={"HIDDEN"})  # type: ignore[valid-type]
 
     def execute(self, context: bpy.types.Context) -> set[str]:
-        from .importer import Log
         from .imager_post import run_imager
+        from .importer import Log
 
         log = Log()
         image = run_imager(context, self.filepath, log)
