@@ -3,8 +3,9 @@
 Contract (docs/design.md)::
 
     rsl2osl [-I DIR]... [-T DIR]... [-D NAME[=VAL]]... [-o OUT|-] [--mode exact|physical]
-            [--lights RIG.toml] [--profile NAME] [--check] [--compile]
-            [--diagnostics text|json] [--max-errors N] [--max-input-size BYTES] FILE.sl
+            [--lights RIG.toml] [--atmosphere VOLUME.sl] [--profile NAME] [--check]
+            [--compile] [--diagnostics text|json] [--max-errors N]
+            [--max-input-size BYTES] FILE.sl
     exit 0 success (warnings allowed) | 1 errors in the input | 2 usage or I/O error
          3 a bug in rsl_bridge (an internal error)
 
@@ -75,6 +76,8 @@ def _rsl2osl_parser() -> argparse.ArgumentParser:
     p.add_argument("--profile", choices=sorted(PROFILES), default=DEFAULT_PROFILE,
                    help="the renderer the shader was tuned on (default: rispec; see "
                         "docs/compat.md)")
+    p.add_argument("--atmosphere", metavar="VOLUME.sl",
+                   help="apply this volume shader to the surface's colour (exact mode)")
     p.add_argument("--check", action="store_true",
                    help="preprocess, parse and check only; write nothing")
     p.add_argument("--compile", action="store_true",
@@ -195,7 +198,8 @@ def run_rsl2osl(argv: list[str]) -> int:
         return EXIT_USAGE
     options = api.Options(include_dirs=[Path(d) for d in args.include], defines=defines,
                           mode=args.mode, profile=args.profile,
-                          texture_dirs=[Path(d) for d in args.texture_dirs])
+                          texture_dirs=[Path(d) for d in args.texture_dirs],
+                          atmosphere=args.atmosphere)
 
     def emit(diags: list[Diagnostic], smap: SourceMap | None) -> None:
         emit_diagnostics(diags, smap, args.diagnostics, args.max_errors)

@@ -22,6 +22,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "batch": ("rsl_bridge.cli_render", "render many shaders on a scene, with progress"),
     "maketx": ("rsl_bridge.maketx_cli", "build a MIP-mapped .tx texture with OpenImageIO's "
                "maketx"),
+    "imager": ("rsl_bridge.cli_imager", "run an imager shader over a rendered image "
+               "(the reference evaluator, no Blender needed)"),
 }
 
 

@@ -13,6 +13,7 @@ rsl_bridge.load_light_params   fill a light's RSL panel from its light shader's 
 rsl_bridge.reset_parameter     put a node's RSL parameter (or all changed ones) back to its default
 rsl_bridge.library_scan        list the library folder's shaders, render their thumbnails
 rsl_bridge.library_import      import a library entry (the Import button beside it)
+rsl_bridge.run_imager          run an RSL imager shader over the render result (imager_post.py)
 =============================  ==================================================================
 """
 
@@ -326,6 +327,24 @@ class RSL_OT_library_import(bpy.types.Operator):
             self.report({"ERROR"}, f"{item.name} does not translate: {item.message}")
             return {"CANCELLED"}
         return bpy.ops.rsl_bridge.import_shader("EXEC_DEFAULT", filepath=item.path)
+class RSL_OT_run_imager(bpy.types.Operator, ImportHelper):
+    """Run an RSL imager shader over the last render (image 'RSL Imager Result')"""
+
+    bl_idname = "rsl_bridge.run_imager"
+    bl_label = "Run Imager on Render"
+    bl_options = {"REGISTER"}
+
+    filename_ext = ".sl"
+    filter_glob: StringProperty(default="*.sl", options={"HIDDEN"})  # type: ignore[valid-type]
+
+    def execute(self, context: bpy.types.Context) -> set[str]:
+        from .imager_post import run_imager
+        from .importer import Log
+
+        log = Log()
+        image = run_imager(context, self.filepath, log)
+        drain(self, log)
+        return {"FINISHED"} if image is not None else {"CANCELLED"}
 
 
 CLASSES = (
@@ -338,4 +357,5 @@ CLASSES = (
     RSL_OT_reset_parameter,
     RSL_OT_library_scan,
     RSL_OT_library_import,
+    RSL_OT_run_imager,
 )

@@ -45,6 +45,7 @@ _CODES: list[Code] = [
          "(see `ulimit -v`)"),
     Code("W0001", "{count} more warning(s) not shown",
          "--max-errors N shows up to N errors and N warnings (0: all)"),
+    Code("E0009", "'{shader}' is a shader of type {kind}; {command} needs {expected}"),
     # --- preprocessor ----------------------------------------------------------------------
     Code("E1001", "include file '{name}' not found", "searched: {searched}"),
     Code("E1002", "#include cycle: '{name}' includes itself through {chain}"),
@@ -150,6 +151,16 @@ _CODES: list[Code] = [
     Code("E4006", "recursive call to '{name}' cannot be inlined into OSL"),
     Code("E4007", "texture '{name}' cannot be used: {reason}",
          "tried: {tried}; texture search path: {search}"),
+    Code("W4004", "the {method}() method of class '{cls}' is not run",
+         "a translated {kind} runs construct(), begin(), displacement() and {kind}()"),
+    Code("W4005", "light '{light}': '{shader}' does not fit a Blender {kind} light; it "
+         "is lit as {used}", "'{shader}' fits these light types: {fits}"),
+    Code("W4003", "physical mode drops {dropped} of light '{light}'",
+         "Cycles lights the closures with its own lamp; exact mode runs the RSL light"),
+    Code("W4002", "{function}(\"{name}\") into a {type} has no answer in Cycles: it "
+         "returns 0 and leaves the output unchanged", "rsl_bridge/messages.py lists the "
+         "answered queries"),
+    Code("E4008", "cannot apply the atmosphere to '{shader}': {reason}"),
     # --- reference evaluator ---------------------------------------------------------------
     Code("E5002", "{construct} is not supported by the reference evaluator"),
     Code("W5001", "division by zero (the result is 0, as RenderMan renderers give)"),
@@ -159,6 +170,8 @@ _CODES: list[Code] = [
     Code("W5003", "index {index} out of range for '{name}' of length {length} (clamped, "
          "as OSL does)"),
     Code("W5004", "unknown coordinate system: {space} (the identity is used)"),
+    Code("W5007", "{call}() on resizable array '{name}' beyond its bound of {bound} "
+         "elements (dropped, as the OSL translation drops it)"),
     Code("W5005", "shadows of light '{light}' are not computed: the scene gives no geometry "
          "to trace against"),
     Code("W5006", "texture '{name}' cannot be read: the fill colour magenta is used"),

@@ -23,12 +23,12 @@ from ..diagnostics import Reporter
 from ..profiles import get_profile
 from ..sema import builtins as B
 from ..sema.scopes import FunctionSym, Symbol
-from ..sema.typecheck import Checked, ShaderInfo
+from ..sema.typecheck import CLASS_SETUP_METHODS, Checked, ShaderInfo
 from ..sema.types import ERROR, FLOAT, STRING, Type
 from ..source import SourceMap
 from ..syntax import ast as A
 from . import nodes as N
-from .walk import exprs_of, root_var, walk_expr, walk_stmts
+from .walk import exprs_of, has_return, root_var, walk_expr, walk_stmts
 
 
 @dataclass(frozen=True)
@@ -38,6 +38,11 @@ class Definitions:
 
     functions: dict[str, FunctionSym] = field(default_factory=dict)
     smap: SourceMap | None = None
+
+
+#: RSL 2.0 methods a renderer calls at stages a translated shader does not have (W4004).
+UNRUN_METHODS = ("opacity", "prelighting", "lighting", "postlighting", "diffuselighting",
+                 "specularlighting")
 
 
 class Lowerer:
@@ -122,17 +127,35 @@ class Lowerer:
         stmts: list[N.Stmt] = []
         for group in node.members:
             stmts.extend(self.vardecl(group))
-        method = next((m for m in node.methods if m.name == info.kind), None)
-        if method is not None and method.body is not None:
+        for m in node.methods:
+            if m.name in UNRUN_METHODS:
+                self.rep.report("W4004", m.name_span or m.span, method=m.name,
+                                cls=node.name, kind=info.kind)
+        # construct() and begin() first, then a surface runs the class's displacement
+        # method before its own (typecheck.class_displacement)
+        kinds = ("displacement", "surface") if info.kind == "surface" else (info.kind,)
+        for kind in (*CLASS_SETUP_METHODS, *kinds):
+            method = next((m for m in node.methods if m.name == kind), None)
+            if method is None or method.body is None:
+                continue
             # `public void surface(output color Ci, Oi)`: these formals are the globals
             for group in method.formals:
                 for d in group.declarators:
                     sym = _declared_symbol(d)
-                    glob = B.global_var(info.kind, d.name)
+                    glob = B.global_var(kind, d.name)
                     if sym is not None and glob is not None:
                         self.vars[sym.uid] = self.var_for(Symbol(d.name, "global", glob.type,
                                                                  glob.varying))
-            stmts.extend(self.block(method.body).stmts)
+            body = self.block(method.body)
+            if kind != info.kind:  # its locals in a scope of their own
+                if has_return(body):
+                    self.rep.report("E4001", method.span, construct=f"a return in the {kind} "
+                                    "method of a class", mode="any", hint=f"{kind}() runs "
+                                    f"before {info.kind}() in one shader; a return would end "
+                                    "both")
+                stmts.append(body)
+            else:
+                stmts.extend(body.stmts)
         return N.Block(line, file, stmts)
 
     def ordered_functions(self) -> list[N.Function]:

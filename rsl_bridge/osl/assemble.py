@@ -24,10 +24,12 @@ from ..ir import nodes as N
 from ..ir.lights import LightShader, coerce, fold, reaching
 from ..ir.walk import assigned_vars, captured_vars, walk_stmts
 from ..kinds import DTIME_SOCKET, NORMAL_SOCKET, TIME_SOCKET, ShaderKind
+from ..rig import physical_drops
 from ..sema.builtins import global_var
 from ..sema.types import STRING, Type
 from . import physical, prelude
 from .generic import make_generic
+from .messages import query_field, surface_queries
 from .names import comment, safe
 from .writer import SPACE_HELPER, WriteError, Writer, const_text, zero
 
@@ -97,8 +99,13 @@ def write_osl(sh: N.Shader, lights: list[LightShader], mode: str, reporter: Repo
     ``generic`` writes the baseline that models nothing (all prelude helpers, every light
     type, the rig as arrays looped over at run time): only the benchmarks use it."""
     if sh.kind not in TRANSLATED_KINDS:
-        reporter.report("E4001", construct=f"a {sh.kind} shader", mode="this version's",
-                        hint="only surface, displacement and light shaders translate yet")
+        hint = {ShaderKind.IMAGER: "an imager runs on a rendered image: rsl-bridge imager "
+                "SHADER.sl IN.exr -o OUT.exr", ShaderKind.VOLUME: "a volume shader applies "
+                "to a surface as its atmosphere: rsl2osl SURFACE.sl --atmosphere VOLUME.sl"
+                }.get(sh.kind, "only surface, displacement and light shaders translate yet")
+        article = "an" if sh.kind[0] in "aeiou" else "a"
+        reporter.report("E4001", construct=f"{article} {sh.kind} shader", mode="this version's",
+                        hint=hint)
         return None
     plan, reach = plan_lighting(sh, lights, mode, reporter, source_name)
     w = Writer(sh, [] if generic else reach, mode, reporter, source_name, plan)
@@ -124,6 +131,10 @@ def plan_lighting(sh: N.Shader, lights: list[LightShader], mode: str, rep: Repor
     plan = None
     if mode == "physical" and sh.kind == ShaderKind.SURFACE:
         plan = physical.plan(sh)
+        if plan.statements:  # closures that Cycles' own lamps light
+            for u in lights:
+                for dropped in physical_drops(u.light):
+                    rep.report("W4003", light=u.light.name, dropped=dropped)
         for construct, file, line in dict.fromkeys(plan.fallbacks):
             diag = rep.report("W4001", construct=construct, hint="it is computed over the "
                               "light rig as in exact mode and added as emission; only "
@@ -224,7 +235,19 @@ def lights_struct(w: Writer) -> list[str]:
     for u in w.lights:
         for p in u.shader.params:
             out.append(f"    {w.decl(p.var.ty, u.prefix + safe(p.var.name))};")
+    for name, ty in surface_messages(w):  # surface() in a light (osl/messages.py)
+        value, has = query_field(name, ty)
+        out += [f"    {w.decl(ty, value)};", f"    int {has};"]
     return [*out, "};", ""]
+
+
+def surface_messages(w: Writer) -> list[tuple[str, Type]]:
+    """Every (name, type) the rig's light shaders ask surface() for."""
+    seen: dict[str, tuple[str, Type]] = {}
+    for u in w.lights:
+        for name, ty in surface_queries(u.shader):
+            seen.setdefault(query_field(name, ty)[0], (name, ty))
+    return list(seen.values())
 
 
 def function_sections(w: Writer) -> list[tuple[int, list[str]]]:

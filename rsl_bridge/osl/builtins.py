@@ -29,7 +29,9 @@ from dataclasses import dataclass
 from typing import Any, Literal
 
 from ..sema import builtins as B
+from . import arrays as ARR
 from . import calls as C
+from . import messages as MSG
 from . import texcalls as T
 
 How = Literal["native", "helper", "emit", "lowered", "unsupported"]
@@ -76,7 +78,6 @@ def unsupported(reason: str) -> Impl:
 
 _MESSAGE = "message passing between shaders is not available in Cycles"
 _COSHADER = "co-shaders are not translated yet"
-_RESIZE = "OSL arrays have a fixed length"
 _QUERY = "not available in Cycles' OSL"
 
 OSL: dict[str, Impl] = {
@@ -136,16 +137,18 @@ OSL: dict[str, Impl] = {
     "visibility": unsupported("Pixie's visibility() is not translated yet (a traced ray)"),
     # 15.8 message passing and information
     "atmosphere": unsupported(_MESSAGE), "displacement": unsupported(_MESSAGE),
-    "surface": unsupported(_MESSAGE), "incident": unsupported(_MESSAGE),
+    "surface": emit(MSG.surface_query), "incident": unsupported(_MESSAGE),
     "opposite": unsupported(_MESSAGE),
     "lightsource": emit(C.lightsource, statement=C.lightsource_statement),
-    "attribute": unsupported(_QUERY), "option": unsupported(_QUERY),
-    "rendererinfo": unsupported(_QUERY), "shadername": emit(C.shadername),
+    "attribute": emit(MSG.query, *MSG.HELPERS),
+    "option": emit(MSG.query, *MSG.HELPERS),
+    "rendererinfo": emit(MSG.query, *MSG.HELPERS),
+    "shadername": emit(C.shadername),
     # RSL 2.0
-    "arraylength": native("arraylength"),
+    "arraylength": emit(ARR.arraylength),
     "occlusion": emit(T.occlusion, "rsl_occlusion"),
-    "resize": unsupported(_RESIZE), "reserve": unsupported(_RESIZE),
-    "push": unsupported(_RESIZE), "pop": unsupported(_RESIZE),
+    "resize": emit(ARR.resize), "reserve": emit(ARR.reserve),
+    "push": emit(ARR.push), "pop": emit(ARR.pop),
     "getshader": unsupported(_COSHADER), "getshaders": unsupported(_COSHADER),
     "getlights": unsupported(_COSHADER), "getvar": unsupported(_COSHADER),
     "hasvar": unsupported(_COSHADER), "hasmethod": unsupported(_COSHADER),

@@ -32,9 +32,10 @@ from ..ir import nodes as N
 from ..ir.lights import LightShader
 from ..ir.walk import assigned_vars, captured_vars, has_return, walk_stmts
 from ..sema.types import Type
-from . import physical
+from . import arrays, physical
 from .builtins import OSL
 from .lightloop import LightLoopMixin, light_function_name
+from .messages import query_field, surface_queries
 from .names import comment, safe
 
 OSL_TYPE = {"float": "float", "point": "point", "vector": "vector", "normal": "normal",
@@ -64,7 +65,7 @@ class _Section:
     indent: int = 0
     fn: N.Function | None = None
     light: N.Shader | None = None
-    last_line: int = -1
+    last_line: tuple[str, int] = ("", -1)
 
 
 class Writer(LightLoopMixin):
@@ -182,6 +183,9 @@ class Writer(LightLoopMixin):
         ``Ps`` (its illuminate or solar ran)."""
         with self.section(light=sh) as lines:
             params = [self.decl(p.var.ty, safe(p.var.name)) for p in sh.params]
+            for name, ty in surface_queries(sh):  # surface() answers (osl/messages.py)
+                value, has = query_field(name, ty)
+                params += [self.decl(ty, value), f"int {has}"]
             sig = ", ".join(["point Ps", *params, "output vector L", "output color Cl"])
             self.line(f"// light shader '{sh.name}' "
                       f"({comment(os.path.basename(sh.source) or 'stdlights.sl')})")
@@ -381,9 +385,9 @@ class Writer(LightLoopMixin):
             self.stmt(s)
 
     def stmt(self, s: N.Stmt) -> None:
-        if s.line and s.line != self.at.last_line:
+        if s.line and (s.file, s.line) != self.at.last_line:
             self.line(f"// {comment(os.path.basename(s.file) or self.source_name)}:{s.line}")
-            self.at.last_line = s.line
+            self.at.last_line = (s.file, s.line)  # (an atmosphere's lines are another file's)
         if self.plan is not None and id(s) in self.plan.statements:
             self.closure_statement(s)
             return
@@ -420,6 +424,8 @@ class Writer(LightLoopMixin):
         self.line("}")
 
     def s_Declare(self, s: N.Declare) -> None:
+        if s.var.ty.is_array and s.var.ty.array == 0:
+            return arrays.declare(self, s)  # a resizable array: fixed bound + length
         name = self.var_name(s.var)
         if s.init is not None:
             self.line(f"{self.decl(s.var.ty, name)} = {self.expr(s.init)};")
@@ -429,6 +435,8 @@ class Writer(LightLoopMixin):
             self.line(f"{self.decl(s.var.ty, name)} = {zero(s.var.ty)};")
 
     def s_Assign(self, s: N.Assign) -> None:
+        if arrays.is_resizable(s.target):
+            self.reject("assigning a whole resizable array", "copy it element by element")
         self.line(f"{self.expr(s.target)} = {self.expr(s.value)};")
 
     def s_Eval(self, s: N.Eval) -> None:

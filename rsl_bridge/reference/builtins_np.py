@@ -14,8 +14,9 @@ Contract
   at the end of this module raises when a table name is missing or an entry is not in
   the table (docs/design.md, "Adding a built-in").
 - :func:`unsupported` tells, before anything runs, why a call cannot be evaluated (the
-  machine reports E5002 then): ``bump``, ``trace``,
-  message passing, attribute queries, resizable arrays and co-shaders.
+  machine reports E5002 then): ``bump``, ``trace``, message passing and co-shaders
+  (attribute(), option() and rendererinfo() are ``reference/messages.py``,
+  resizable arrays ``reference/arrays.py``, textures ``reference/textures.py``).
 - Semantics are those of ``mathlib`` (its ``SEMANTICS`` table) and of the OSL prelude
   (``osl_templates/rsl_prelude.osl.h``), which agree: safe division (0), clamped
   domains, ``faceforward = sign(-I.Nref) N``, the seed's ``specularbrdf``, box
@@ -37,7 +38,9 @@ from typing import Any
 import numpy as np
 
 from ..sema import builtins as B
+from . import arrays as RA
 from . import mathlib as ml
+from . import messages as RM
 from . import noise as nz
 from . import textures
 from .spaces import UnknownSpace
@@ -667,15 +670,19 @@ def _shadow(m, e, a):
         raise EvalError([d])
     v = m.shadow(a[1])
     return m.tri(v) if e.ty.base == "color" else v
-not_here("attribute queries", "attribute")
-not_here("option queries", "option")
-not_here("renderer queries", "rendererinfo")
+kernel("attribute", limit=RM.limit)(RM.query)
+kernel("option", limit=RM.limit)(RM.query)
+kernel("rendererinfo", limit=RM.limit)(RM.query)
 not_here("shading contexts", "isshadingcontext")
 not_here("output queries", "isoutput")
-not_here("resizable arrays", "resize", "reserve", "push", "pop")
+kernel("resize")(RA.resize)
+kernel("reserve")(RA.reserve)
+kernel("push")(RA.push)
+kernel("pop")(RA.pop)
 not_here("co-shaders", "getshader", "getshaders", "getlights", "getvar", "hasvar", "hasmethod")
-not_here("message passing between shaders", "atmosphere", "displacement", "surface",
+not_here("message passing between shaders", "atmosphere", "displacement",
          "incident", "opposite")
+kernel("surface", limit=RM.surface_limit)(RM.surface)
 for _name in B.all_names():
     if B.overloads(_name)[0].lowered:
         REFERENCE[_name] = LOWERED

@@ -33,7 +33,16 @@ from ..diagnostics import Reporter
 from ..imageio import verify_written
 from ..ir import nodes as N
 from ..ir.lights import LightShader
-from ..pipeline import choose_shader, front_end, light_shaders, load_rig, lower_front, read_source
+from ..pipeline import Options as PipelineOptions
+from ..pipeline import (
+    choose_shader,
+    front_end,
+    light_shaders,
+    load_rig,
+    lower_front,
+    read_source,
+    with_atmosphere,
+)
 from ..rig import Rig
 from ..scenes import Camera, Scene, get_scene, shade_scene
 from .composite import TRANSPARENT_MAX_BOUNCES, composite
@@ -68,6 +77,13 @@ def evaluate_image(shader: N.Shader, lights: list[LightShader],
                    reporter: Reporter | None = None,
                    options: Options | None = None) -> dict[str, np.ndarray]:
     """``shader`` at every hit pixel of ``points``; see the module docstring."""
+    if shader.kind == "imager":  # it runs on an image, not on shading points
+        rep = reporter if reporter is not None else Reporter()
+        d = rep.report("E0009", shader=shader.name, kind=shader.kind,
+                       command="evaluating on a scene",
+                       expected="a surface or displacement shader (run imagers with "
+                                "rsl-bridge imager)")
+        raise EvalError([d])
     flat, hit = flatten(points)
     out: dict[str, np.ndarray] = {"hit": hit}
     names = ("Ci", "Oi", "P", "N") if shader.kind == "displacement" else ("Ci", "Oi")
@@ -90,8 +106,9 @@ def evaluate_image(shader: N.Shader, lights: list[LightShader],
 
 
 def scene_info(scene: Scene, width: int, height: int) -> SceneInfo:
-    """The evaluator's view of a built-in scene (identity object transform)."""
-    return SceneInfo(scene.camera, width, height, mesh=scene.mesh)
+    """The evaluator's view of a built-in scene (identity object transform; the shaded
+    object is named after the scene, as ``blender/scenes.py`` names it)."""
+    return SceneInfo(scene.camera, width, height, mesh=scene.mesh, object_name=scene.name)
 
 
 def evaluate_scene(translation_or_path: Any, scene_name: str, width: int = 64,
@@ -157,7 +174,10 @@ def load_shader(source: Any, rep: Reporter, options: Any = None,
     if not shaders:
         rep.report("E0004")
         raise EvalError(rep.errors)
-    return choose_shader(shaders, name), None
+    chosen = with_atmosphere(choose_shader(shaders, name), options or PipelineOptions(), rep)
+    if chosen is None:
+        raise EvalError(rep.errors)
+    return chosen, None
 
 
 def inputs_from_passes(passes: dict[str, np.ndarray], camera: Camera) -> dict[str, np.ndarray]:

@@ -1,13 +1,15 @@
 """The reference evaluator: runs an IR shader over N shading points at once, in numpy.
 
 Contract
-- Input: an IR ``nodes.Shader`` (surface or displacement), the rig's ``LightShader``
+- Input: an IR ``nodes.Shader`` (surface, displacement or imager), the rig's ``LightShader``
   list (``pipeline.light_shaders``), the RSL globals per point (``inputs``: ``P``,
   ``N``, ``Ng``, ``I``, ``E``, ``s``, ``t``, ``u``, ``v``, ``du``, ``dv``, ``dPdu``,
   ``dPdv``, ``Cs``, ``Os``, ``time``, and ``triangle`` for shadow rays; ``(N,)`` /
   ``(N, 3)`` arrays, uniform ones may be scalars / ``(3,)``), parameter overrides.
-  Output (:func:`evaluate`): ``Ci`` and ``Oi`` as ``(N, 3)`` arrays (and ``P``, ``N``
-  for a displacement shader), finite, in the requested dtype.
+  An imager shader's inputs are its raster ``P``, ``Ci``, ``Oi`` and ``alpha`` per pixel
+  (``imager.py``). Output (:func:`evaluate`): ``Ci`` and ``Oi`` as ``(N, 3)`` arrays
+  (and ``P``, ``N`` for a displacement shader, ``alpha`` ``(N,)`` for an imager; see
+  ``OUTPUTS``), finite, in the requested dtype.
 - Semantics are those of the exact-mode OSL the writer emits (``osl/writer.py``): RSL
   globals (``I = P - E``, ``N``/``Ng`` in the surface's own orientation, ``Cs`` = the
   object colour (white), ``Os = 1``, ``Ci = 0``, ``Oi = 1``, ``time = 0.5`` as Cycles
@@ -73,7 +75,12 @@ from .values import (
 )
 
 TRIPLE_GLOBALS = ("P", "N", "Ng", "I", "E", "dPdu", "dPdv", "Cs", "Os", "dPdtime")
-FLOAT_GLOBALS = ("s", "t", "u", "v", "du", "dv", "time", "dtime")
+FLOAT_GLOBALS = ("s", "t", "u", "v", "du", "dv", "time", "dtime", "alpha")
+#: What an imager shader reads from the image (``imager.py``) besides its raster ``P``.
+IMAGE_GLOBALS = ("Ci", "Oi")
+#: The outputs of :func:`evaluate`, by shader kind (``Ci``, ``Oi`` for the others).
+OUTPUTS: dict[str, tuple[str, ...]] = {"displacement": ("P", "N", "Ci", "Oi"),
+                                       "imager": ("Ci", "Oi", "alpha")}
 #: Values of globals the inputs do not give (the writer's GLOBAL_INIT; Cycles' time).
 DEFAULTS: dict[str, Any] = {"Cs": (1.0, 1.0, 1.0), "Os": (1.0, 1.0, 1.0), "Ci": (0.0,) * 3,
                             "Oi": (1.0, 1.0, 1.0), "Ol": (1.0, 1.0, 1.0), "time": 0.5,
@@ -119,9 +126,11 @@ class Machine(LightingMixin):
         self.g: dict[str, Value] = {}
         self.frame = Frame()
         self.top = self.frame
+        self.shader_frame = self.top  # the shader's own parameters (lights' surface())
         self.mask: Mask = None
         self.stmt: N.Stmt | None = None
         self._warned: set[tuple] = set()
+        self.array_masks: dict[int, Mask] = {}  # resizable array -> mask at its declaration
         self._ev = {cls: getattr(self, "e_" + cls.__name__) for cls in (
             N.Const, N.Ref, N.Convert, N.Unary, N.Binary, N.Select, N.Construct, N.SpaceTo,
             N.ColorFrom, N.Call, N.CallUser, N.Index, N.ArrayLit)}
@@ -162,14 +171,15 @@ class Machine(LightingMixin):
             return self.outputs()
 
     def outputs(self) -> dict[str, np.ndarray]:
-        names = ("P", "N", "Ci", "Oi") if self.sh.kind == "displacement" else ("Ci", "Oi")
         out = {}
         n = self.n // self.groups
         self.nonfinite = np.zeros(n, bool)
-        for name in names:
-            v = np.asarray(self.g.get(name, zero(_T3)), dtype=self.dtype)
-            v = np.broadcast_to(v, (self.n, 3))[:n].astype(self.out_dtype)
-            self.nonfinite |= ~np.isfinite(v).all(axis=1)
+        for name in OUTPUTS.get(self.sh.kind, ("Ci", "Oi")):
+            shape = (self.n,) if name == "alpha" else (self.n, 3)
+            v = np.asarray(self.g.get(name, 0.0), dtype=self.dtype)
+            v = np.broadcast_to(v, shape)[:n].astype(self.out_dtype)
+            if v.ndim == 2:
+                self.nonfinite |= ~np.isfinite(v).all(axis=1)
             out[name] = finite(np.ascontiguousarray(v))
         return out
 
@@ -183,9 +193,9 @@ class Machine(LightingMixin):
         for name, value in DEFAULTS.items():
             g[name] = const(value, _T3 if isinstance(value, tuple) else _TF, d)
         g["E"] = np.asarray(self.spaces.eye, d)
-        for name in TRIPLE_GLOBALS + FLOAT_GLOBALS:
+        for name in TRIPLE_GLOBALS + FLOAT_GLOBALS + IMAGE_GLOBALS:
             if name in inputs and inputs[name] is not None:
-                g[name] = coerce(inputs[name], _T3 if name in TRIPLE_GLOBALS else _TF, self.n, d)
+                g[name] = coerce(inputs[name], _TF if name in FLOAT_GLOBALS else _T3, self.n, d)
         for name in TRIPLE_GLOBALS:
             g.setdefault(name, np.zeros(3, d))
         for name in FLOAT_GLOBALS:
@@ -572,6 +582,8 @@ class Machine(LightingMixin):
         self.mask, self.stmt = act, s
         var = s.var
         value = self.eval(s.init) if s.init is not None else zero(var.ty, self.dtype)
+        if var.ty.array == 0:  # a resizable array: the lanes that hold it (arrays.py)
+            self.array_masks[id(var)] = act
         table = self.frame.locals
         key = id(var)
         if act is not None and key in table:
@@ -704,7 +716,7 @@ def evaluate(shader_ir: N.Shader, lights: list[LightShader], inputs: dict[str, A
     takes its value in that space, as the Blender socket does). ``scene``: camera, image
     size and geometry for the camera/screen/raster/NDC spaces and shadow rays.
     Returns ``{"Ci", "Oi"}`` (``(N, 3)``; plus ``"P"``, ``"N"`` for a displacement
-    shader). Raises EvalError (diagnostics E5xxx) when the shader cannot run; warnings go
+    shader, ``"alpha"`` ``(N,)`` for an imager). Raises EvalError (diagnostics E5xxx) when the shader cannot run; warnings go
     to ``reporter``. Raises ValueError for inputs or params of the wrong shape or name.
     ``nonfinite``: a list that gets the ``(N,)`` mask of the points whose outputs held
     inf or NaN (set to 0 in the result), e.g. float32 overflow.
