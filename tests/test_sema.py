@@ -1051,10 +1051,11 @@ def test_L_in_lights_W3008_W3009() -> None:
     assert codes("light l() { P = 0; Cl = 1; }") == ["E3010"]
 
 
-def test_alpha_assigned_in_an_imager_W3010() -> None:
+def test_alpha_assigned_in_an_imager_is_plain_rsl() -> None:
+    """alpha is an imager's writable global (RISpec 3.2 table 12.5; it was leniency W3010
+    before the reference could run imagers)."""
     fe = check("imager bg(color bgcolor = 1) { Ci += (1 - alpha) * bgcolor; Oi = 1; alpha = 1; }")
-    (d,) = fe.diagnostics
-    assert d.code == "W3010" and d.args["name"] == "alpha"
+    assert fe.diagnostics == []
     assert codes(surface("alpha = 1;")) == ["E3001"]
     assert codes("imager bg() { time = 1; }") == ["E3010"]
 

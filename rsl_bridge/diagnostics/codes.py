@@ -131,7 +131,6 @@ _CODES: list[Code] = [
     Code("W3008", "assigning 'L' outside illuminate or solar has no effect (the light has no "
          "direction there): the value is evaluated and dropped"),
     Code("W3009", "'L' assigned inside {where}: the assigned direction is what surfaces see"),
-    Code("W3010", "'{name}' assigned in an imager shader: it is the pixel's new coverage"),
     Code("W3011", "space 'eye' is taken as 'camera' (the same space in PRMan and BMRT)"),
     Code("W3012", "local '{name}' hides the shader parameter of the same name from here on"),
     Code("W3013", "array '{name}' initialiser has {got} values; the {extra} past its size "

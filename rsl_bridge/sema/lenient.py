@@ -135,15 +135,13 @@ class LenientMixin:
         return True
 
     def writable_global(self, sym: Symbol, span: Span) -> bool:
-        """``L`` inside illuminate (uberlight-style lights) and ``alpha`` in an imager
-        are assignable, as PRMan's compiler allowed."""
+        """``L`` inside illuminate (uberlight-style lights) is assignable, as PRMan's
+        compiler allowed. (``alpha`` in an imager is writable in the table itself: RISpec's
+        ``background`` imager sets it, and the reference runs imagers.)"""
         if sym.kind != "global":
             return False
         if sym.name == "L" and self.ctx.kind == "light" and self.ctx.light_loop == B.ILLUMINATE:
             self.rep.report("W3009", span, where="illuminate or solar")
-            return True
-        if sym.name == "alpha" and self.ctx.kind == "imager":
-            self.rep.report("W3010", span, name=sym.name)
             return True
         return False
 

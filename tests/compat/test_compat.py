@@ -21,7 +21,7 @@ HERE = Path(__file__).parent
 MATTE = HERE.parent / "shaders" / "matte.sl"
 SHADERS = sorted(p for p in HERE.glob("*.sl"))
 LIGHTS = {"ambient_L", "light_L_assign"}  # rendered as the rig's light on a matte plane
-NOT_TRANSLATED = {"imager_alpha": "E4001"}  # imager shaders are not translated (README)
+NOT_TRANSLATED: dict[str, str] = {}  # shaders a back end does not translate, and why
 # leniencies whose OSL does not compile yet because of the writer (E4003): strict xfails
 WRITER_BUGS: dict[str, str] = {}
 _EXPECT = re.compile(r"//\s*expect:\s*(.*)$")
