@@ -27,7 +27,7 @@ for name, kind, shader in (("bulb", "POINT", "shadowspot"), ("cone", "SPOT", "sh
     obj["rsl_shader"] = shader
     scene.collection.objects.link(obj)
 rep = Reporter()
-rig, _ = lights.rig_from_scene(scene, [], rep)
+rig, _ = lights.rig_from_scene(scene, [], reporter=rep)
 print(json.dumps({"rig": [[li.name, li.shader] for li in rig.lights],
                   "warnings": [[d.code, d.message, d.help_text] for d in rep.items]}))
 """
