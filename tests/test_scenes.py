@@ -252,12 +252,24 @@ def test_passes_agree_with_cycles(blender: Path, name: str) -> None:
     assert_passes_agree(load(blender, name), shade_points(name, RES), name)
 
 
+def _sample_names() -> tuple[str, ...]:
+    """The scenes sample_blends/make_samples.py writes (the test-only ones, such as the
+    occluder, have no sample file)."""
+    import importlib.util
+
+    path = Path(__file__).resolve().parents[1] / "sample_blends" / "make_samples.py"
+    spec = importlib.util.spec_from_file_location("make_samples", path)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return tuple(module.SAMPLES)
+
+
 @pytest.mark.bpy
-@pytest.mark.parametrize("name", SCENE_NAMES)
+@pytest.mark.parametrize("name", _sample_names())
 def test_sample_blends_agree_with_cycles(blender: Path, name: str) -> None:
     path = blender / f"sample_{name}.npz"
-    if not path.exists():
-        pytest.skip(f"sample_blends/{name}.blend is missing (run sample_blends/make_samples.py)")
+    assert path.exists(), f"sample_blends/{name}.blend is missing (run sample_blends/make_samples.py)"
     assert_passes_agree(dict(np.load(path)), shade_points(name, RES), f"{name}.blend")
     meta = json.loads((blender / "meta.json").read_text())[name]
     assert meta["sample_scene_property"] == name
