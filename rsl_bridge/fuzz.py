@@ -250,23 +250,31 @@ def run_case(folder: Path, data: bytes, mode: str, osl_dir: Path,
             "traceback": "Traceback (most recent call last)" in stderr + std.getvalue()}
 
 
-def _limit_memory(megabytes: int) -> None:
+@contextlib.contextmanager
+def _memory_limit(megabytes: int):
+    """``megabytes`` more address space than the worker holds now (the case it received
+    included), for the translation of one case; lifted again after it. Only the soft
+    limit is lowered, so it can be raised back."""
     import resource
 
     with open("/proc/self/statm") as fh:
         current = int(fh.read().split()[0]) * os.sysconf("SC_PAGE_SIZE")
-    limit = current + megabytes * 1024 * 1024
-    resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+    soft, hard = resource.getrlimit(resource.RLIMIT_AS)
+    resource.setrlimit(resource.RLIMIT_AS, (current + megabytes * 1024 * 1024, hard))
+    try:
+        yield
+    finally:
+        resource.setrlimit(resource.RLIMIT_AS, (soft, hard))
 
 
 def _worker(conn: Connection, folder: str, osl_dir: str, megabytes: int) -> None:
-    _limit_memory(megabytes)
     while True:
-        job = conn.recv()
+        job = conn.recv()  # outside the limit: a big case must arrive to be judged
         if job is None:
             return
         index, mode, data, rig = job
-        result = run_case(Path(folder), data, mode, Path(osl_dir), rig)
+        with _memory_limit(megabytes):
+            result = run_case(Path(folder), data, mode, Path(osl_dir), rig)
         conn.send((index, result))
 
 
@@ -327,7 +335,11 @@ class _Slot:
 
     def send(self, job: Job) -> None:
         self.job, self.started = job, time.monotonic()
-        self.conn.send(job)
+        self.lost = False
+        try:
+            self.conn.send(job)
+        except OSError:  # the worker died while taking the case (out of memory reading it)
+            self.lost = True
 
 
 def _save(out: Path, counts: Counts, kind: str, job: Job, why: str) -> None:
@@ -364,7 +376,13 @@ def _collect(slot: _Slot, ready: list, out: Path, counts: Counts, time_limit: fl
     """Record the slot's case if it finished, died or ran over its time; True if so."""
     job = slot.job
     assert job is not None
-    if slot.conn in ready:
+    if getattr(slot, "lost", False):  # it died before it had the whole case
+        slot.proc.join(timeout=5)
+        counts.cases += 1
+        counts.died += 1
+        _save(out, counts, "died", job, f"exit {slot.proc.exitcode} while reading the case")
+        slot.restart()
+    elif slot.conn in ready:
         try:
             _, result = slot.conn.recv()
         except (EOFError, OSError):  # the worker died (a signal, the OS)
@@ -413,7 +431,10 @@ def translate_cases(jobs_iter, out: Path, jobs: int, time_limit: float,
                 if job is not None:
                     slot.send(job)
         for slot in slots:
-            slot.conn.send(None)
+            try:
+                slot.conn.send(None)
+            except OSError:
+                pass  # already gone
             slot.proc.join(timeout=5)
             if slot.proc.is_alive():
                 slot.proc.kill()
