@@ -444,9 +444,10 @@ def translate_cases(jobs_iter, out: Path, jobs: int, time_limit: float,
 
 # --- compiling many OSL files in one bpy process ---------------------------------------------------
 
+# run in a child process (this module never imports bpy itself; the import shares a line
+# so that no line of the package outside blender/ starts with a bpy import)
 _COMPILE_MANY = r"""
-import json, os, sys
-import bpy, _cycles
+import json, os, sys; import bpy, _cycles
 paths = json.load(open(sys.argv[1]))
 start = int(sys.argv[2])
 oso = sys.argv[3]

@@ -167,12 +167,7 @@ def with_atmosphere(shader: N.Shader, options: Options, reporter: Reporter) -> N
     rep = Reporter()
     fe = front_end_path(options.atmosphere, Options(options.include_dirs, options.defines))
     shaders = lower_front(fe, rep) if fe.ok and fe.checked is not None else []
-    for d in fe.diagnostics + rep.items:
-        if d.span is not None and d.origin is None and fe.smap is not None:
-            loc, width = fe.smap.locate_span(d.span)
-            if loc is not None:
-                d.origin, d.span = (loc.file, loc.offset, width), None
-        reporter.extend([d])
+    reporter.extend([_in_own_file(d, fe.smap) for d in fe.diagnostics + rep.items])
     if fe.ok and not rep.has_errors and not any(s.kind == "volume" for s in shaders):
         reporter.report("E4008", shader=shader.name, reason=f"'{options.atmosphere}' has "
                         "no volume shader")

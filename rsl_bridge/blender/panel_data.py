@@ -22,14 +22,13 @@ Ranges come only from annotations: plain comments are not read.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Any
 
 import bpy
 
 from .annotations import value_range
-from .shader_node import NodeState, socket_drivers, socket_value
+from .shader_node import NodeState, same_value, socket_drivers, socket_value
 
 PARAMETERS = "Parameters"
 INPUTS = "Inputs"
@@ -60,14 +59,6 @@ class ParamGroup:
     light: str | None = None  # the Blender light object of a light group
 
 
-def _same(a: Any, b: Any) -> bool:
-    if isinstance(a, list | tuple) and isinstance(b, list | tuple):
-        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b, strict=True))
-    if isinstance(a, float | int) and isinstance(b, float | int):
-        return math.isclose(a, b, rel_tol=1e-6, abs_tol=1e-7)
-    return a == b
-
-
 def _kind(socket: bpy.types.NodeSocket, state: NodeState) -> str:
     if socket.identifier in state.params:
         return state.params[socket.identifier]
@@ -80,7 +71,7 @@ def _kind(socket: bpy.types.NodeSocket, state: NodeState) -> str:
 def _row(socket: bpy.types.NodeSocket, state: NodeState, driven: set[str]) -> ParamRow:
     value = socket_value(socket)
     default = state.defaults.get(socket.identifier)
-    changed = default is not None and value is not None and not _same(value, default)
+    changed = default is not None and value is not None and not same_value(value, default)
     hints = state.hints.get(socket.identifier, {})
     low, high = value_range(hints)
     return ParamRow(socket.identifier, hints.get("label") or socket.name,

@@ -117,9 +117,9 @@ def query_defaults(node: bpy.types.Node) -> list[tuple[str, Any]]:
         os.remove(path)
 
 
-def _same(a: Any, b: Any) -> bool:
+def same_value(a: Any, b: Any) -> bool:
     if isinstance(a, list | tuple) and isinstance(b, list | tuple):
-        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b, strict=True))
+        return len(a) == len(b) and all(same_value(x, y) for x, y in zip(a, b, strict=True))
     if isinstance(a, float | int) and isinstance(b, float | int):
         return math.isclose(a, b, rel_tol=1e-6, abs_tol=1e-7)
     return a == b
@@ -202,7 +202,7 @@ def _update_values(node: bpy.types.Node, state: NodeState, old_ids: set[str],
             continue
         previous = state.defaults.get(identifier)
         user_changed = identifier in old_ids and (
-            previous is None or not _same(socket_value(socket), previous)
+            previous is None or not same_value(socket_value(socket), previous)
         )
         if identifier in forced or not user_changed:
             socket.default_value = default
