@@ -208,17 +208,20 @@ def cases(seed: int, count: int, corpus: list[bytes]):
 # --- one case, in a worker ----------------------------------------------------------------------
 
 
-def run_case(folder: Path, data: bytes, mode: str, osl_dir: Path,
-             rig: bytes | None = None) -> dict:
+def run_case(folder: Path, data: bytes | None, mode: str, osl_dir: Path,
+             rig: bytes | None = None, has_rig: bool = False) -> dict:
     """Translate one case as ``rsl2osl case.sl --mode MODE [--lights rig.toml] -o case.osl``
-    in this process."""
+    in this process. ``data`` None: ``case.sl`` (and ``rig.toml`` when ``has_rig``) are
+    already in ``folder`` (what the pool's workers get: the file, not its bytes)."""
     from .cli import EXIT_INTERNAL, run_rsl2osl
 
     src, out = folder / "case.sl", folder / "case.osl"
-    src.write_bytes(data)
+    if data is not None:
+        src.write_bytes(data)
     argv = [str(src), "--mode", mode, "-o", str(out)]
     if rig is not None:
         (folder / "rig.toml").write_bytes(rig)
+    if rig is not None or has_rig:
         argv += ["--lights", str(folder / "rig.toml")]
     err, std = io.StringIO(), io.StringIO()
     error = None
@@ -238,11 +241,11 @@ def run_case(folder: Path, data: bytes, mode: str, osl_dir: Path,
         text = out.read_bytes()
         digest = hashlib.sha1(text).hexdigest()[:16]
         if not (osl_dir / f"{digest}.osl").exists():
-            (osl_dir / f"{digest}.sl").write_bytes(data)
-            if rig is not None:
-                (osl_dir / f"{digest}.toml").write_bytes(rig)
+            shutil.copyfile(src, osl_dir / f"{digest}.sl")
+            if rig is not None or has_rig:
+                shutil.copyfile(folder / "rig.toml", osl_dir / f"{digest}.toml")
             os.replace(out, osl_dir / f"{digest}.osl")
-    for name in ["case.osl", *left]:
+    for name in ["case.osl", "rig.toml", *left]:
         with contextlib.suppress(OSError):
             (folder / name).unlink()
     return {"code": code, "error": error, "partial": partial, "osl": digest,
@@ -252,9 +255,8 @@ def run_case(folder: Path, data: bytes, mode: str, osl_dir: Path,
 
 @contextlib.contextmanager
 def _memory_limit(megabytes: int):
-    """``megabytes`` more address space than the worker holds now (the case it received
-    included), for the translation of one case; lifted again after it. Only the soft
-    limit is lowered, so it can be raised back."""
+    """``megabytes`` more address space than the process holds now, lifted again after
+    (only the soft limit is lowered, so it can be raised back)."""
     import resource
 
     with open("/proc/self/statm") as fh:
@@ -268,14 +270,14 @@ def _memory_limit(megabytes: int):
 
 
 def _worker(conn: Connection, folder: str, osl_dir: str, megabytes: int) -> None:
-    while True:
-        job = conn.recv()  # outside the limit: a big case must arrive to be judged
-        if job is None:
-            return
-        index, mode, data, rig = job
-        with _memory_limit(megabytes):
-            result = run_case(Path(folder), data, mode, Path(osl_dir), rig)
-        conn.send((index, result))
+    with _memory_limit(megabytes):  # for the worker's life: reading and translating cases
+        while True:
+            job = conn.recv()  # a few bytes: the case itself is folder/case.sl
+            if job is None:
+                return
+            index, mode, has_rig = job
+            result = run_case(Path(folder), None, mode, Path(osl_dir), None, has_rig)
+            conn.send((index, result))
 
 
 # --- the pool: time limits by killing workers -----------------------------------------------------
@@ -334,11 +336,17 @@ class _Slot:
         self.start()
 
     def send(self, job: Job) -> None:
+        """Give the worker a case: its text as ``case.sl`` in the worker's folder (the
+        memory limit then covers reading it, as rsl2osl does), the rest by the pipe."""
         self.job, self.started = job, time.monotonic()
+        index, mode, data, rig = job
+        (self.folder / "case.sl").write_bytes(data)
+        if rig is not None:
+            (self.folder / "rig.toml").write_bytes(rig)
         self.lost = False
         try:
-            self.conn.send(job)
-        except OSError:  # the worker died while taking the case (out of memory reading it)
+            self.conn.send((index, mode, rig is not None))
+        except OSError:  # the worker is gone: _collect counts the case as died
             self.lost = True
 
 
