@@ -269,6 +269,13 @@ def _memory_limit(megabytes: int):
         resource.setrlimit(resource.RLIMIT_AS, (soft, hard))
 
 
+#: Imported by the fork server before any worker forks from it: a module imported for the
+#: first time under a worker's memory limit can fail in strange ways (a SyntaxError when
+#: its source cannot be read), which would be counted against the case.
+_PRELOAD = ["rsl_bridge.api", "rsl_bridge.cli", "rsl_bridge.osl.assemble",
+            "rsl_bridge.reference.machine"]
+
+
 def _worker(conn: Connection, folder: str, osl_dir: str, megabytes: int) -> None:
     with _memory_limit(megabytes):  # for the worker's life: reading and translating cases
         while True:
@@ -417,7 +424,10 @@ def translate_cases(jobs_iter, out: Path, jobs: int, time_limit: float,
     counts = Counts()
     osl_dir = out / "osl"
     osl_dir.mkdir(parents=True, exist_ok=True)
-    ctx = mp.get_context("fork")
+    # workers fork from a small, fresh server process (not from this one, whose heap may be
+    # large and full of holes): the memory limit then means the same on every run
+    ctx = mp.get_context("forkserver")
+    ctx.set_forkserver_preload(_PRELOAD)
     t0 = time.monotonic()
     pending = iter(jobs_iter)
     with tempfile.TemporaryDirectory(prefix="rsl_fuzz_") as tmp:
