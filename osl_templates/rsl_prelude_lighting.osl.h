@@ -11,7 +11,7 @@ int rsl_incone(vector L, vector axis, float angle)
     if (angle >= M_PI) return 1;
     float len = length(L) * length(axis);
     if (len <= 0) return 0;
-    return dot(L, axis) >= cos(angle) * len - 1e-6 * len;
+    return dot(L, axis) >= (cos(angle) - 1e-6) * len;
 }
 
 // @helper rsl_dPduv

@@ -63,7 +63,7 @@ def test_physical_mode_falls_back_with_a_warning() -> None:
     assert tr.ok
     warns = [d for d in tr.diagnostics if d.code == "W4001"]
     assert warns and "diffuse()" in warns[0].message
-    assert "for (int rsl_li" in (tr.osl or "")  # evaluated over the rig instead
+    assert "illuminance over 1 light(s), unrolled: key" in (tr.osl or "")  # evaluated over the rig instead
 
 
 def test_model_only_what_the_scene_requires() -> None:
@@ -186,7 +186,7 @@ def test_rig_file_with_a_light_shader_file_categories_and_shadows(tmp_path: Path
     assert code == 0, err
     assert "int rsl_light_beam(point Ps, float intensity" in out  # the file's light
     assert "beam_intensity = 3.0" in out  # the rig's value as the socket default
-    assert "illuminance over 1 light(s): beam" in out  # "rim" is not in category "spot"
+    assert "illuminance over 1 light(s), unrolled: beam" in out  # "rim" is not in category "spot"
     assert "rsl_light_pointlight" not in out  # so its code is not written at all
     assert "rsl_unshadowed(rsl_Ps, L, length(L))" in out  # shadows = true traces
     assert "rsl_incone(L, vector(0.0, 0.0, -1.0)" in out  # the light's own cone

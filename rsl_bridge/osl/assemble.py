@@ -238,6 +238,9 @@ def lights_struct(w: Writer) -> list[str]:
     for name, ty in surface_messages(w):  # surface() in a light (osl/messages.py)
         value, has = query_field(name, ty)
         out += [f"    {w.decl(ty, value)};", f"    int {has};"]
+    for u in w.cached_lights():  # a light's result at P (osl/lightloop.py)
+        out += [f"    vector {u.prefix}rsl_L;", f"    color {u.prefix}rsl_Cl;",
+                f"    int {u.prefix}rsl_lit;"]
     return [*out, "};", ""]
 
 

@@ -22,6 +22,7 @@ from typing import Any
 
 from ..ir import nodes as N
 from ..ir.lights import LightShader, reaching
+from ..ir.walk import exprs_of, walk_expr, walk_stmts
 from .messages import query_field, surface_answer, surface_queries
 from .names import comment, safe
 
@@ -45,6 +46,7 @@ class LightLoopMixin:
     def init_light_loops(self) -> None:
         self.loop: Loop | None = None
         self.loop_count = 0
+        self._cached: list[LightShader] | None = None
 
     # ----------------------------------------------------------------- body set-up
     def light_setup(self) -> None:
@@ -61,6 +63,7 @@ class LightLoopMixin:
                 name = u.prefix + safe(p.var.name)
                 self.line(f"lights.{name} = {name};")
         self.surface_message_setup()
+        self.light_cache_setup()
         ambient = [u for u in self.lights if u.ambient]
         if "ambient" not in self.sh.builtins or not ambient:
             return
@@ -94,11 +97,47 @@ class LightLoopMixin:
                 self.line(f"lights.{value} = {given};")
                 self.line(f"lights.{has} = {int(p is not None)};")
 
-    def light_call(self, u: LightShader, ps: str) -> str:
+    def cached_lights(self) -> list[LightShader]:
+        """The rig lights run once, at the body's start with ``Ps = P``, their ``L``, ``Cl``
+        and lit flag kept in ``lights`` for every illuminance loop at ``P`` (RSL runs a
+        light once per shading point; the reference caches the same way): lights that
+        some loop at ``P`` reaches and that do not call ``random()``, in a shader that
+        never assigns ``P``."""
+        if self._cached is None:
+            self._cached = self._find_cached()
+        return self._cached
+
+    def _find_cached(self) -> list[LightShader]:
+        if self.generic is not None or "P" in self.sh.globals_written:
+            return []
+        bodies = [self.sh.body, *(fn.body for fn in self.sh.functions)]
+        loops = [st for body in bodies for st in walk_stmts(body)
+                 if isinstance(st, N.Illuminance) and at_P(st)]
+        seen = {id(u) for loop in loops for u in reaching(loop, self.lights)}
+        return [u for u in self.lights
+                if id(u) in seen and not u.ambient and not calls_random(u.shader)]
+
+    def light_cache_setup(self) -> None:
+        cached = self.cached_lights()
+        if cached:
+            self.line("// the rig's lights at P, run once: the illuminance loops at P take these")
+        for u in cached:
+            call = self.light_call(u, "g.P", f"lights.{u.prefix}rsl_L",
+                                   f"lights.{u.prefix}rsl_Cl")
+            self.line(f"lights.{u.prefix}rsl_lit = {call};")
+
+    def lit_line(self, u: LightShader, s: N.Illuminance) -> str:
+        """Run light ``u`` at the loop's ``rsl_Ps`` (or take its cached result)."""
+        if at_P(s) and any(c is u for c in self.cached_lights()):
+            c = f"lights.{u.prefix}rsl_"
+            return f"rsl_lit = {c}lit; L = {c}L; Cl = {c}Cl;"
+        return f"rsl_lit = {self.light_call(u, 'rsl_Ps')};"
+
+    def light_call(self, u: LightShader, ps: str, L: str = "L", Cl: str = "Cl") -> str:
         asks = [f"lights.{f}" for name, ty in surface_queries(u.shader)
                 for f in query_field(name, ty)]
         args = [ps, *[f"lights.{u.prefix}{safe(p.var.name)}" for p in u.shader.params],
-                *asks, "L", "Cl"]
+                *asks, L, Cl]
         return f"{light_function_name(u.shader)}({', '.join(args)})"
 
     def light_preview(self) -> None:
@@ -125,24 +164,44 @@ class LightLoopMixin:
             return
         self.loop_count += 1
         li = f"rsl_li{self.loop_count}" if self.loop_count > 1 else "rsl_li"
-        self.line(f"// illuminance over {len(reach)} light(s): "
-                  f"{comment(', '.join(u.light.name for u in reach))}")
-        self.open_light_loop(li, len(reach), s)
+        names = comment(', '.join(u.light.name for u in reach))
+        if not has_jump(s.body):
+            self.line(f"// illuminance over {len(reach)} light(s), unrolled: {names}")
+            for u in reach:
+                self.unrolled_light(s, u)
+            return
+        self.line(f"// illuminance over {len(reach)} light(s): {names}")
+        self.open_light_loop(f"for (int {li} = 0; {li} < {len(reach)}; {li}++) {{", s)
         for k, u in enumerate(reach):
             kw = "if" if k == 0 else "else if"
-            self.line(f"{kw} ({li} == {k}) rsl_lit = {self.light_call(u, 'rsl_Ps')};")
+            self.line(f"{kw} ({li} == {k}) {{ {self.lit_line(u, s)} }}")
         self.line("if (rsl_lit) {")
         self.at.indent += 1
         self.line("L = -L;  // RSL: inside illuminance, L points from the surface to the light")
         for k, u in enumerate(reach):
             if u.light.casts_shadows:
-                self.use("rsl_unshadowed")
-                dist = "0" if u.solar else "length(L)"
-                self.line(f"if ({li} == {k}) Cl *= rsl_unshadowed(rsl_Ps, L, {dist});")
+                self.line(f"if ({li} == {k}) {self.shadow_line(u)}")
         self.cone_and_body(s, Loop(li, reach))
 
-    def open_light_loop(self, li: str, count: int, s: N.Illuminance) -> None:
-        self.line(f"for (int {li} = 0; {li} < {count}; {li}++) {{")
+    def unrolled_light(self, s: N.Illuminance, u: LightShader) -> None:
+        """One light's pass of an illuminance loop the rig fixes: a block of its own
+        (no loop index to test), the body written once per light."""
+        self.open_light_loop(f"{{  // light {comment(u.light.name)}", s)
+        self.line(self.lit_line(u, s))
+        self.line("if (rsl_lit) {")
+        self.at.indent += 1
+        self.line("L = -L;  // RSL: inside illuminance, L points from the surface to the light")
+        if u.light.casts_shadows:
+            self.line(self.shadow_line(u))
+        self.cone_and_body(s, Loop("0", [u]))
+
+    def shadow_line(self, u: LightShader) -> str:
+        self.use("rsl_unshadowed")
+        dist = "0" if u.solar else "length(L)"
+        return f"Cl *= rsl_unshadowed(rsl_Ps, L, {dist});"
+
+    def open_light_loop(self, opener: str, s: N.Illuminance) -> None:
+        self.line(opener)
         self.at.indent += 1
         self.line("vector L = 0;")
         self.line("color Cl = 0;")
@@ -201,3 +260,24 @@ class LightLoopMixin:
 
 def light_function_name(sh: N.Shader) -> str:
     return "rsl_light_" + sh.name
+
+
+def has_jump(body: N.Block) -> bool:
+    """Whether ``body`` holds a ``break``, ``continue`` or ``return`` (at any depth): such
+    an illuminance loop stays a loop (its jumps need one); the others are unrolled."""
+    return any(isinstance(st, N.Break | N.Continue | N.Return) for st in walk_stmts(body))
+
+
+def at_P(s: N.Illuminance) -> bool:
+    """Whether an illuminance loop's position is the global ``P`` itself."""
+    pos = s.position
+    return isinstance(pos, N.Ref) and pos.var.kind == "global" and pos.var.name == "P"
+
+
+def calls_random(sh: N.Shader) -> bool:
+    """Whether a light shader (or a function it calls) calls ``random()``: running it
+    once or once per loop then gives different numbers, so it is not cached."""
+    bodies = [sh.body, *(fn.body for fn in sh.functions)]
+    return any(isinstance(e, N.Call) and e.name == "random"
+               for body in bodies for st in walk_stmts(body)
+               for root in exprs_of(st) for e in walk_expr(root))

@@ -1,0 +1,246 @@
+"""What shading costs in a Cycles render, against the cost of the rays alone.
+
+Two tables, one run:
+
+- **exact mode**: every seed surface shader (tests/seed/*.sl) translated in exact mode
+  and rendered on the sphere scene at 512 x 512, 1 spp, Cycles CPU, against a constant
+  ``emission()`` OSL shader on the same scene, rig and settings (the cost of the rays
+  alone). Each render's time is Cycles' own (``bpy.ops.render.render``: scene sync, the
+  OSL shader's JIT, the path tracing, writing the EXR; the child's start excluded). The
+  renders are interleaved (baseline, every shader, again) ``--repeat`` times and the
+  median is kept; ``ratio`` = shader median / emission median.
+- **physical mode against SVM**: plastic in physical mode (OSL closures, Cycles' light
+  sampling) against the same scene and rig with Blender's Principled BSDF and Cycles'
+  SVM shading system (no OSL), at 1 and ``--spp`` samples per pixel; ``per_spp`` is the
+  slope (t(spp) - t(1)) / (spp - 1), the cost of one more sample per pixel.
+
+The machine's load average is recorded before and after. Writes ``--out`` (JSON) and the
+same name with ``.md`` (a table); prints one JSON summary line.
+
+    python bench/shading_cost.py [--size 512] [--repeat 3] [--spp 16] [--out PATH]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from rsl_bridge.api import Options, translate_file  # noqa: E402
+
+SMALL = 64  # the same renders at SMALL x SMALL: their CPU time is mostly the fixed cost
+EMISSION = "shader constant(output closure color Cout = 0) { Cout = color(0.5) * emission(); }\n"
+
+# The child (a bpy process, the project on PYTHONPATH): builds the sphere scene with the
+# rig once, makes one material per item, then renders the items in turn ``repeat`` times
+# with bpy.ops.render.render (no file written: the EXR's compression time depends on the
+# picture, not on the shading) after one warm-up render, and prints each item's times.
+CHILD = r"""
+import json, sys, time
+import bpy
+from rsl_bridge.blender import render
+from rsl_bridge.rig import Rig
+job = json.loads(open(sys.argv[1]).read())
+render.setup_osl_path()
+scene = render.open_scene("sphere", Rig.from_toml(job["rig"]), job["size"])
+render.set_passes(scene, False)
+obj = render.shaded_object(scene)
+mats = {}
+for item in job["items"]:
+    if item["osl"] is None:
+        mat = bpy.data.materials.new(item["name"])
+        bsdf = mat.node_tree.nodes.get("Principled BSDF")
+        bsdf.inputs["Base Color"].default_value = (0.5, 0.5, 0.5, 1.0)
+        bsdf.inputs["Roughness"].default_value = 0.64
+    else:
+        mat, node = render.make_script_material(item["name"], open(item["osl"]).read())
+        render.link_uv_maps(mat, node, [obj])
+    mats[item["name"]] = mat
+times = {item["name"]: [] for item in job["items"]}
+cpu = {item["name"]: [] for item in job["items"]}
+for rep in range(job["repeat"] + 1):
+    for item in job["items"]:
+        scene.cycles.shading_system = item["osl"] is not None
+        scene.cycles.samples = item["spp"]
+        scene.cycles.filter_width = item["filter_width"]
+        scene.render.resolution_x = scene.render.resolution_y = item.get("size", job["size"])
+        render.assign_material(obj, mats[item["name"]])
+        t0, c0 = time.perf_counter(), time.process_time()
+        bpy.ops.render.render(write_still=False, scene=scene.name)
+        if rep:
+            times[item["name"]].append(time.perf_counter() - t0)
+            cpu[item["name"]].append(time.process_time() - c0)
+print("RESULT " + json.dumps({"wall": times, "cpu": cpu}))
+"""
+
+
+def render_items(items: list[dict], rig_toml: str, size: int, repeat: int, work: Path
+                 ) -> dict[str, list[float]]:
+    """Run :data:`CHILD` on ``items`` ({"name", "osl": text or None for Principled/SVM,
+    "spp", "filter_width"}); returns each item's render times."""
+    job_items = []
+    for item in items:
+        osl = None
+        if item["osl"] is not None:
+            osl = work / f"{item['name']}.osl"
+            osl.write_text(item["osl"], encoding="utf-8")
+        job_items.append({**item, "osl": str(osl) if osl else None})
+    (work / "rig.toml").write_text(rig_toml, encoding="utf-8")
+    job = work / "job.json"
+    job.write_text(json.dumps({"rig": str(work / "rig.toml"), "size": size,
+                               "repeat": repeat, "items": job_items}), encoding="utf-8")
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(
+        [str(ROOT)] + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]))
+    proc = subprocess.run([sys.executable, "-c", CHILD, str(job)], env=env, text=True,
+                          capture_output=True, timeout=1800)
+    for line in proc.stdout.splitlines():
+        if line.startswith("RESULT "):
+            return json.loads(line[7:])
+    raise RuntimeError(f"the render child failed: {proc.stderr[-3000:]}")
+
+
+def surface_shaders() -> list[Path]:
+    out = []
+    for path in sorted((ROOT / "tests" / "seed").glob("*.sl")):
+        tr = translate_file(path)
+        if tr.ok and tr.shader is not None and tr.shader.kind == "surface":
+            out.append(path)
+    return out
+
+
+def summarise(wall: list[float], cpu: list[float], base_wall: float, base_cpu: float
+              ) -> dict:
+    """One renderer's row: median and minimum wall time, median CPU time (every thread of
+    the render, which other work on the machine inflates less), and the ratios of the
+    medians to the baseline's."""
+    w, c = statistics.median(wall), statistics.median(cpu)
+    return {"median_s": round(w, 4), "min_s": round(min(wall), 4), "cpu_s": round(c, 4),
+            "ratio": round(w / base_wall, 3), "cpu_ratio": round(c / base_cpu, 3),
+            "runs_s": [round(t, 4) for t in wall]}
+
+
+def exact_table(size: int, repeat: int, work: Path) -> dict:
+    translated = {p.stem: translate_file(p) for p in surface_shaders()}
+    rig = next(iter(translated.values())).rig
+    items = [{"name": "emission", "osl": EMISSION, "spp": 1, "filter_width": 0.01}]
+    items += [{"name": n, "osl": tr.osl, "spp": 1, "filter_width": 0.01}
+              for n, tr in translated.items()]
+    small = [{**item, "name": item["name"] + "@small", "size": SMALL} for item in items]
+    got = render_items(items + small, rig.to_toml(), size, repeat, work)
+    wall = {k: v for k, v in got["wall"].items() if not k.endswith("@small")}
+    cpu = got["cpu"]
+    fixed = {name: statistics.median(cpu[name + "@small"]) for name in wall}
+    bw, bc = statistics.median(wall["emission"]), statistics.median(cpu["emission"])
+    rows = {name: dict(summarise(wall[name], cpu[name], bw, bc),
+                       cpu_small_s=round(fixed[name], 4),
+                       cpu_fixed_extra_s=round(fixed[name] - fixed["emission"], 4),
+                       osl_lines=translated[name].osl.count("\n") if name in translated else 1)
+            for name in wall}
+    ratios = [rows[n]["ratio"] for n in translated]
+    cpu_ratios = [rows[n]["cpu_ratio"] for n in translated]
+    return {"size": size, "spp": 1, "repeat": repeat, "emission_s": round(bw, 4),
+            "shaders": rows, "median_ratio": round(statistics.median(ratios), 3),
+            "worst_ratio": max(ratios),
+            "worst_shader": max(translated, key=lambda n: rows[n]["ratio"]),
+            "median_cpu_ratio": round(statistics.median(cpu_ratios), 3),
+            "worst_cpu_ratio": max(cpu_ratios),
+            "worst_cpu_shader": max(translated, key=lambda n: rows[n]["cpu_ratio"])}
+
+
+def physical_table(size: int, spp: int, repeat: int, work: Path) -> dict:
+    tr = translate_file(ROOT / "tests" / "seed" / "plastic.sl", Options(mode="physical"))
+    items = []
+    for n in (1, spp):
+        items.append({"name": f"osl_physical_{n}", "osl": tr.osl, "spp": n, "filter_width": 1.5})
+        items.append({"name": f"svm_principled_{n}", "osl": None, "spp": n, "filter_width": 1.5})
+    got = render_items(items, tr.rig.to_toml(), size, repeat, work)
+    rows: dict = {}
+    for name in ("osl_physical", "svm_principled"):
+        med = {n: statistics.median(got["wall"][f"{name}_{n}"]) for n in (1, spp)}
+        cpu = {n: statistics.median(got["cpu"][f"{name}_{n}"]) for n in (1, spp)}
+        rows[name] = {"seconds": {str(n): round(m, 4) for n, m in med.items()},
+                      "cpu_seconds": {str(n): round(m, 4) for n, m in cpu.items()},
+                      "per_spp_s": round((med[spp] - med[1]) / (spp - 1), 5),
+                      "cpu_per_spp_s": round((cpu[spp] - cpu[1]) / (spp - 1), 5)}
+    osl, svm = rows["osl_physical"], rows["svm_principled"]
+    rows["osl_over_svm_per_spp"] = round(osl["per_spp_s"] / svm["per_spp_s"], 3)
+    rows["osl_over_svm_cpu_per_spp"] = round(osl["cpu_per_spp_s"] / svm["cpu_per_spp_s"], 3)
+    rows["osl_over_svm_at_spp"] = round(osl["seconds"][str(spp)] / svm["seconds"][str(spp)], 3)
+    return {"shader": "plastic", "size": size, "spp": [1, spp], "filter_width": 1.5, **rows}
+
+
+def markdown(out: dict) -> str:
+    ex = out["exact"]
+    lines = [f"# Shading cost (bench/shading_cost.py), {ex['size']}x{ex['size']}, Cycles CPU",
+             "", f"Code: {out['code']}. Load average before {out['loadavg_before']}, after "
+             f"{out['loadavg_after']}; {out['cpus']} CPUs; median of {ex['repeat']} "
+             "interleaved renders in one process (one warm-up render first).", "",
+             "## Exact mode, 1 spp, against a constant emission() shader", "",
+             "| shader | wall s (median) | wall s (min) | x emission (wall) | CPU s (median) "
+             f"| x emission (CPU) | CPU s over emission at {SMALL}x{SMALL} | OSL lines |",
+             "|---|---|---|---|---|---|---|---|"]
+    for name, row in ex["shaders"].items():
+        lines.append(f"| {name} | {row['median_s']} | {row['min_s']} | {row['ratio']} | "
+                     f"{row['cpu_s']} | {row['cpu_ratio']} | {row['cpu_fixed_extra_s']} | "
+                     f"{row['osl_lines']} |")
+    lines += ["", f"Wall: median ratio {ex['median_ratio']}, worst {ex['worst_ratio']} "
+              f"({ex['worst_shader']}). CPU: median ratio {ex['median_cpu_ratio']}, worst "
+              f"{ex['worst_cpu_ratio']} ({ex['worst_cpu_shader']}).", ""]
+    ph = out.get("physical")
+    if ph:
+        n = ph["spp"][1]
+        lines += [f"## Physical mode (plastic) against SVM Principled BSDF, filter "
+                  f"{ph['filter_width']}", "",
+                  f"| renderer | 1 spp wall s | {n} spp wall s | per extra spp wall s "
+                  "| per extra spp CPU s |", "|---|---|---|---|---|"]
+        for name in ("osl_physical", "svm_principled"):
+            row = ph[name]
+            lines.append(f"| {name} | {row['seconds']['1']} | {row['seconds'][str(n)]} | "
+                         f"{row['per_spp_s']} | {row['cpu_per_spp_s']} |")
+        lines += ["", f"OSL / SVM: {ph['osl_over_svm_per_spp']} per extra sample (wall), "
+                  f"{ph['osl_over_svm_cpu_per_spp']} (CPU), {ph['osl_over_svm_at_spp']} at "
+                  f"{n} spp (wall).", ""]
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--size", type=int, default=512)
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--spp", type=int, default=16)
+    ap.add_argument("--no-physical", action="store_true")
+    ap.add_argument("--out", type=Path, default=ROOT / "bench" / "results" / "shading_cost.json")
+    args = ap.parse_args(argv)
+    out: dict = {"bench": "shading_cost", "code": str(ROOT), "cpus": os.cpu_count(),
+                 "loadavg_before": [round(x, 2) for x in os.getloadavg()]}
+    t0 = time.perf_counter()
+    with tempfile.TemporaryDirectory(prefix="rsl_shading_cost_") as tmp:
+        out["exact"] = exact_table(args.size, args.repeat, Path(tmp))
+        if not args.no_physical:
+            out["physical"] = physical_table(args.size, args.spp, args.repeat, Path(tmp))
+    out["loadavg_after"] = [round(x, 2) for x in os.getloadavg()]
+    out["wall_s"] = round(time.perf_counter() - t0, 1)
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(json.dumps(out, indent=2) + "\n", encoding="utf-8")
+    args.out.with_suffix(".md").write_text(markdown(out), encoding="utf-8")
+    ex = out["exact"]
+    summary = {"bench": "shading_cost", "median_ratio": ex["median_ratio"],
+               "worst_ratio": ex["worst_ratio"], "median_cpu_ratio": ex["median_cpu_ratio"],
+               "worst_cpu_ratio": ex["worst_cpu_ratio"]}
+    if "physical" in out:
+        summary["osl_over_svm_per_spp"] = out["physical"]["osl_over_svm_per_spp"]
+    print(json.dumps(summary))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
