@@ -9,9 +9,16 @@ both run in every illuminance loop: the pointlight "key" + a spotlight). The sha
 points are computed once, outside the timing; the timing covers ``machine.evaluate``
 (parameter setup, the shader, the lights, the outputs).
 
+Each row also has the peak memory one evaluation allocates (tracemalloc, MiB per million
+points), and ``against_cycles`` puts each shader's time (default rig) next to Cycles'
+render of it (exact mode, 1 spp, the same size, bench/shading_cost.py's in-process
+renders), also scaled to the number of points Cycles shades (the sphere's hit pixels).
+
 Prints one JSON line: {"bench": "reference_speed", "points": ..., "machine": ...,
-"results": {rig: {shader: {"seconds": s, "points_per_s": p}}}, "target_plastic": 1e6}.
+"results": {rig: {shader: {"seconds": s, "points_per_s": p, ...}}}, "against_cycles":
+{...}, "target_plastic": 1e6}.
 Run:  .venv/bin/python bench/reference_speed.py [--size 512] [--repeat 3] [--float32]
+      [--no-cycles]
 """
 
 from __future__ import annotations
@@ -20,8 +27,10 @@ import argparse
 import json
 import os
 import platform
+import statistics
 import sys
 import time
+import tracemalloc
 from pathlib import Path
 
 import numpy as np
@@ -67,6 +76,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--float32", action="store_true")
     ap.add_argument("--only", action="append", default=[], help="shader file stem")
+    ap.add_argument("--no-cycles", action="store_true",
+                    help="skip the per-shader Cycles renders (against_cycles)")
     args = ap.parse_args(argv)
     inputs = lanes(args.size)
     n = len(inputs["P"])
@@ -87,16 +98,64 @@ def main(argv: list[str] | None = None) -> int:
                 t0 = time.perf_counter()
                 evaluate(tr.shader, lights, inputs, dtype, scene=scene, reporter=Reporter())
                 best = min(best, time.perf_counter() - t0)
-            table[path.stem] = {"seconds": round(best, 4), "points_per_s": round(n / best)}
+            table[path.stem] = {"seconds": round(best, 4), "points_per_s": round(n / best),
+                                "peak_mib_per_million_points": round(
+                                    peak_bytes(tr.shader, lights, inputs, dtype, scene)
+                                    / n * 1e6 / 2**20, 1)}
     out = {"bench": "reference_speed", "points": n, "lights": 2,
            "dtype": np.dtype(dtype).name, "cpus": os.cpu_count(),
            "machine": platform.processor() or platform.machine(),
            "numpy": np.__version__, "results": results, "target_plastic": 1_000_000,
            "cycles": cycles_ratio(results["default"]["plastic"]["seconds"], args.size)}
+    if not args.no_cycles:
+        out["against_cycles"] = against_cycles(results["default"], args.size, args.repeat)
     (ROOT / "bench" / "results" / "reference_speed.json").write_text(
         json.dumps(out, indent=2) + "\n")
     print(json.dumps(out))
     return 0
+
+
+def peak_bytes(shader, lights, inputs, dtype, scene) -> int:
+    """The peak of the memory numpy and Python allocate during one ``evaluate`` (the
+    inputs, allocated before, not counted), by tracemalloc."""
+    tracemalloc.start()
+    try:
+        tracemalloc.reset_peak()
+        base = tracemalloc.get_traced_memory()[0]
+        evaluate(shader, lights, inputs, dtype, scene=scene, reporter=Reporter())
+        return tracemalloc.get_traced_memory()[1] - base
+    finally:
+        tracemalloc.stop()
+
+
+def against_cycles(table: dict, size: int, repeat: int) -> dict:
+    """Each seed surface shader's reference time (default rig) against Cycles' render of
+    it, exact mode, 1 spp, size x size on the sphere (bench/shading_cost.py's renders: one
+    process, no file written, median of ``repeat``). Cycles shades only the pixels that
+    hit the sphere, so ``reference_over_cycles_same_points`` scales the reference's time
+    to that many points."""
+    sys.path.insert(0, str(ROOT / "bench"))
+    import tempfile
+
+    from shading_cost import render_items
+
+    hits = int(flatten(shade_scene(get_scene("sphere"), size, size))[1].sum())
+    items = []
+    for name in table:
+        tr = translate_file(ROOT / "tests" / "seed" / f"{name}.sl")
+        items.append({"name": name, "osl": tr.osl, "spp": 1, "filter_width": 0.01})
+    with tempfile.TemporaryDirectory() as tmp:
+        got = render_items(items, default_rig().to_toml(), size, repeat, Path(tmp))
+    rows = {}
+    for name, row in table.items():
+        cyc = statistics.median(got["wall"][name])
+        per_point = row["seconds"] / (size * size)
+        rows[name] = {"cycles_s": round(cyc, 4), "reference_s": row["seconds"],
+                      "reference_over_cycles": round(row["seconds"] / cyc, 3),
+                      "reference_over_cycles_same_points": round(per_point * hits / cyc, 3)}
+    return {"hit_pixels": hits, "shaders": rows,
+            "worst_same_points": max(r["reference_over_cycles_same_points"]
+                                     for r in rows.values())}
 
 
 def cycles_ratio(reference_seconds: float, size: int) -> dict:

@@ -1,14 +1,18 @@
 """What shading costs in a Cycles render, against the cost of the rays alone.
 
-Two tables, one run:
+Two tables, one run, every render in one bpy child process (:data:`CHILD`: the scene
+built once, one warm-up render, then the renders interleaved ``--repeat`` times; no file
+written, since the EXR's compression time depends on the picture, not on the shading):
 
 - **exact mode**: every seed surface shader (tests/seed/*.sl) translated in exact mode
   and rendered on the sphere scene at 512 x 512, 1 spp, Cycles CPU, against a constant
   ``emission()`` OSL shader on the same scene, rig and settings (the cost of the rays
-  alone). Each render's time is Cycles' own (``bpy.ops.render.render``: scene sync, the
-  OSL shader's JIT, the path tracing, writing the EXR; the child's start excluded). The
-  renders are interleaved (baseline, every shader, again) ``--repeat`` times and the
-  median is kept; ``ratio`` = shader median / emission median.
+  alone). A render's time is ``bpy.ops.render.render``'s: scene sync, the OSL shader's
+  optimisation and JIT, the path tracing. ``ratio`` = shader median / emission median,
+  of the wall times; ``cpu_ratio`` the same of the CPU times (every render thread: other
+  work on a shared machine inflates them less). The same renders at 64 x 64 give
+  ``cpu_fixed_extra_s``: the CPU time over the emission shader's at that size, which is
+  mostly the per-render cost of the shader (its JIT), not per pixel.
 - **physical mode against SVM**: plastic in physical mode (OSL closures, Cycles' light
   sampling) against the same scene and rig with Blender's Principled BSDF and Cycles'
   SVM shading system (no OSL), at 1 and ``--spp`` samples per pixel; ``per_spp`` is the
@@ -17,7 +21,7 @@ Two tables, one run:
 The machine's load average is recorded before and after. Writes ``--out`` (JSON) and the
 same name with ``.md`` (a table); prints one JSON summary line.
 
-    python bench/shading_cost.py [--size 512] [--repeat 3] [--spp 16] [--out PATH]
+    python bench/shading_cost.py [--size 512] [--repeat 9] [--spp 16] [--out PATH]
 """
 
 from __future__ import annotations
@@ -215,7 +219,7 @@ def markdown(out: dict) -> str:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--size", type=int, default=512)
-    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--repeat", type=int, default=9)
     ap.add_argument("--spp", type=int, default=16)
     ap.add_argument("--no-physical", action="store_true")
     ap.add_argument("--out", type=Path, default=ROOT / "bench" / "results" / "shading_cost.json")

@@ -1,14 +1,19 @@
 """Light loops in the OSL writer (exact mode): ``illuminance`` unrolled over the rig.
 
 A mixin of ``writer.Writer``. What it writes (docs/design.md, "Lighting modes"):
-- ``illuminance(...) body`` becomes a ``for`` loop over the rig lights that can reach
-  it (``ir.lights.reaching``: not ambient, category admitted); each iteration calls
-  that light's function (``rsl_light_<shader>``, written by ``Writer.light_section``)
-  with ``Ps`` = the loop's position and the light's parameters from ``lights``, turns
-  ``L`` around (RSL: from the surface to the light), traces a shadow ray for lights
-  with ``casts_shadows`` (prelude ``rsl_unshadowed``), tests the illuminance cone
-  (``rsl_incone``) and runs the body. ``lightsource()`` reads the current light's
-  parameter (``calls.lightsource``, with :attr:`loop`).
+- ``illuminance(...) body`` becomes one block per rig light that can reach it
+  (``ir.lights.reaching``: not ambient, category admitted), the body written once per
+  light; a body with ``break``, ``continue`` or ``return`` keeps a ``for`` loop over the
+  lights instead (its jumps need one). Each light's pass calls that light's function
+  (``rsl_light_<shader>``, written by ``Writer.light_section``) with ``Ps`` = the loop's
+  position and the light's parameters from ``lights``, turns ``L`` around (RSL: from the
+  surface to the light), traces a shadow ray for lights with ``casts_shadows`` (prelude
+  ``rsl_unshadowed``), tests the illuminance cone (``rsl_incone``) and runs the body.
+  ``lightsource()`` reads the current light's parameter (``calls.lightsource``, with
+  :attr:`loop`).
+- A light that loops at the global ``P`` reach is run once at the start of the body
+  (:meth:`cached_lights`); those loops take its result from ``lights`` instead of
+  calling it again.
 - ``illuminate``/``solar`` inside a light function set ``L`` and mark the point lit.
 - ``ambient()``: the rig's ambient lights are run once at the start of the body into
   ``g.rsl_ambient`` (:meth:`light_setup`).
