@@ -132,32 +132,74 @@ def summarise(wall: list[float], cpu: list[float], base_wall: float, base_cpu: f
             "runs_s": [round(t, 4) for t in wall]}
 
 
-def exact_table(size: int, repeat: int, work: Path) -> dict:
-    translated = {p.stem: translate_file(p) for p in surface_shaders()}
-    rig = next(iter(translated.values())).rig
-    items = [{"name": "emission", "osl": EMISSION, "spp": 1, "filter_width": 0.01}]
-    items += [{"name": n, "osl": tr.osl, "spp": 1, "filter_width": 0.01}
-              for n, tr in translated.items()]
-    small = [{**item, "name": item["name"] + "@small", "size": SMALL} for item in items]
-    got = render_items(items + small, rig.to_toml(), size, repeat, work)
-    wall = {k: v for k, v in got["wall"].items() if not k.endswith("@small")}
-    cpu = got["cpu"]
-    fixed = {name: statistics.median(cpu[name + "@small"]) for name in wall}
+TRANSLATE = r"""
+import json, sys
+from pathlib import Path
+from rsl_bridge.api import translate_file
+out = {}
+for stem in json.loads(sys.argv[1]):
+    out[stem] = translate_file(Path("tests/seed") / f"{stem}.sl").osl
+print("RESULT " + json.dumps(out))
+"""
+
+
+def translations_by(code: Path, stems: list[str]) -> dict[str, str]:
+    """The seed shaders translated by the rsl_bridge checkout at ``code`` (its own
+    tests/seed files), in a child process with that checkout first on the path."""
+    env = dict(os.environ, PYTHONPATH=str(code))
+    proc = subprocess.run([sys.executable, "-c", TRANSLATE, json.dumps(stems)], env=env,
+                          cwd=str(code), text=True, capture_output=True, timeout=600)
+    for line in proc.stdout.splitlines():
+        if line.startswith("RESULT "):
+            return json.loads(line[7:])
+    raise RuntimeError(f"translating with {code} failed: {proc.stderr[-2000:]}")
+
+
+def ratio_table(names: list[str], suffix: str, wall: dict, cpu: dict, osl: dict) -> dict:
+    """Rows for ``names`` (render items ``name + suffix``) against the emission shader."""
     bw, bc = statistics.median(wall["emission"]), statistics.median(cpu["emission"])
-    rows = {name: dict(summarise(wall[name], cpu[name], bw, bc),
-                       cpu_small_s=round(fixed[name], 4),
-                       cpu_fixed_extra_s=round(fixed[name] - fixed["emission"], 4),
-                       osl_lines=translated[name].osl.count("\n") if name in translated else 1)
-            for name in wall}
-    ratios = [rows[n]["ratio"] for n in translated]
-    cpu_ratios = [rows[n]["cpu_ratio"] for n in translated]
-    return {"size": size, "spp": 1, "repeat": repeat, "emission_s": round(bw, 4),
-            "shaders": rows, "median_ratio": round(statistics.median(ratios), 3),
-            "worst_ratio": max(ratios),
-            "worst_shader": max(translated, key=lambda n: rows[n]["ratio"]),
+    fixed0 = statistics.median(cpu["emission@small"])
+    rows = {"emission": dict(summarise(wall["emission"], cpu["emission"], bw, bc),
+                             cpu_small_s=round(fixed0, 4), cpu_fixed_extra_s=0.0,
+                             osl_lines=1)}
+    for name in names:
+        key = name + suffix
+        small = statistics.median(cpu[key + "@small"])
+        rows[name] = dict(summarise(wall[key], cpu[key], bw, bc),
+                          cpu_small_s=round(small, 4),
+                          cpu_fixed_extra_s=round(small - fixed0, 4),
+                          osl_lines=osl[key].count("\n"))
+    ratios = [rows[n]["ratio"] for n in names]
+    cpu_ratios = [rows[n]["cpu_ratio"] for n in names]
+    return {"emission_s": round(bw, 4), "shaders": rows,
+            "median_ratio": round(statistics.median(ratios), 3), "worst_ratio": max(ratios),
+            "worst_shader": max(names, key=lambda n: rows[n]["ratio"]),
             "median_cpu_ratio": round(statistics.median(cpu_ratios), 3),
             "worst_cpu_ratio": max(cpu_ratios),
-            "worst_cpu_shader": max(translated, key=lambda n: rows[n]["cpu_ratio"])}
+            "worst_cpu_shader": max(names, key=lambda n: rows[n]["cpu_ratio"])}
+
+
+def exact_table(size: int, repeat: int, work: Path, before: Path | None = None) -> dict:
+    """The exact-mode table; with ``before`` (another checkout, e.g. main's), its
+    translations render in the same process, interleaved, as ``before``."""
+    translated = {p.stem: translate_file(p) for p in surface_shaders()}
+    names = list(translated)
+    rig = translated[names[0]].rig
+    old = translations_by(before, names) if before is not None else {}
+    osl = {"emission": EMISSION}
+    for n in names:  # each shader's two versions side by side in the render order
+        osl[n] = translated[n].osl
+        if n in old:
+            osl[n + "@before"] = old[n]
+    items = [{"name": k, "osl": v, "spp": 1, "filter_width": 0.01} for k, v in osl.items()]
+    items += [{**item, "name": item["name"] + "@small", "size": SMALL} for item in items]
+    got = render_items(items, rig.to_toml(), size, repeat, work)
+    out = {"size": size, "spp": 1, "repeat": repeat,
+           **ratio_table(names, "", got["wall"], got["cpu"], osl)}
+    if before is not None:
+        out["before"] = {"code": str(before),
+                         **ratio_table(names, "@before", got["wall"], got["cpu"], osl)}
+    return out
 
 
 def physical_table(size: int, spp: int, repeat: int, work: Path) -> dict:
@@ -182,6 +224,34 @@ def physical_table(size: int, spp: int, repeat: int, work: Path) -> dict:
     return {"shader": "plastic", "size": size, "spp": [1, spp], "filter_width": 1.5, **rows}
 
 
+def exact_lines(ex: dict) -> list[str]:
+    before = ex.get("before")
+    head = ("| shader | wall s (median) | wall s (min) | x emission (wall) | CPU s (median) "
+            f"| x emission (CPU) | CPU s over emission at {SMALL}x{SMALL} | OSL lines |")
+    rule = "|---|---|---|---|---|---|---|---|"
+    if before:
+        head += " before: x emission (wall) | before: x emission (CPU) | before: OSL lines |"
+        rule += "---|---|---|"
+    lines = [head, rule]
+    for name, row in ex["shaders"].items():
+        line = (f"| {name} | {row['median_s']} | {row['min_s']} | {row['ratio']} | "
+                f"{row['cpu_s']} | {row['cpu_ratio']} | {row['cpu_fixed_extra_s']} | "
+                f"{row['osl_lines']} |")
+        if before:
+            b = before["shaders"][name]
+            line += f" {b['ratio']} | {b['cpu_ratio']} | {b['osl_lines']} |"
+        lines.append(line)
+    lines += ["", f"Wall: median ratio {ex['median_ratio']}, worst {ex['worst_ratio']} "
+              f"({ex['worst_shader']}). CPU: median ratio {ex['median_cpu_ratio']}, worst "
+              f"{ex['worst_cpu_ratio']} ({ex['worst_cpu_shader']})."]
+    if before:
+        lines += ["", f"Before ({before['code']}), same run: wall median "
+                  f"{before['median_ratio']}, worst {before['worst_ratio']} "
+                  f"({before['worst_shader']}); CPU median {before['median_cpu_ratio']}, "
+                  f"worst {before['worst_cpu_ratio']} ({before['worst_cpu_shader']})."]
+    return [*lines, ""]
+
+
 def markdown(out: dict) -> str:
     ex = out["exact"]
     lines = [f"# Shading cost (bench/shading_cost.py), {ex['size']}x{ex['size']}, Cycles CPU",
@@ -189,16 +259,7 @@ def markdown(out: dict) -> str:
              f"{out['loadavg_after']}; {out['cpus']} CPUs; median of {ex['repeat']} "
              "interleaved renders in one process (one warm-up render first).", "",
              "## Exact mode, 1 spp, against a constant emission() shader", "",
-             "| shader | wall s (median) | wall s (min) | x emission (wall) | CPU s (median) "
-             f"| x emission (CPU) | CPU s over emission at {SMALL}x{SMALL} | OSL lines |",
-             "|---|---|---|---|---|---|---|---|"]
-    for name, row in ex["shaders"].items():
-        lines.append(f"| {name} | {row['median_s']} | {row['min_s']} | {row['ratio']} | "
-                     f"{row['cpu_s']} | {row['cpu_ratio']} | {row['cpu_fixed_extra_s']} | "
-                     f"{row['osl_lines']} |")
-    lines += ["", f"Wall: median ratio {ex['median_ratio']}, worst {ex['worst_ratio']} "
-              f"({ex['worst_shader']}). CPU: median ratio {ex['median_cpu_ratio']}, worst "
-              f"{ex['worst_cpu_ratio']} ({ex['worst_cpu_shader']}).", ""]
+             *exact_lines(ex)]
     ph = out.get("physical")
     if ph:
         n = ph["spp"][1]
@@ -222,13 +283,16 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--repeat", type=int, default=9)
     ap.add_argument("--spp", type=int, default=16)
     ap.add_argument("--no-physical", action="store_true")
+    ap.add_argument("--before", type=Path, default=None,
+                    help="another rsl_bridge checkout (e.g. main's) whose translations "
+                         "render in the same run, interleaved, for before/after ratios")
     ap.add_argument("--out", type=Path, default=ROOT / "bench" / "results" / "shading_cost.json")
     args = ap.parse_args(argv)
     out: dict = {"bench": "shading_cost", "code": str(ROOT), "cpus": os.cpu_count(),
                  "loadavg_before": [round(x, 2) for x in os.getloadavg()]}
     t0 = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="rsl_shading_cost_") as tmp:
-        out["exact"] = exact_table(args.size, args.repeat, Path(tmp))
+        out["exact"] = exact_table(args.size, args.repeat, Path(tmp), args.before)
         if not args.no_physical:
             out["physical"] = physical_table(args.size, args.spp, args.repeat, Path(tmp))
     out["loadavg_after"] = [round(x, 2) for x in os.getloadavg()]
