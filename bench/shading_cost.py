@@ -12,7 +12,9 @@ written, since the EXR's compression time depends on the picture, not on the sha
   of the wall times; ``cpu_ratio`` the same of the CPU times (every render thread: other
   work on a shared machine inflates them less). The same renders at 64 x 64 give
   ``cpu_fixed_extra_s``: the CPU time over the emission shader's at that size, which is
-  mostly the per-render cost of the shader (its JIT), not per pixel.
+  mostly the per-render cost of the shader (its JIT), not per pixel. A hand-written OSL
+  plastic (:data:`BY_HAND`) shows what the shading itself costs. ``--before DIR``
+  renders another checkout's translations in the same run, interleaved.
 - **physical mode against SVM**: plastic in physical mode (OSL closures, Cycles' light
   sampling) against the same scene and rig with Blender's Principled BSDF and Cycles'
   SVM shading system (no OSL), at 1 and ``--spp`` samples per pixel; ``per_spp`` is the
@@ -41,6 +43,32 @@ sys.path.insert(0, str(ROOT))
 
 from rsl_bridge.api import Options, translate_file  # noqa: E402
 
+# plastic.sl written by hand in OSL with the default rig's lights folded in (the same
+# picture as the translation's): what the shading itself costs, the floor for plastic.
+BY_HAND = """shader plastic_by_hand(
+    float Ks = 0.5, float Kd = 0.5, float Ka = 1.0, float roughness = 0.1,
+    color specularcolor = color(1.0), float key_intensity = 50.0,
+    color key_lightcolor = color(1.0), point key_from = point(-3.0, -4.0, 5.0),
+    float fill_intensity = 0.05, color fill_lightcolor = color(1.0),
+    output closure color Cout = 0)
+{
+    color Cs = color(1); getattribute("object:color", Cs);
+    vector In = P - transform("camera", "common", point(0, 0, 0));
+    normal Nf = sign(-dot(In, backfacing() ? -Ng : Ng)) * normalize(backfacing() ? -N : N);
+    vector V = -normalize(In);
+    vector L = key_from - P;
+    color Cl = key_intensity * key_lightcolor / dot(L, L);
+    color D = 0, S = 0;
+    float len = length(L) * length(Nf);
+    if (len > 0 && dot(L, Nf) >= -1e-6 * len) {
+        vector Ln = normalize(L);
+        D = Cl * dot(Ln, Nf);
+        S = Cl * pow(max(0.0, dot(Nf, normalize(Ln + V))), 1.0 / roughness);
+    }
+    Cout = (Cs * (Ka * fill_intensity * fill_lightcolor + Kd * D) + specularcolor * Ks * S)
+        * emission();
+}
+"""
 SMALL = 64  # the same renders at SMALL x SMALL: their CPU time is mostly the fixed cost
 EMISSION = "shader constant(output closure color Cout = 0) { Cout = color(0.5) * emission(); }\n"
 
@@ -186,7 +214,7 @@ def exact_table(size: int, repeat: int, work: Path, before: Path | None = None) 
     names = list(translated)
     rig = translated[names[0]].rig
     old = translations_by(before, names) if before is not None else {}
-    osl = {"emission": EMISSION}
+    osl = {"emission": EMISSION, "plastic_by_hand": BY_HAND}
     for n in names:  # each shader's two versions side by side in the render order
         osl[n] = translated[n].osl
         if n in old:
@@ -196,6 +224,8 @@ def exact_table(size: int, repeat: int, work: Path, before: Path | None = None) 
     got = render_items(items, rig.to_toml(), size, repeat, work)
     out = {"size": size, "spp": 1, "repeat": repeat,
            **ratio_table(names, "", got["wall"], got["cpu"], osl)}
+    hand = ratio_table(["plastic_by_hand"], "", got["wall"], got["cpu"], osl)
+    out["plastic_by_hand"] = hand["shaders"]["plastic_by_hand"]
     if before is not None:
         out["before"] = {"code": str(before),
                          **ratio_table(names, "@before", got["wall"], got["cpu"], osl)}
@@ -244,6 +274,11 @@ def exact_lines(ex: dict) -> list[str]:
     lines += ["", f"Wall: median ratio {ex['median_ratio']}, worst {ex['worst_ratio']} "
               f"({ex['worst_shader']}). CPU: median ratio {ex['median_cpu_ratio']}, worst "
               f"{ex['worst_cpu_ratio']} ({ex['worst_cpu_shader']})."]
+    hand = ex.get("plastic_by_hand")
+    if hand:
+        lines += ["", f"plastic written by hand in OSL (the floor for plastic, not in the "
+                  f"median): {hand['ratio']} (wall), {hand['cpu_ratio']} (CPU), "
+                  f"{hand['cpu_fixed_extra_s']} CPU s over emission at {SMALL}x{SMALL}."]
     if before:
         lines += ["", f"Before ({before['code']}), same run: wall median "
                   f"{before['median_ratio']}, worst {before['worst_ratio']} "
