@@ -1,14 +1,14 @@
 """Texture maps rendered by Cycles against the reference evaluator (exact mode, 1 spp, the
 plane scene; the test textures of tests/textures).
 
-Cycles filters each lookup over the pixel's footprint (OSL takes the derivatives of s and
-t); the reference makes point lookups (it has no derivatives of arbitrary expressions
-yet). Where the texture is magnified (a footprint under one texel) OpenImageIO's
-bilinear lookup at MIP level 0 is what both sides compute, so the shaders here magnify:
-the checker at 128 px shows 32 texels over 72 pixels. Measured max |Cycles - reference|
-on this machine: checker 2.4e-6 (128 px), gradient 3.0e-6 (64 px, smooth, so the filter
-changes little), environment 3.8e-3 at 64 px (Cycles filters over about 1.3 texels of
-the 64 x 32 map there) and 6e-7 at 128 px; all within OSL's tolerance.
+Both sides filter each lookup over the pixel's footprint: Cycles' OSL by the derivatives
+of s and t, the reference with OpenImageIO's TextureSystem over the same derivatives
+(its derivative lanes, reference/derivs.py). Measured max |Cycles - reference| on this
+machine: checker 2.4e-6 (128 px), gradient 3.0e-6 (64 px), the minified checker at a
+grazing angle 1.6e-5 with blur 0.05 and 4.3e-5 without, environment 3.8e-3 at 64 px
+(the 64 x 32 map has no MIP levels, so OpenImageIO ignores the derivatives on both
+sides; the difference, in a band of pixels where R.z is near 0, is not traced) and 6e-7 at 128 px;
+all within OSL's tolerance.
 """
 
 from __future__ import annotations
@@ -130,20 +130,52 @@ def test_shadow_outside_a_light_is_rejected_on_both_sides() -> None:
     assert exc.value.diagnostics[0].code == "E5002"
 
 
-def test_blur_smooths_and_parts_from_the_point_reference_by_a_measured_bound(
-        tmp_path: Path) -> None:
-    """blur 0.05 widens the lookup on both sides; OpenImageIO adds the pixel footprint,
-    which the reference (no derivatives yet) does not have: measured max 0.032, RMSE
-    0.0067 at 128 px. Unblurred, the two agree to 2.4e-6 (the orientation test)."""
+def test_blur_smooths_and_agrees_with_the_filtered_reference(tmp_path: Path) -> None:
+    """blur 0.05 widens the lookup on both sides, added by OpenImageIO to the footprint
+    the derivatives of s and t give (the reference carries them as Cycles does). On this
+    plane the footprint lies at 45 degrees to the s, t axes (|ds/dx| = |ds/dy|), where
+    OpenImageIO adds the blur to whichever derivative is larger: a tie decided by
+    rounding, so at 27 of 5184 pixels Cycles' float32 derivatives and the float64
+    reference's pick differently (those pixels match the reference's float32 variants,
+    the judge's edge pixels); judged, measured max 0.0019, RMSE 8.8e-6 (point lookups
+    in the reference: max 0.032)."""
     cmp = compare(SHADERS / "tex_blur.sl", "plane", "exact", 1, 128, out_dir=tmp_path)
     r = cmp.report
-    assert r["max_abs_error"] < 0.05 and r["rmse"] < 0.01, r
+    assert r["passes"] and r["max_abs_error"] < 0.004 and r["rmse"] < 1e-4, r
+    assert r["edge_pixels"] < 0.01 * r["hit_pixels"] and not r["edge_pixels_unmatched"], r
     hit = cmp.reference.max(axis=-1) > 0
     sharp = compare(SHADERS / "tex_checker.sl", "plane", "exact", 1, 128,
                     out_dir=tmp_path / "sharp")
     # the checker's R (0.2 / 0.8) is smoothed: fewer texels at the extremes
     at_ends = lambda img: (np.abs(img[hit][:, 0] - 0.5) > 0.29).mean()  # noqa: E731
     assert at_ends(cmp.cycles) < 0.5 * at_ends(sharp.cycles)
+
+
+#: measured max |Cycles - reference| (128 px, the displace scene's oblique plane)
+GRAZING_BOUND = 1e-4
+
+
+@pytest.mark.parametrize(("shader", "params", "measured"), [
+    ("tex_blur_grazing.sl", {"amount": 0.05}, 1.6e-5),
+    ("tex_blur_grazing.sl", {"amount": 0.0}, 3.9e-5),
+    ("tex_grazing.sl", {"width": 1.0}, 4.3e-5),
+    ("tex_grazing.sl", {"width": 0.0}, 1.9e-4)])
+def test_grazing_angle_blur_and_width_agree_with_the_reference(
+        shader: str, params: dict, measured: float, tmp_path: Path) -> None:
+    """A MIP-mapped checker minified at a grazing angle, with blur 0.05 or none, width 1
+    or 0: the reference filters with OpenImageIO's TextureSystem over the derivatives of
+    s and t (Cycles' ray differentials, reference/derivs.py), as Cycles' OSL does, so the
+    two agree to ``GRAZING_BOUND`` (measured per case; with point lookups in the
+    reference the blur case parted by 0.22). Width 0 is a point lookup on both sides."""
+    from rsl_bridge.api import Options
+
+    cmp = compare(SHADERS / shader, "displace", "exact", 1, 128, out_dir=tmp_path,
+                  options=Options(params=params))
+    r = cmp.report
+    bound = 0.002 if params.get("width") == 0.0 else GRAZING_BOUND  # aliased: bicubic taps
+    assert r["passes"] and r["max_abs_error"] < bound and not r["edge_pixels"], (r, measured)
+    hit = cmp.reference.max(axis=-1) > 0
+    assert hit.sum() > 2000 and np.ptp(cmp.reference[hit][:, 0]) > 0.2
 
 
 @pytest.mark.parametrize(("samples", "maxdist"), [(16, 0.0), (64, 0.0), (64, 0.3)])

@@ -26,7 +26,8 @@ Contract
   derivative); ``area(p) = |Dx(p) x Dy(p)|``; ``calculatenormal(p)`` =
   ``normalize(Dx(p) x Dy(p))`` turned to the side of RSL's ``Ng`` (``normalize(Ng)``
   without derivatives); ``filterstep(edge, s)`` box-filtered over ``w = width *
-  sqrt(Dx(s)^2 + Dy(s)^2)``.
+  sqrt(Dx(s)^2 + Dy(s)^2)``; ``texture``/``environment`` lookups filtered over the
+  derivatives of their coordinates (``filtered_lookup``, ``reference/textures.py``).
 
 Where this is not OSL's dual arithmetic: a lane group that crosses a discontinuity
 (``step``, a comparison, ``floor``, a branch, cellnoise) within H of a pixel gets a
@@ -65,6 +66,14 @@ def two_value_filterstep(e: N.Call) -> bool:
     return e.name == "filterstep" and (len(e.args) < 3 or e.args[2].ty.base == "string")
 
 
+def filtered_lookup(e: N.Call) -> bool:
+    """A texture lookup that OSL filters by the derivatives of its coordinates:
+    ``texture`` in its implicit and (s, t) forms, ``environment(name, R)``."""
+    if e.name == "texture":
+        return len(e.sig.params) <= 3
+    return e.name == "environment" and len(e.sig.params) == 2
+
+
 def derivative_calls(shaders: list[N.Shader]) -> set[str]:
     """The derivative built-ins that ``shaders`` (and the functions they reach) call."""
     from .analysis import expressions  # analysis imports the registry, which imports this
@@ -74,7 +83,8 @@ def derivative_calls(shaders: list[N.Shader]) -> set[str]:
         for _st, root in expressions(sh):
             for e in walk_expr(root):
                 if isinstance(e, N.Call) and (e.name in DERIVATIVE_CALLS
-                                              or two_value_filterstep(e)):
+                                              or two_value_filterstep(e)
+                                              or filtered_lookup(e)):
                     out.add(e.name)
     return out
 

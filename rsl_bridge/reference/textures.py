@@ -10,11 +10,12 @@ Contract
   ``swidth``/``twidth``/``fill`` set the TextureOpt fields of those names; a channel
   ``"map"[k]`` is ``firstchannel``; ``filter`` and ``samples`` are ignored (as in the
   OSL back end).
-- The reference has no derivatives of arbitrary expressions yet: the 1-point and
-  implicit forms are POINT lookups (zero filter width; ``blur`` still widens them), the
-  4-point form filters over the footprint its corners give (the same centre and
-  derivatives as the OSL back end). Cycles filters by the pixel footprint, so the two
-  agree where the texture is smooth at the footprint's scale (tests measure the bound).
+- Filter footprints as OSL's: the implicit and (s, t) forms of texture() pass the
+  derivatives of s and t, ``environment(name, R)`` those of R (a shader with such a
+  lookup runs on derivative lanes, ``derivs.filtered_lookup``; each lane group gets the
+  first group's derivatives), the 4-point forms the spread of their corners (the same
+  centre and derivatives as the OSL back end). Measured against Cycles at a grazing
+  angle: docs/design.md, "Textures".
 - A file that cannot be read: warning W5006 (once per name) and the fill colour magenta
   (1, 0, 1), as the OSL back end's ``missingcolor`` for names that are not constants.
 - Never imported into a process that imports bpy (the PyPI OpenImageIO must not meet
@@ -28,11 +29,14 @@ from typing import Any
 
 import numpy as np
 
+from ..sema.types import Type
+
 MISSING = (1.0, 0.0, 1.0)
 SAME_OPTIONS = {"blur": ("sblur", "tblur"), "sblur": ("sblur",), "tblur": ("tblur",),
                 "width": ("swidth", "twidth"), "swidth": ("swidth",),
                 "twidth": ("twidth",), "fill": ("fill",)}
 _SYSTEM: list[Any] = []
+_FLOAT = Type("float")
 
 
 class TextureUnavailable(RuntimeError):
@@ -87,6 +91,35 @@ def _result(e: Any, out: np.ndarray) -> np.ndarray:
     return out if e.ty.base == "color" else out[:, 0]
 
 
+def _derivs(m: Any, x: Any, ty: Any, shape: tuple[int, ...]) -> tuple[np.ndarray, ...]:
+    """(Dx(x), Dy(x)) of a coordinate on every lane group: the first group's derivatives
+    (a lookup's filter footprint does not move with the lane step; see derivs.py)."""
+    from .derivs import GROUPS, diff  # derivs imports the registry, which imports this
+
+    dx, dy = diff(m, x, ty)
+    out = []
+    for d in (dx, dy):
+        d = np.broadcast_to(np.asarray(d, np.float64), (m.n // m.groups, *shape[1:]))
+        out.append(np.concatenate([d] * GROUPS) if m.groups > 1 else d)
+    return tuple(out)
+
+
+def _st_footprint(m: Any, e: Any, a: list, n: int) -> tuple[np.ndarray, ...]:
+    """(s, t, ds/dx, dt/dx, ds/dy, dt/dy) per lane for the three forms of texture()."""
+    if n == 1:
+        args, types = [m.global_value("s"), m.global_value("t")], [_FLOAT, _FLOAT]
+    else:
+        args, types = a[1:n], [x.ty for x in e.args[1:n]]
+    c = [_lanes(m, v) for v in args]
+    if n <= 3:
+        (dsx, dsy), (dtx, dty) = (_derivs(m, v, ty, (m.n,))
+                                  for v, ty in zip(args, types, strict=True))
+        return c[0], c[1], dsx, dtx, dsy, dty
+    return (sum(c[0::2]) / 4, sum(c[1::2]) / 4,
+            ((c[2] - c[0]) + (c[6] - c[4])) / 2, ((c[3] - c[1]) + (c[7] - c[5])) / 2,
+            ((c[4] - c[0]) + (c[6] - c[2])) / 2, ((c[5] - c[1]) + (c[7] - c[3])) / 2)
+
+
 def texture(m: Any, e: Any, a: list) -> Any:
     """RSL texture() in its three forms (see the module doc)."""
     oiio, ts = system()
@@ -94,40 +127,27 @@ def texture(m: Any, e: Any, a: list) -> Any:
     if not _readable(m, ts, name):
         return _result(e, _fill(m, nch))
     n = len(e.sig.params)
-    if n == 1:
-        coords = [m.global_value("s"), m.global_value("t")]
-    else:
-        coords = a[1:n]
-    c = [_lanes(m, v) for v in coords]
-    zero = np.zeros(m.n)
-    if n <= 3:
-        s, t = c
-        d = (zero, zero, zero, zero)
-    else:
-        s, t = sum(c[0::2]) / 4, sum(c[1::2]) / 4
-        d = (((c[2] - c[0]) + (c[6] - c[4])) / 2, ((c[3] - c[1]) + (c[7] - c[5])) / 2,
-             ((c[4] - c[0]) + (c[6] - c[2])) / 2, ((c[5] - c[1]) + (c[7] - c[3])) / 2)
+    fp = _st_footprint(m, e, a, n)
     channel = m.eval(e.channel) if e.channel is not None else None
     opt = _options(m, oiio, a[n:], channel)
     out = np.zeros((m.n, nch))
     for i in _active(m):
-        out[i] = ts.texture(name, opt, float(s[i]), float(t[i]), float(d[0][i]),
-                            float(d[1][i]), float(d[2][i]), float(d[3][i]), nch)
+        out[i] = ts.texture(name, opt, *(float(x[i]) for x in fp), nch)
     return _result(e, out)
 
 
 def environment(m: Any, e: Any, a: list) -> Any:
-    """RSL environment(name, R) and the 4-direction form (their mean, with the spread
-    as the derivatives, as the OSL back end)."""
+    """RSL environment(name, R), filtered by the derivatives of R, and the 4-direction
+    form (their mean, with the spread as the derivatives, as the OSL back end)."""
     oiio, ts = system()
     name, nch = a[0], 3 if e.ty.base == "color" else 1
     if not _readable(m, ts, name):
         return _result(e, _fill(m, nch))
     n = len(e.sig.params)
     dirs = [np.broadcast_to(np.asarray(v, np.float64), (m.n, 3)) for v in a[1:n]]
-    zero = np.zeros((m.n, 3))
     if n == 2:
-        r, dx, dy = dirs[0], zero, zero
+        r = dirs[0]
+        dx, dy = _derivs(m, a[1], e.args[1].ty, (m.n, 3))
     else:
         r = sum(dirs) / 4
         dx = ((dirs[1] - dirs[0]) + (dirs[3] - dirs[2])) / 2
