@@ -35,7 +35,7 @@ from .pipeline import (
 )
 from .rig import Rig
 from .source import SourceFile, SourceMap
-from .texfiles import resolve_textures
+from .texfiles import TextureUse, resolve_textures
 
 __all__ = ["Options", "Translation", "check_file", "translate_file", "translate_text",
            "compile_osl", "load_rig"]
@@ -48,6 +48,8 @@ class Translation:
     shader: N.Shader | None = None
     shaders: list[N.Shader] = field(default_factory=list)
     rig: Rig | None = None
+    #: the texture files the shader names (texfiles.TextureUse)
+    textures: list[TextureUse] = field(default_factory=list)
 
     @property
     def diagnostics(self) -> list[Diagnostic]:
@@ -77,8 +79,8 @@ def translate_front(fe: FrontEnd, options: Options, lights=None,
         return tr
     rep = fe.reporter
     if fe.program is not None:
-        resolve_textures(fe.program, fe.source.name if fe.source else None,
-                         options.texture_dirs, rep)
+        tr.textures = resolve_textures(fe.program, fe.source.name if fe.source else None,
+                                       options.texture_dirs, rep, options.texture_map)
     shaders = lower_front(fe, rep)
     if rep.has_errors:
         return tr

@@ -44,6 +44,8 @@ class Options:
     profile: str = DEFAULT_PROFILE  # profiles.PROFILES: the renderer a shader was tuned on
     # folders a relative texture name is looked up in after the .sl file's (texfiles.py)
     texture_dirs: Sequence[Path] = ()
+    # a texture name as written -> the file to use instead (the add-on's Relink; texfiles.py)
+    texture_map: Mapping[str, str] = field(default_factory=dict)
     # a volume shader file applied as the surface's atmosphere (ir/atmosphere.py)
     atmosphere: str | Path | None = None
 

@@ -21,6 +21,10 @@ Contract
   signature, and other formats OpenImageIO reads (``.tga``, ``.bmp``, ...) by their
   suffix (:data:`OTHER_FORMATS`), with the channel count unknown. It imports
   neither bpy nor OpenImageIO (the translation path must not).
+- It returns the texture files the program names (:class:`TextureUse`, once per name and
+  parameter, in source order): the add-on lists them in its panel. ``remap`` (the
+  add-on's Relink, ``Options.texture_map``) replaces a name as written by another before
+  it is looked up.
 - ``shadow()`` names a shadow map that Cycles has no use for (the OSL back end traces a
   ray instead); its name is not looked up.
 """
@@ -29,7 +33,7 @@ from __future__ import annotations
 
 import os
 import struct
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -46,6 +50,18 @@ ENV_VAR = "RSL_TEXTURE_PATH"
 
 class TextureFileError(Exception):
     """A texture file that cannot be used (the message says why)."""
+
+
+@dataclass(frozen=True)
+class TextureUse:
+    """A texture file a shader names: ``name`` as written (the key of ``remap``), ``path`` the
+    usable file found (None: not found or not an image), ``param`` the shader parameter
+    that passes it (None: a constant name in the code), ``call`` the built-in."""
+
+    name: str
+    path: str | None
+    param: str | None
+    call: str
 
 
 @dataclass(frozen=True)
@@ -150,16 +166,19 @@ _READERS = (
 
 
 def resolve_textures(program: A.Program, source_name: str | None,
-                     texture_dirs: Sequence[Path], reporter: Reporter) -> None:
+                     texture_dirs: Sequence[Path], reporter: Reporter,
+                     remap: Mapping[str, str] | None = None) -> list[TextureUse]:
     """Find the constant texture names of ``program``; see the module doc."""
     base = Path(source_name).resolve().parent if source_name and source_name != "<string>" \
         else Path.cwd()
     folders = search_path(base, [Path(d) for d in texture_dirs])
+    remap = remap or {}
     defaults = _param_defaults(program)
+    uses: dict[tuple[str, str | None], TextureUse] = {}
     for node in A.walk(program):
         if isinstance(node, A.Call) and node.name == "textureinfo" and node.args and \
                 isinstance(node.args[0], A.StringLit):
-            _resolve_default(node.args[0], folders)  # a query: not found is its answer (0)
+            _resolve_default(node.args[0], folders, remap)  # not found: its answer is 0
             continue
         if not isinstance(node, A.Call) or node.name not in TEXTURE_CALLS or not node.args:
             continue
@@ -167,60 +186,73 @@ def resolve_textures(program: A.Program, source_name: str | None,
         if isinstance(arg, A.Index):
             arg, channel = arg.base, arg.index
         if isinstance(arg, A.StringLit):
-            _resolve(arg, channel, folders, reporter)
+            name = arg.value
+            found = _resolve(arg, channel, folders, reporter, remap)
+            uses.setdefault((name, None), TextureUse(name, found, None, node.name))
         elif isinstance(arg, A.Name) and id(arg.sym) in defaults:
-            _resolve_default(defaults[id(arg.sym)], folders)
+            param, lit = defaults[id(arg.sym)]
+            if not lit.value:
+                continue
+            name = lit.value
+            found = _resolve_default(lit, folders, remap)
+            uses.setdefault((name, param), TextureUse(name, found, param, node.name))
+    return list(uses.values())
 
 
-def _param_defaults(program: A.Program) -> dict[int, A.StringLit]:
-    """The string-literal defaults of the shaders' parameters, by their symbol."""
-    out: dict[int, A.StringLit] = {}
+def _param_defaults(program: A.Program) -> dict[int, tuple[str, A.StringLit]]:
+    """(name, string-literal default) of the shaders' parameters, by their symbol."""
+    out: dict[int, tuple[str, A.StringLit]] = {}
     for item in program.items:
         if isinstance(item, A.ShaderDef):
             for vd in item.params:
                 for d in vd.declarators:
                     if isinstance(d.init, A.StringLit) and d.sym is not None:
-                        out[id(d.sym)] = d.init
+                        out[id(d.sym)] = (d.name, d.init)
     return out
 
 
-def _resolve_default(lit: A.StringLit, folders: list[Path]) -> None:
+def _resolve_default(lit: A.StringLit, folders: list[Path],
+                     remap: Mapping[str, str]) -> str | None:
     """A shader parameter's default file name, found as a constant name is; one that is
-    not found (or empty) stays as it is: a socket may change it, so the render checks."""
+    not found (or empty) stays as it is: a socket may change it, so the render checks.
+    Returns the file found, or None."""
     if not lit.value:
-        return
-    path, _ = find(lit.value, folders)
+        return None
+    path, _ = find(remap.get(lit.value, lit.value), folders)
     if path is None:
-        return
+        return None
     try:
         image_header(path)
     except TextureFileError:
-        return
+        return None
     lit.value = str(path)
+    return lit.value
 
 
 def _resolve(lit: A.StringLit, channel: A.Expr | None, folders: list[Path],
-             reporter: Reporter) -> None:
-    path, tried = find(lit.value, folders)
+             reporter: Reporter, remap: Mapping[str, str]) -> str | None:
+    name = lit.value
+    path, tried = find(remap.get(name, name), folders)
     search = os.pathsep.join(str(f) for f in folders) or "(none)"
-    where = ", ".join(str(t) for t in tried) or lit.value
+    where = ", ".join(str(t) for t in tried) or name
     if path is None:
-        reporter.report("E4007", lit.span, name=lit.value, reason="no such file",
+        reporter.report("E4007", lit.span, name=name, reason="no such file",
                         tried=where, search=search)
-        return
+        return None
     try:
         header = image_header(path)
     except TextureFileError as exc:
-        reporter.report("E4007", lit.span, name=lit.value, reason=str(exc), tried=str(path),
+        reporter.report("E4007", lit.span, name=name, reason=str(exc), tried=str(path),
                         search=search)
-        return
+        return None
     k = _constant(channel)
     if k is not None and header.channels is not None and k >= header.channels:
-        reporter.report("E4007", lit.span, name=lit.value,
+        reporter.report("E4007", lit.span, name=name,
                         reason=f"channel {k} is past its {header.channels} channel(s)",
                         tried=str(path), search=search)
-        return
+        return None
     lit.value = str(path)
+    return lit.value
 
 
 def _constant(e: A.Expr | None) -> int | None:

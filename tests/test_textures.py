@@ -262,3 +262,20 @@ def test_formats_without_a_read_header_are_accepted_by_suffix(tmp_path: Path) ->
     (tmp_path / "b.tx").write_bytes(b"\0\0\2" + b"\0" * 15)  # a .tx must be a TIFF
     with pytest.raises(TextureFileError, match="not an image file"):
         image_header(tmp_path / "b.tx")
+
+
+def test_translation_lists_its_texture_files_and_relinks_by_name(tmp_path: Path) -> None:
+    """Translation.textures: each file the shader names, once, with the file found (a
+    constant name) or None (a parameter default that is missing: no error, its socket
+    may name a file); ``Options.texture_map`` replaces a name as written (Relink)."""
+    checker = TEX / "checker.tx"
+    src = (f'surface t(string map = "nowhere.tx") {{ Ci = color texture("{checker}") '
+           f'+ color texture("{checker}", s, t) + color texture(map, s, t); Oi = 1; }}')
+    tr = translate_text(src, str(tmp_path / "t.sl"))
+    assert tr.ok, tr.diagnostics
+    assert [(u.name, u.path, u.param) for u in tr.textures] == [
+        (str(checker), str(checker.resolve()), None), ("nowhere.tx", None, "map")]
+    moved = {"nowhere.tx": str(TEX / "gradient.exr")}
+    tr = translate_text(src, str(tmp_path / "t.sl"), Options(texture_map=moved))
+    assert tr.textures[1].path == str((TEX / "gradient.exr").resolve())
+    assert str((TEX / "gradient.exr").resolve()) in tr.osl
