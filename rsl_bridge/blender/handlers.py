@@ -15,7 +15,9 @@
   fire) it runs at once from the handler, again not during a render. The scene property
   ``rsl_auto_sync`` turns it off; the Sync Lights operator stays for scripts.
 - ``load_post``, ``undo_post``, ``redo_post``: the signatures are recorded again without a
-  sync (a loaded file, and an undo step, bring their nodes and lights back together).
+  sync (a loaded file, and an undo step, bring their nodes and lights back together);
+  after a load, the RSL nodes that read a packed texture whose file is gone are
+  re-translated with the packed bytes written out (texture_files.restore_packed).
 
 Every handler is ``@persistent`` (it survives loading another file), does nothing while
 the add-on is not registered, and :func:`unregister` removes exactly what
@@ -168,16 +170,36 @@ def remember_scenes() -> None:
         _seen[scene.name] = rig_signature(scene)
 
 
+def restore_textures() -> int:
+    """Re-translate the RSL nodes whose packed textures' files are gone (texture_files)."""
+    from .importer import Log
+    from .preferences import search_paths
+    from .texture_files import restore_packed
+
+    log = Log()
+    done = restore_packed(bpy.context, search_paths(bpy.context), log)
+    for level, message in log.items:
+        if level != "INFO":
+            print(f"rsl_bridge: packed textures: {message}", file=sys.stderr)
+    return done
+
+
+@persistent
+def on_undo_redo(*_args: Any) -> None:
+    remember_scenes()
+
+
 @persistent
 def on_load_post(*_args: Any) -> None:
     remember_scenes()
+    restore_textures()
 
 
 HANDLERS: tuple[tuple[str, Any], ...] = (("save_pre", on_save_pre),
                                          ("depsgraph_update_post", on_depsgraph_update),
                                          ("load_post", on_load_post),
-                                         ("undo_post", on_load_post),
-                                         ("redo_post", on_load_post))
+                                         ("undo_post", on_undo_redo),
+                                         ("redo_post", on_undo_redo))
 
 
 def register() -> None:

@@ -28,7 +28,7 @@ Messages go to a :class:`Log` that the operators drain into ``self.report``.
 from __future__ import annotations
 
 import traceback
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import bpy
@@ -38,7 +38,7 @@ from ..diagnostics import Reporter
 from ..diagnostics.render import render_all_text, render_text
 from ..pipeline import Options
 from ..rig import Rig
-from . import lights
+from . import lights, texture_files
 from .render import OSLCompileError, link_uv_maps, material_output, output_socket_name
 from .settings import (
     ImportSettings,
@@ -94,7 +94,8 @@ def translate(settings: ImportSettings, rig: Rig, search: SearchPaths) -> Transl
     if Path(path).parent.is_dir():
         includes.append(str(Path(path).parent))
     options = Options(include_dirs=[Path(p) for p in includes], defines=dict(settings.defines),
-                      mode=settings.mode, profile=settings.profile)
+                      mode=settings.mode, profile=settings.profile,
+                      texture_map=dict(settings.texture_map))
     text = bpy.data.texts.get(settings.source_text) if settings.source_text else None
     if text is not None:
         return translate_text(text.as_string(), path, options, lights=rig,
@@ -301,6 +302,9 @@ def _apply(context: bpy.types.Context, settings: ImportSettings, search: SearchP
     rig, bindings = lights.rig_from_scene(scene, search.shaders, settings.mode, rep)
     for d in rep.items:
         log.warning(d.message)
+    if node is not None:  # the node's relinks and packed textures (texture_files.py)
+        settings = replace(settings, texture_map={**texture_files.texture_map(node),
+                                                  **settings.texture_map})
     try:
         tr = translate(settings, rig, search)
     except Exception:  # a translator bug must not leave a half-made material
@@ -334,6 +338,8 @@ def _apply(context: bpy.types.Context, settings: ImportSettings, search: SearchP
     source = resolve_source(settings, search)
     _store_param_types(node, tr, _source_text(settings, source))
     _store_settings(node, settings, source)
+    texture_files.record(node, tr.textures)
+    texture_files.load_images(node, log)
     _wire_and_report(context, settings, tr, material, node, (sockets, bindings, light_map),
                      log)
     return node

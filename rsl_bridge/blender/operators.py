@@ -14,6 +14,8 @@ rsl_bridge.reset_parameter     put a node's RSL parameter (or all changed ones) 
 rsl_bridge.library_scan        list the library folder's shaders, render their thumbnails
 rsl_bridge.library_import      import a library entry (the Import button beside it)
 rsl_bridge.run_imager          run an RSL imager shader over the render result (imager_post.py)
+rsl_bridge.pack_texture        pack a texture file of an RSL node into the .blend (texture_files.py)
+rsl_bridge.relink_texture      point a texture of an RSL node at another file and re-translate
 =============================  ==================================================================
 """
 
@@ -347,6 +349,71 @@ class RSL_OT_run_imager(bpy.types.Operator, ImportHelper):
         return {"FINISHED"} if image is not None else {"CANCELLED"}
 
 
+def _node(op: bpy.types.Operator) -> tuple[Any, Any]:
+    mat = bpy.data.materials.get(op.material)
+    node = mat.node_tree.nodes.get(op.node) if mat is not None else None
+    if node is None:
+        op.report({"ERROR"}, f"no RSL node '{op.node}' in material '{op.material}'")
+    return mat, node
+
+
+class RSL_OT_pack_texture(bpy.types.Operator):
+    """Pack this texture file into the .blend (it is written out again for the render
+    when the file is gone)"""
+
+    bl_idname = "rsl_bridge.pack_texture"
+    bl_label = "Pack Texture"
+    bl_options = {"REGISTER", "UNDO"}
+
+    material: StringProperty(options={"SKIP_SAVE", "HIDDEN"})
+    node: StringProperty(options={"SKIP_SAVE", "HIDDEN"})
+    index: IntProperty(options={"SKIP_SAVE", "HIDDEN"}, default=-1)
+
+    def execute(self, context: bpy.types.Context) -> set[str]:
+        from .texture_files import pack
+
+        _mat, node = _node(self)
+        if node is None:
+            return {"CANCELLED"}
+        try:
+            name = pack(node, self.index)
+        except (IndexError, ValueError, RuntimeError) as exc:
+            self.report({"ERROR"}, str(exc))
+            return {"CANCELLED"}
+        self.report({"INFO"}, f"image '{name}' packed into the .blend")
+        return {"FINISHED"}
+
+
+class RSL_OT_relink_texture(bpy.types.Operator, ImportHelper):
+    """Point this texture at another file and re-translate the shader"""
+
+    bl_idname = "rsl_bridge.relink_texture"
+    bl_label = "Relink Texture"
+    bl_options = {"REGISTER", "UNDO"}
+
+    filter_glob: StringProperty(default="*.tx;*.tex;*.tif;*.tiff;*.exr;*.png;*.jpg;*.jpeg;"
+                                "*.hdr", options={"HIDDEN"})
+    material: StringProperty(options={"SKIP_SAVE", "HIDDEN"})
+    node: StringProperty(options={"SKIP_SAVE", "HIDDEN"})
+    index: IntProperty(options={"SKIP_SAVE", "HIDDEN"}, default=-1)
+
+    def execute(self, context: bpy.types.Context) -> set[str]:
+        from .importer import Log
+        from .texture_files import relink
+
+        mat, node = _node(self)
+        if node is None:
+            return {"CANCELLED"}
+        log = Log()
+        try:
+            done = relink(context, mat, node, self.index, self.filepath, _search(context), log)
+        except IndexError as exc:
+            self.report({"ERROR"}, str(exc))
+            return {"CANCELLED"}
+        drain(self, log)
+        return {"FINISHED"} if done is not None else {"CANCELLED"}
+
+
 CLASSES = (
     RSL_OT_import_shader,
     RSL_OT_reload_shader,
@@ -358,4 +425,6 @@ CLASSES = (
     RSL_OT_library_scan,
     RSL_OT_library_import,
     RSL_OT_run_imager,
+    RSL_OT_pack_texture,
+    RSL_OT_relink_texture,
 )

@@ -27,6 +27,7 @@ class ImportSettings:
     material named after the shader), ``NEW`` (always a new material) or ``ACTIVE`` (the
     active object's active material; an error when there is none). ``replace`` clears the
     target material's nodes first; otherwise the Script node is added beside them.
+    ``texture_map``: texture files to use instead of those the shader names (Relink).
     ``source_text``: a Blender text block holding the RSL source to translate instead of
     reading ``filepath`` (edited in Blender's text editor). ``material``: import into this
     material by name (the Shader Editor's Add menu passes the edited one)."""
@@ -44,6 +45,8 @@ class ImportSettings:
     source_text: str | None = None
     material: str | None = None
     new_slot: bool = False
+    #: texture name as written -> the file to use (the node's relinks; texture_files.py)
+    texture_map: dict[str, str] = field(default_factory=dict)
 
 
 @dataclass

@@ -54,6 +54,11 @@ class NodeState:
     params: dict[str, str] = field(default_factory=dict)
     #: socket -> the parameter's ``#pragma annotation`` hints (annotations.py)
     hints: dict[str, dict[str, str]] = field(default_factory=dict)
+    #: texture files: [name as written, file found or "", parameter or "", call, image]
+    #: (texture_files.py)
+    textures: list[list[str]] = field(default_factory=list)
+    #: the user's relinks: texture name as written -> file (Options.texture_map)
+    texture_map: dict[str, str] = field(default_factory=dict)
 
     @classmethod
     def read(cls, node: bpy.types.Node) -> NodeState:
@@ -62,12 +67,14 @@ class NodeState:
         except (TypeError, ValueError):
             raw = {}
         return cls(raw.get("kind", "surface"), raw.get("defaults", {}), raw.get("lights", {}),
-                   raw.get("params", {}), raw.get("hints", {}))
+                   raw.get("params", {}), raw.get("hints", {}), raw.get("textures", []),
+                   raw.get("texture_map", {}))
 
     def write(self, node: bpy.types.Node) -> None:
         node[STATE_KEY] = json.dumps({"kind": self.kind, "defaults": self.defaults,
                                       "lights": self.lights, "params": self.params,
-                                      "hints": self.hints})
+                                      "hints": self.hints, "textures": self.textures,
+                                      "texture_map": self.texture_map})
 
 
 def is_rsl_node(node: bpy.types.Node) -> bool:

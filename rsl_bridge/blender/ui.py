@@ -5,7 +5,8 @@
 - Sidebar (N) panels, tab "RSL", in the Shader Editor and the 3D Viewport: import, the
   active RSL node's source and settings, how its mode treats the world (and exact mode's
   area-light warning), its parameters grouped (panel_data.py: the shader's, each light's
-  under its light, the wired inputs) with reset-to-default, Reload, Edit Source, Sync
+  under its light, the wired inputs) with reset-to-default, its texture files (path,
+  found or missing, packed; Pack and Relink: texture_files.py), Reload, Edit Source, Sync
   Lights, Set Up Scene, and a warning when the scene cannot render Script nodes.
 - Sidebar "RSL Library" panels: a folder of .sl files with thumbnails, failing ones with
   their first diagnostic, search, Import (browser.py).
@@ -90,6 +91,36 @@ def draw_parameters(layout: bpy.types.UILayout, material: bpy.types.Material,
                 op.material, op.node, op.identifier = material.name, node.name, r.identifier
 
 
+def texture_status(r: object) -> str:
+    """A texture row's status: found, missing, linked; packed and relinked after it."""
+    status = "linked" if r.linked else "found" if r.found else "missing"
+    return ", ".join([status] + ["packed"] * r.packed + ["relinked"] * r.relinked)
+
+
+def draw_textures(layout: bpy.types.UILayout, material: bpy.types.Material,
+                  node: bpy.types.Node) -> None:
+    """The shader's texture files (texture_files.texture_rows): path and status, with
+    Pack and Relink beside each."""
+    from .texture_files import texture_rows
+
+    rows = texture_rows(node)
+    if not rows:
+        return
+    box = layout.box()
+    box.label(text="Textures", icon="IMAGE_DATA")
+    for index, r in enumerate(rows):
+        row = box.row(align=True)
+        what = f"{r.param}: " if r.param else ""
+        row.label(text=f"{what}{r.path} ({texture_status(r)})",
+                  icon="CHECKMARK" if r.found or r.linked else "ERROR")
+        sub = row.row(align=True)
+        sub.enabled = bool(r.image) and not r.packed
+        op = sub.operator("rsl_bridge.pack_texture", text="", icon="PACKAGE")
+        op.material, op.node, op.index = material.name, node.name, index
+        op = row.operator("rsl_bridge.relink_texture", text="", icon="FILEBROWSER")
+        op.material, op.node, op.index = material.name, node.name, index
+
+
 def draw_rsl_panel(layout: bpy.types.UILayout, context: bpy.types.Context) -> None:
     from .importer import active_rsl_node, setup_scene_needed
 
@@ -121,6 +152,7 @@ def draw_rsl_panel(layout: bpy.types.UILayout, context: bpy.types.Context) -> No
         op.material, op.node = material.name, node.name
         row.operator("rsl_bridge.edit_source", text="Edit Source", icon="TEXT")
         draw_parameters(layout, material, node)
+        draw_textures(layout, material, node)
     layout.prop(context.scene, "rsl_auto_sync")
     row = layout.row(align=True)
     row.operator("rsl_bridge.sync_lights", icon="LIGHT")
