@@ -10,7 +10,9 @@ Contract
   replaced by the absolute path, so both back ends read the same file. A name that is
   not found, a folder, an empty file, a file that is not an image (by its first bytes)
   or a constant channel past the image's channels is error E4007 at the literal, with
-  the paths tried and the search path. A shader parameter passed straight as the name
+  the paths tried and the search path; a cube-face environment map (its TIFF header
+  says so) named by ``environment()`` is E4013: Cycles reads lat-long maps only, ``rsl-bridge maketx --envcube``
+  converts one. A shader parameter passed straight as the name
   has its string default found the same way (made absolute when found; left as it is,
   without an error, when not: a socket may change it). Other names are left alone: the
   OSL back end checks them at render time (docs/design.md, "Textures"). A constant
@@ -46,6 +48,7 @@ OTHER_FORMATS = frozenset((".tga", ".bmp", ".dds", ".psd", ".gif", ".webp", ".pt
                            ".cin", ".ico", ".sgi", ".rgb", ".pic", ".iff", ".pnm", ".ppm",
                            ".pgm", ".pbm", ".heic", ".avif", ".jp2", ".j2k", ".fits"))
 ENV_VAR = "RSL_TEXTURE_PATH"
+CUBE_FACE_FORMAT = b"CubeFace Environment"
 
 
 class TextureFileError(Exception):
@@ -68,6 +71,7 @@ class TextureUse:
 class Header:
     format: str
     channels: int | None  # None: the format's header was not read
+    cubeface: bool = False  # a TIFF saying it is a cube-face environment map
 
 
 def search_path(base: Path | None, dirs: Sequence[Path]) -> list[Path]:
@@ -134,10 +138,16 @@ def _tiff(head: bytes) -> Header:
             tag, typ, _, value = struct.unpack(end + "HHI4s", head[ifd + 2 + 12 * k:
                                                                     ifd + 14 + 12 * k])
             if tag == 277:  # SamplesPerPixel
-                return Header("tiff", struct.unpack(end + "H", value[:2])[0])
+                return Header("tiff", struct.unpack(end + "H", value[:2])[0], _cube(head))
     except struct.error:
         raise TextureFileError("truncated TIFF header") from None
-    return Header("tiff", 1)  # the TIFF default
+    return Header("tiff", 1, _cube(head))  # the TIFF default
+
+
+def _cube(head: bytes) -> bool:
+    """The texture-format tag's value of OpenImageIO's maketx and PRMan's txmake (in the
+    header, read with the first bytes)."""
+    return CUBE_FACE_FORMAT in head
 
 
 def _exr(head: bytes) -> Header:
@@ -187,7 +197,8 @@ def resolve_textures(program: A.Program, source_name: str | None,
             arg, channel = arg.base, arg.index
         if isinstance(arg, A.StringLit):
             name = arg.value
-            found = _resolve(arg, channel, folders, reporter, remap)
+            found = _resolve(arg, channel, folders, reporter, remap,
+                             node.name == "environment")
             uses.setdefault((name, None), TextureUse(name, found, None, node.name))
         elif isinstance(arg, A.Name) and id(arg.sym) in defaults:
             param, lit = defaults[id(arg.sym)]
@@ -230,7 +241,7 @@ def _resolve_default(lit: A.StringLit, folders: list[Path],
 
 
 def _resolve(lit: A.StringLit, channel: A.Expr | None, folders: list[Path],
-             reporter: Reporter, remap: Mapping[str, str]) -> str | None:
+             reporter: Reporter, remap: Mapping[str, str], env: bool = False) -> str | None:
     name = lit.value
     path, tried = find(remap.get(name, name), folders)
     search = os.pathsep.join(str(f) for f in folders) or "(none)"
@@ -244,6 +255,9 @@ def _resolve(lit: A.StringLit, channel: A.Expr | None, folders: list[Path],
     except TextureFileError as exc:
         reporter.report("E4007", lit.span, name=name, reason=str(exc), tried=str(path),
                         search=search)
+        return None
+    if header.cubeface and env:
+        reporter.report("E4013", lit.span, name=name, path=str(path))
         return None
     k = _constant(channel)
     if k is not None and header.channels is not None and k >= header.channels:

@@ -10,6 +10,7 @@ from __future__ import annotations
 import shutil
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from rsl_bridge.api import Options, translate_file, translate_text
@@ -279,3 +280,95 @@ def test_translation_lists_its_texture_files_and_relinks_by_name(tmp_path: Path)
     tr = translate_text(src, str(tmp_path / "t.sl"), Options(texture_map=moved))
     assert tr.textures[1].path == str((TEX / "gradient.exr").resolve())
     assert str((TEX / "gradient.exr").resolve()) in tr.osl
+
+
+def test_cube_face_axes_follow_rispec() -> None:
+    """RISpec's MakeCubeFaceEnvironment faces as cubemap.py maps them: px's top-left
+    corner looks toward (+x, +y, +z), ny's toward (-x, -y, -z)... and a direction is read
+    from the face of its largest component, at the texel that looks along it."""
+    from rsl_bridge import cubemap
+
+    corners = {f: cubemap.face_directions(2, f)[0, 0] * 2 for f in cubemap.FACES}
+    assert {f: tuple(np.sign(v).astype(int)) for f, v in corners.items()} == {
+        "px": (1, 1, 1), "nx": (-1, 1, -1), "py": (-1, 1, -1), "ny": (-1, -1, 1),
+        "pz": (-1, 1, 1), "nz": (1, 1, -1)}
+    faces = {f: np.full((4, 4, 1), float(k)) for k, f in enumerate(cubemap.FACES)}
+    got = cubemap.lookup(faces, np.array([[2, 1, 0], [-2, 0, 1], [0, 3, 1], [0, -3, 1],
+                                          [1, 0, 2], [1, 0, -2]], float))
+    assert got[:, 0].tolist() == [0, 1, 2, 3, 4, 5]
+
+
+def test_maketx_envcube_builds_a_lat_long_map(tmp_path: Path, capsys) -> None:
+    from rsl_bridge.commands import rsl_bridge_main
+
+    oiio = pytest.importorskip("OpenImageIO")
+    faces = [str(TEX / f"cube_{f}.png") for f in ("px", "nx", "py", "ny", "pz", "nz")]
+    out = tmp_path / "env.tx"
+    assert rsl_bridge_main(["maketx", "--envcube", *faces, "-o", str(out)]) == 0
+    spec = oiio.ImageInput.open(str(out)).spec()
+    assert (spec.width, spec.height) == (64, 32)
+    assert spec.get_string_attribute("textureformat") == "LatLong Environment"
+    ts = oiio.TextureSystem(False)
+    for d in ((1, 0, 0), (0, -0.8, 0.6), (0.6, 0, -0.8)):  # off the poles (a texel ring)
+        got = ts.environment(str(out), oiio.TextureOpt(), d, (0, 0, 0), (0, 0, 0), 3)
+        assert np.allclose(got, 0.5 + 0.5 * np.asarray(d), atol=0.02), (d, got)
+    capsys.readouterr()
+    # faces that do not fit together, a missing face, no -o: diagnostics, no partial file
+    small = tmp_path / "small.png"
+    buf = oiio.ImageBuf(oiio.ImageSpec(8, 8, 3, oiio.UINT8))
+    buf.write(str(small))
+    bad = tmp_path / "bad.tx"
+    assert rsl_bridge_main(["maketx", "--envcube", str(small), *faces[1:], "-o",
+                            str(bad)]) == 1
+    assert "must have one size" in capsys.readouterr().err
+    assert rsl_bridge_main(["maketx", "--envcube", *faces[:5], str(tmp_path / "no.png"),
+                            "-o", str(bad)]) == 2
+    assert "error[E0001]" in capsys.readouterr().err
+    assert rsl_bridge_main(["maketx", "--envcube", *faces]) == 2
+    assert "--envcube needs -o" in capsys.readouterr().err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["env.tx", "small.png"]
+
+
+def test_a_cube_face_map_in_environment_is_e4013(tmp_path: Path, capsys) -> None:
+    """OpenImageIO's TIFF cube-face layout (textureformat "CubeFace Environment"), which
+    Cycles would read as lat-long: E4013 at the name, pointing to maketx --envcube; the
+    same file through texture() is an ordinary image."""
+    oiio = pytest.importorskip("OpenImageIO")
+    spec = oiio.ImageSpec(48, 32, 3, oiio.UINT8)
+    spec.attribute("textureformat", "CubeFace Environment")
+    out = oiio.ImageOutput.create(str(tmp_path / "cube.tif"))
+    assert out.open(str(tmp_path / "cube.tif"), spec)
+    out.write_image(np.zeros((32, 48, 3), np.uint8))
+    out.close()
+    src = _shader(tmp_path, 'color environment("cube.tif", vector(0, 0, 1))')
+    assert rsl2osl_main([str(src), "-o", str(tmp_path / "out.osl")]) == 1
+    err = capsys.readouterr().err
+    assert "t.sl:3:" in err and "error[E4013]" in err and "^" in err
+    assert "maketx --envcube" in err and not (tmp_path / "out.osl").exists()
+    assert translate_file(_shader(tmp_path, 'color texture("cube.tif")', "u.sl")).ok
+
+
+def test_maketx_envcube_fov(tmp_path: Path, capsys) -> None:
+    """Faces rendered 100 degrees wide (they overlap) are read with --fov 100."""
+    from rsl_bridge import cubemap
+    from rsl_bridge.commands import rsl_bridge_main
+
+    oiio = pytest.importorskip("OpenImageIO")
+    names = []
+    for face in cubemap.FACES:
+        d = cubemap.face_directions(16, face, fov=100.0)
+        d /= np.linalg.norm(d, axis=-1, keepdims=True)
+        buf = oiio.ImageBuf(oiio.ImageSpec(16, 16, 3, oiio.FLOAT))
+        buf.set_pixels(oiio.ROI(), (0.5 + 0.5 * d).astype(np.float32))
+        names.append(str(tmp_path / f"{face}.exr"))
+        assert buf.write(names[-1])
+    out = tmp_path / "wide.tx"
+    assert rsl_bridge_main(["maketx", "--envcube", *names, "--fov", "100", "-o", str(out)]) == 0
+    ts = oiio.TextureSystem(False)
+    d = np.array([0.3, 0.2, 0.93]) / np.linalg.norm([0.3, 0.2, 0.93])  # read as 90: 0.024 off
+    got = ts.environment(str(out), oiio.TextureOpt(), tuple(d), (0, 0, 0), (0, 0, 0), 3)
+    assert np.allclose(got, 0.5 + 0.5 * d, atol=0.01), got
+    capsys.readouterr()
+    assert rsl_bridge_main(["maketx", "--envcube", *names, "--fov", "180", "-o",
+                            str(tmp_path / "x.tx")]) == 2
+    assert "field of view" in capsys.readouterr().err

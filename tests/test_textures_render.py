@@ -73,6 +73,24 @@ def test_environment_direction_convention(tmp_path: Path) -> None:
     assert np.percentile(err, 99) < 0.01 and err.max() < 0.02, (err.max(), np.percentile(err, 99))
 
 
+def test_cube_face_environment_made_lat_long(tmp_path: Path) -> None:
+    """RenderMan's cube-face map (six direction-coded faces written from RISpec's face
+    axes, tests/textures/make_textures.py) made a lat-long .tx by ``rsl-bridge maketx
+    --envcube``: environment(R) returns about 0.5 + 0.5 R for every R, so no face is
+    misplaced, turned or mirrored; Cycles and the reference read the same file (measured
+    7.7e-7 apart). Against 0.5 + 0.5 R: measured max 0.0042, 99% 0.0038 (16 x 16
+    8-bit faces, resampled once into 64 x 32 texels)."""
+    cmp = compare(SHADERS / "tex_envcube.sl", "plane", "exact", 1, 64, out_dir=tmp_path)
+    r = cmp.report
+    assert r["passes"] and r["max_abs_error"] < 1e-4, r
+    s, t, _ = _st(64)
+    hit = cmp.reference.max(axis=-1) > 0
+    theta, phi = 2 * np.pi * s[hit], np.pi * (t[hit] - 0.5)
+    R = np.stack([np.cos(phi) * np.cos(theta), np.cos(phi) * np.sin(theta), np.sin(phi)], -1)
+    err = np.abs(cmp.cycles[hit] - (0.5 + 0.5 * R))
+    assert np.percentile(err, 99) < 0.01 and err.max() < 0.02, (err.max(), np.percentile(err, 99))
+
+
 def test_a_name_that_is_not_constant_renders_magenta_with_a_warning(tmp_path: Path) -> None:
     from rsl_bridge.api import translate_text
     from rsl_bridge.blender.client import render_subprocess

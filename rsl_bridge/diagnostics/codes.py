@@ -160,6 +160,10 @@ _CODES: list[Code] = [
          "returns 0 and leaves the output unchanged", "rsl_bridge/messages.py lists the "
          "answered queries"),
     Code("E4008", "cannot apply the atmosphere to '{shader}': {reason}"),
+    Code("E4013", "texture '{name}' is a cube-face environment map ({path}): Cycles' "
+         "OSL environment() reads lat-long maps only",
+         "make a lat-long map of its six faces: rsl-bridge maketx --envcube PX NX PY NY PZ "
+         "NZ -o map.tx (docs/design.md, \"Textures\")"),
     # --- reference evaluator ---------------------------------------------------------------
     Code("E5002", "{construct} is not supported by the reference evaluator"),
     Code("W5001", "division by zero (the result is 0, as RenderMan renderers give)"),

@@ -16,6 +16,13 @@ Uses the PyPI OpenImageIO (this process imports no bpy) and its ``maketx``.
   of its centre, so a lookup in direction R returns about 0.5 + 0.5 R.
 - ``checker.tx``: ``checker.png`` as a tiled MIP map made by ``maketx``;
   ``checker_periodic.tx`` the same with wrap mode periodic (it tiles for s, t past 1).
+- ``cube_px.png`` .. ``cube_nz.png``: a RenderMan cube-face environment, six 16 x 16 RGB
+  faces (RISpec's MakeCubeFaceEnvironment, fov 90), each texel 0.5 + 0.5 d for the unit
+  direction d it looks along, written here from RISpec's face axes directly (px looks
+  along +x with -z to the right and +y up; the table is in ``rsl_bridge/cubemap.py``):
+  no face is a rotation or mirror of another, so a face put in the wrong place or turned
+  gives other colours. ``envcube.tx``: those faces made a lat-long map by
+  ``rsl-bridge maketx --envcube``.
 """
 
 from __future__ import annotations
@@ -64,6 +71,23 @@ def envlatl(width: int = 64, height: int = 32) -> np.ndarray:
     return (0.5 + 0.5 * np.stack([x, y, z], -1)).astype(np.float32)
 
 
+#: face -> the direction of the face point (a, b) (a to the right, b up, in [-1, 1])
+CUBE_FACES = {
+    "px": lambda a, b: (1, b, -a), "nx": lambda a, b: (-1, b, a),
+    "py": lambda a, b: (a, 1, -b), "ny": lambda a, b: (a, -1, b),
+    "pz": lambda a, b: (a, b, 1), "nz": lambda a, b: (-a, b, -1),
+}
+
+
+def cube_face(face: str, size: int = 16) -> np.ndarray:
+    j, i = np.mgrid[0:size, 0:size]
+    a, b = 2 * (i + 0.5) / size - 1, 1 - 2 * (j + 0.5) / size
+    d = np.stack([np.broadcast_to(np.asarray(c, np.float64), a.shape)
+                  for c in CUBE_FACES[face](a, b)], -1)
+    d /= np.linalg.norm(d, axis=-1, keepdims=True)
+    return (0.5 + 0.5 * d).astype(np.float32)
+
+
 def write(path: Path, pixels: np.ndarray, fmt, attrs: dict[str, str] | None = None) -> None:
     h, w, c = pixels.shape
     spec = oiio.ImageSpec(w, h, c, fmt)
@@ -90,6 +114,13 @@ def main() -> None:
     write(HERE / "envlatl.exr", envlatl(), oiio.FLOAT, {"oiio:updirection": "y"})
     maketx(HERE / "checker.png", HERE / "checker.tx")
     maketx(HERE / "checker.png", HERE / "checker_periodic.tx", "periodic")
+    for face in CUBE_FACES:
+        write(HERE / f"cube_{face}.png", cube_face(face), oiio.UINT8)
+    from rsl_bridge.commands import rsl_bridge_main
+
+    faces = [str(HERE / f"cube_{face}.png") for face in CUBE_FACES]
+    if rsl_bridge_main(["maketx", "--envcube", *faces, "-o", str(HERE / "envcube.tx")]):
+        raise SystemExit("rsl-bridge maketx --envcube failed")
     for p in sorted(HERE.glob("*.*")):
         print(p.name, p.stat().st_size)
 
