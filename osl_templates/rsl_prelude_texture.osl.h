@@ -10,8 +10,25 @@ string rsl_texture_check(string name)
 {
     int found = 0;
     if (!gettextureinfo(name, "exists", found) || !found)
-        warning("rsl_bridge: texture \"%s\" not found (magenta is used)\n", name);
+        warning("rsl_bridge: texture \"%s\" not found or not readable (magenta is used)\n",
+                name);
     return name;
+}
+
+// @helper rsl_texture_check_channel requires: rsl_texture_check
+// A channel "map"[k] where the name or k is not a constant: rsl_texture_check, then,
+// when k is past the file's channels (which OSL would fill with 0, a silent black), a
+// warning and the name of no file, so that the lookup returns its missingcolor.
+string rsl_texture_check_channel(string name, int channel)
+{
+    int n = 0;
+    string checked = rsl_texture_check(name);
+    if (gettextureinfo(checked, "channels", n) && (channel >= n || channel < 0)) {
+        warning("rsl_bridge: texture \"%s\" has %d channel(s): channel %d is not one of "
+                "them (magenta is used)\n", name, n, channel);
+        return "";
+    }
+    return checked;
 }
 
 // @helper rsl_shadow requires: rsl_unshadowed

@@ -60,6 +60,7 @@ CALLERS: dict[str, str] = {
         acc += a + b[0] + c[0] + d[0];""",
     "rsl_unshadowed": "acc += rsl_unshadowed(P, N, 0) + rsl_unshadowed(P, N, 2);",
     "rsl_texture_check": 'acc += strlen(rsl_texture_check("no such file.tx"));',
+    "rsl_texture_check_channel": 'acc += strlen(rsl_texture_check_channel("none.tx", 4));',
     "rsl_shadow": "acc += rsl_shadow(P, P, vector(0, 0, -1), 0) + rsl_shadow(P, P, N, 1);",
     "rsl_textureinfo_resolution": """
         float r[2] = {0, 0};

@@ -104,6 +104,53 @@ def test_a_name_that_is_not_constant_renders_magenta_with_a_warning(tmp_path: Pa
     assert 'texture "no such file.tx" not found' in got["log"]
 
 
+def _bad_texture(tmp: Path, case: str) -> tuple[str, str]:
+    """(the map parameter's default, the texture call) of a bad-texture case."""
+    checker = SHADERS.parent / "textures" / "checker.tx"
+    if case == "empty .tx":
+        (tmp / "empty.tx").write_bytes(b"")
+        return str(tmp / "empty.tx"), "texture(map, s, t)"
+    if case == "a folder":
+        (tmp / "folder.tx").mkdir()
+        return str(tmp / "folder.tx"), "texture(map, s, t)"
+    if case == "not an image":
+        (tmp / "notes.tx").write_text("not an image\n")
+        return str(tmp / "notes.tx"), "texture(map, s, t)"
+    if case == "channel past (name not constant)":
+        return str(checker), "texture(map[5], s, t)"
+    return "", f'texture("{checker}"[3 + 2 * k], s, t)'  # a channel that is not constant
+
+
+@pytest.mark.parametrize("case", ["empty .tx", "a folder", "not an image",
+                                  "channel past (name not constant)",
+                                  "channel past (channel not constant)"])
+def test_a_bad_texture_known_only_at_render_time_is_magenta_with_a_warning(
+        case: str, tmp_path: Path) -> None:
+    """Bad texture files whose name (or channel) is not a constant, so translation
+    cannot check them (constant ones are E4007): Cycles warns while rendering and shows
+    the fill colour magenta, never black; the reference does the same (W5006, W5008)."""
+    from rsl_bridge.api import translate_file
+    from rsl_bridge.blender.client import render_subprocess
+
+    default, call = _bad_texture(tmp_path, case)
+    src = tmp_path / "bad.sl"
+    src.write_text(f'surface bad(string map = "{default}"; float k = 0)\n'
+                   f'{{\n    Ci = color {call};\n    Oi = 1;\n}}\n')
+    tr = translate_file(src)
+    assert tr.ok, [str(d) for d in tr.diagnostics]
+    got = render_subprocess(tr.osl, "plane", tr.rig, resolution=24, samples=1,
+                            out_dir=tmp_path / "render", passes=False)
+    img = np.asarray(got["combined"])[..., :3]
+    hit = img.max(axis=-1) > 0
+    assert hit.sum() > 100 and np.allclose(img[hit], [1, 0, 1], atol=1e-6), img[hit][:3]
+    word = "not one of them" if "channel" in case else "not found or not readable"
+    assert word in got["log"], got["log"][-2000:]
+    cmp = compare(src, "plane", "exact", 1, 24, out_dir=tmp_path / "compare")
+    assert cmp.report["passes"] and cmp.report["max_abs_error"] < 1e-6, cmp.report
+    code = "W5008" if "channel" in case else "W5006"
+    assert any(w.startswith(code) for w in cmp.report["warnings"]), cmp.report["warnings"]
+
+
 def _mapspot(shadowname: str):
     from rsl_bridge.rig import Light, Rig
 

@@ -178,6 +178,8 @@ _CODES: list[Code] = [
     Code("W5005", "shadows of light '{light}' are not computed: the scene gives no geometry "
          "to trace against"),
     Code("W5006", "texture '{name}' cannot be read: the fill colour magenta is used"),
+    Code("W5008", "texture '{name}' has {channels} channel(s): channel {channel} is not one "
+         "of them; the fill colour magenta is used"),
 ]
 
 REGISTRY: dict[str, Code] = {}

@@ -127,8 +127,8 @@ OSL: dict[str, Impl] = {
     "trace": unsupported("RSL trace() returns the colour seen along a ray; Cycles' OSL can "
                          "only test hits (use the physical mode for reflections)"),
     # 15.7 textures
-    "texture": emit(T.texture, "rsl_texture_check"),
-    "environment": emit(T.environment, "rsl_texture_check"),
+    "texture": emit(T.texture, "rsl_texture_check", "rsl_texture_check_channel"),
+    "environment": emit(T.environment, "rsl_texture_check", "rsl_texture_check_channel"),
     "shadow": emit(T.shadow, "rsl_shadow"),
     "bump": unsupported("bump() is obsolete (RISpec 3.1); use calculatenormal()"),
     "textureinfo": emit(T.textureinfo, *(h for _, h in T.TEXTUREINFO.values())),

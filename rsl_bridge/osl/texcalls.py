@@ -20,7 +20,11 @@ Mapping (docs/design.md, "Textures")
   ``"firstchannel", k``.
 - A name that is not a constant was not checked at translation time (``texfiles.py``):
   the call goes through ``rsl_texture_check``, which warns at render time when the file
-  does not exist, and the lookup's ``missingcolor`` is magenta (1, 0, 1), never black.
+  does not exist or cannot be read (an empty file, a folder, not an image), and the
+  lookup's ``missingcolor`` is magenta (1, 0, 1), never black. A channel ``"map"[k]``
+  whose name or k is not a constant goes through ``rsl_texture_check_channel``, which
+  also warns when k is not one of the file's channels and then names no file (magenta
+  again, where OSL would fill the absent channels with 0).
 - ``environment(name, R)``: OSL's ``environment()`` with R in RSL's current space (world
   in Cycles); OpenImageIO's lat-long convention, y up (docs/design.md, "Textures").
 - ``shadow(name, P)`` (a shadow map in RenderMan; Cycles has none): inside a light
@@ -44,8 +48,14 @@ DROPPED_OPTIONS = ("filter", "samples")
 
 
 def _name(w: Any, e: N.Call) -> tuple[str, bool]:
-    """The file-name argument and whether it is a constant."""
+    """The file-name argument and whether it was checked at translation time (a constant
+    name, and a constant channel or none); otherwise it is checked at render time."""
     arg = e.args[0]
+    if e.channel is not None and not (isinstance(arg, N.Const)
+                                      and isinstance(e.channel, N.Const)):
+        w.use("rsl_texture_check_channel")
+        return (f"rsl_texture_check_channel({w.expr(arg)}, (int)({w.expr(e.channel)}))",
+                False)
     if isinstance(arg, N.Const):
         return w.expr(arg), True
     w.use("rsl_texture_check")

@@ -17,7 +17,9 @@ Contract
   centre and derivatives as the OSL back end). Measured against Cycles at a grazing
   angle: docs/design.md, "Textures".
 - A file that cannot be read: warning W5006 (once per name) and the fill colour magenta
-  (1, 0, 1), as the OSL back end's ``missingcolor`` for names that are not constants.
+  (1, 0, 1), as the OSL back end's ``missingcolor`` for names that are not constants; a
+  channel that is not one of the file's: W5008 and magenta, as the OSL back end's
+  ``rsl_texture_check_channel``.
 - Never imported into a process that imports bpy (the PyPI OpenImageIO must not meet
   bpy's bundled one): :func:`system` refuses, with E5002 from the caller.
 """
@@ -78,6 +80,19 @@ def _readable(m: Any, ts: Any, name: str) -> bool:
     return False
 
 
+def _channel(m: Any, ts: Any, e: Any, name: str) -> tuple[Any, bool]:
+    """The call's channel (None without one) and whether it is one of the file's: OSL
+    would fill the others with 0, the OSL back end's check gives magenta (W5008)."""
+    if e.channel is None:
+        return None, True
+    channel = m.eval(e.channel)
+    k, n = int(np.max(channel)), ts.imagespec(name).nchannels
+    if 0 <= k < n:
+        return channel, True
+    m.warn("W5008", name=name, channels=n, channel=k)
+    return channel, False
+
+
 def _fill(m: Any, nch: int) -> np.ndarray:
     return np.broadcast_to(np.asarray(MISSING[:nch] if nch == 3 else MISSING[:1]),
                            (m.n, nch)).copy()
@@ -126,9 +141,11 @@ def texture(m: Any, e: Any, a: list) -> Any:
     name, nch = a[0], 3 if e.ty.base == "color" else 1
     if not _readable(m, ts, name):
         return _result(e, _fill(m, nch))
+    channel, ok = _channel(m, ts, e, name)
+    if not ok:
+        return _result(e, _fill(m, nch))
     n = len(e.sig.params)
     fp = _st_footprint(m, e, a, n)
-    channel = m.eval(e.channel) if e.channel is not None else None
     opt = _options(m, oiio, a[n:], channel)
     out = np.zeros((m.n, nch))
     for i in _active(m):
@@ -143,6 +160,9 @@ def environment(m: Any, e: Any, a: list) -> Any:
     name, nch = a[0], 3 if e.ty.base == "color" else 1
     if not _readable(m, ts, name):
         return _result(e, _fill(m, nch))
+    channel, ok = _channel(m, ts, e, name)
+    if not ok:
+        return _result(e, _fill(m, nch))
     n = len(e.sig.params)
     dirs = [np.broadcast_to(np.asarray(v, np.float64), (m.n, 3)) for v in a[1:n]]
     if n == 2:
@@ -152,7 +172,6 @@ def environment(m: Any, e: Any, a: list) -> Any:
         r = sum(dirs) / 4
         dx = ((dirs[1] - dirs[0]) + (dirs[3] - dirs[2])) / 2
         dy = ((dirs[2] - dirs[0]) + (dirs[3] - dirs[1])) / 2
-    channel = m.eval(e.channel) if e.channel is not None else None
     opt = _options(m, oiio, a[n:], channel)
     out = np.zeros((m.n, nch))
     for i in _active(m):
