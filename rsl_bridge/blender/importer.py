@@ -13,6 +13,8 @@ the light rig of the current scene (lights.py), then:
    this file there, or adds one beside the other nodes (shader_node.py);
 3. drives the light sockets from the lights (light_map.py; in physical mode the world's
    ambient light is 0: light_map.AMBIENT_RULE) and an ``rsl_time_in`` input from the frame,
+   makes a Blender image for each texture file the shader reads and warns about each one
+   that is missing (texture_files.py; a node's relinks and packed textures are used),
    assigns the material to the selected objects (a later file of a multi-file import in a
    new slot), warns about area lights in exact mode, and switches the scene to Cycles +
    CPU + OSL, logging each change; the source and include paths are stored ``//``-relative
