@@ -237,7 +237,7 @@ def test_grazing_angle_blur_and_width_agree_with_the_reference(
     cmp = compare(SHADERS / shader, "displace", "exact", 1, 128, out_dir=tmp_path,
                   options=Options(params=params))
     r = cmp.report
-    bound = 0.002 if params.get("width") == 0.0 else GRAZING_BOUND  # aliased: bicubic taps
+    bound = 0.002 if params.get("width") == 0.0 else GRAZING_BOUND  # aliased point lookups
     assert r["passes"] and r["max_abs_error"] < bound and not r["edge_pixels"], (r, measured)
     hit = cmp.reference.max(axis=-1) > 0
     assert hit.sum() > 2000 and np.ptp(cmp.reference[hit][:, 0]) > 0.2
