@@ -133,29 +133,39 @@ def against_cycles(table: dict, size: int, repeat: int) -> dict:
     it, exact mode, 1 spp, size x size on the sphere (bench/shading_cost.py's renders: one
     process, no file written, median of ``repeat``). Cycles shades only the pixels that
     hit the sphere, so ``reference_over_cycles_same_points`` scales the reference's time
-    to that many points."""
+    to that many points, and ``..._shading_same_points`` compares with Cycles' time less
+    its time for a constant emission() shader (the rays and the render's fixed cost), the
+    shading alone."""
     sys.path.insert(0, str(ROOT / "bench"))
     import tempfile
 
-    from shading_cost import render_items
+    from shading_cost import render_items  # noqa: I001
 
     hits = int(flatten(shade_scene(get_scene("sphere"), size, size))[1].sum())
-    items = []
+    from shading_cost import EMISSION
+
+    items = [{"name": "emission", "osl": EMISSION, "spp": 1, "filter_width": 0.01}]
     for name in table:
         tr = translate_file(ROOT / "tests" / "seed" / f"{name}.sl")
         items.append({"name": name, "osl": tr.osl, "spp": 1, "filter_width": 0.01})
     with tempfile.TemporaryDirectory() as tmp:
         got = render_items(items, default_rig().to_toml(), size, repeat, Path(tmp))
+    rays = statistics.median(got["wall"]["emission"])
     rows = {}
     for name, row in table.items():
         cyc = statistics.median(got["wall"][name])
-        per_point = row["seconds"] / (size * size)
+        same = row["seconds"] / (size * size) * hits
         rows[name] = {"cycles_s": round(cyc, 4), "reference_s": row["seconds"],
                       "reference_over_cycles": round(row["seconds"] / cyc, 3),
-                      "reference_over_cycles_same_points": round(per_point * hits / cyc, 3)}
-    return {"hit_pixels": hits, "shaders": rows,
+                      "reference_over_cycles_same_points": round(same / cyc, 3),
+                      "reference_over_cycles_shading_same_points":
+                          round(same / (cyc - rays), 3) if cyc > rays else None}
+    worst = [r["reference_over_cycles_shading_same_points"] for r in rows.values()]
+    return {"hit_pixels": hits, "emission_s": round(rays, 4), "shaders": rows,
             "worst_same_points": max(r["reference_over_cycles_same_points"]
-                                     for r in rows.values())}
+                                     for r in rows.values()),
+            "worst_shading_same_points": max((w for w in worst if w is not None),
+                                             default=None)}
 
 
 def cycles_ratio(reference_seconds: float, size: int) -> dict:
