@@ -10,7 +10,7 @@ points are computed once, outside the timing; the timing covers ``machine.evalua
 (parameter setup, the shader, the lights, the outputs).
 
 Each row also has the peak memory one evaluation allocates (tracemalloc, MiB per million
-points), and ``against_cycles`` puts each shader's time (default rig) next to Cycles'
+points), and ``against_cycles`` puts each shader's CPU time (default rig) next to Cycles'
 render of it (exact mode, 1 spp, the same size, bench/shading_cost.py's in-process
 renders), also scaled to the number of points Cycles shades (the sphere's hit pixels).
 
@@ -93,12 +93,14 @@ def main(argv: list[str] | None = None) -> int:
             if tr.shader is None or tr.shader.kind != "surface":
                 continue
             lights = light_shaders(rig, Reporter())
-            best = float("inf")
+            best = best_cpu = float("inf")
             for _ in range(args.repeat):
-                t0 = time.perf_counter()
+                t0, c0 = time.perf_counter(), time.process_time()
                 evaluate(tr.shader, lights, inputs, dtype, scene=scene, reporter=Reporter())
                 best = min(best, time.perf_counter() - t0)
+                best_cpu = min(best_cpu, time.process_time() - c0)
             table[path.stem] = {"seconds": round(best, 4), "points_per_s": round(n / best),
+                                "cpu_seconds": round(best_cpu, 4),
                                 "peak_mib_per_million_points": round(
                                     peak_bytes(tr.shader, lights, inputs, dtype, scene)
                                     / n * 1e6 / 2**20, 1)}
@@ -108,7 +110,8 @@ def main(argv: list[str] | None = None) -> int:
            "numpy": np.__version__, "results": results, "target_plastic": 1_000_000,
            "cycles": cycles_ratio(results["default"]["plastic"]["seconds"], args.size)}
     if not args.no_cycles:
-        out["against_cycles"] = against_cycles(results["default"], args.size, args.repeat)
+        out["against_cycles"] = against_cycles(results["default"], args.size,
+                                               max(args.repeat, 9))
     (ROOT / "bench" / "results" / "reference_speed.json").write_text(
         json.dumps(out, indent=2) + "\n")
     print(json.dumps(out))
@@ -129,9 +132,11 @@ def peak_bytes(shader, lights, inputs, dtype, scene) -> int:
 
 
 def against_cycles(table: dict, size: int, repeat: int) -> dict:
-    """Each seed surface shader's reference time (default rig) against Cycles' render of
-    it, exact mode, 1 spp, size x size on the sphere (bench/shading_cost.py's renders: one
-    process, no file written, median of ``repeat``). Cycles shades only the pixels that
+    """Each seed surface shader's reference CPU time (default rig, best of the runs)
+    against the CPU time (every thread) of Cycles' render of it, exact mode, 1 spp, size x
+    size on the sphere (bench/shading_cost.py's renders: one process, no file written,
+    median of ``repeat``): CPU time, because other work on a shared machine inflates wall
+    times far more. Cycles shades only the pixels that
     hit the sphere, so ``reference_over_cycles_same_points`` scales the reference's time
     to that many points, and ``..._shading_same_points`` compares with Cycles' time less
     its time for a constant emission() shader (the rays and the render's fixed cost), the
@@ -150,18 +155,18 @@ def against_cycles(table: dict, size: int, repeat: int) -> dict:
         items.append({"name": name, "osl": tr.osl, "spp": 1, "filter_width": 0.01})
     with tempfile.TemporaryDirectory() as tmp:
         got = render_items(items, default_rig().to_toml(), size, repeat, Path(tmp))
-    rays = statistics.median(got["wall"]["emission"])
+    rays = statistics.median(got["cpu"]["emission"])
     rows = {}
     for name, row in table.items():
-        cyc = statistics.median(got["wall"][name])
-        same = row["seconds"] / (size * size) * hits
-        rows[name] = {"cycles_s": round(cyc, 4), "reference_s": row["seconds"],
-                      "reference_over_cycles": round(row["seconds"] / cyc, 3),
+        cyc = statistics.median(got["cpu"][name])
+        same = row["cpu_seconds"] / (size * size) * hits
+        rows[name] = {"cycles_cpu_s": round(cyc, 4), "reference_cpu_s": row["cpu_seconds"],
+                      "reference_over_cycles": round(row["cpu_seconds"] / cyc, 3),
                       "reference_over_cycles_same_points": round(same / cyc, 3),
                       "reference_over_cycles_shading_same_points":
                           round(same / (cyc - rays), 3) if cyc > rays else None}
     worst = [r["reference_over_cycles_shading_same_points"] for r in rows.values()]
-    return {"hit_pixels": hits, "emission_s": round(rays, 4), "shaders": rows,
+    return {"hit_pixels": hits, "emission_cpu_s": round(rays, 4), "shaders": rows,
             "worst_same_points": max(r["reference_over_cycles_same_points"]
                                      for r in rows.values()),
             "worst_shading_same_points": max((w for w in worst if w is not None),
