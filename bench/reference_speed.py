@@ -79,6 +79,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--no-cycles", action="store_true",
                     help="skip the per-shader Cycles renders (against_cycles)")
     args = ap.parse_args(argv)
+    load_before = os.getloadavg()
     inputs = lanes(args.size)
     n = len(inputs["P"])
     scene = scene_info(get_scene("sphere"), 256, 256)
@@ -105,6 +106,7 @@ def main(argv: list[str] | None = None) -> int:
                                     peak_bytes(tr.shader, lights, inputs, dtype, scene)
                                     / n * 1e6 / 2**20, 1)}
     out = {"bench": "reference_speed", "points": n, "lights": 2,
+           "loadavg_before": [round(x, 2) for x in load_before],
            "dtype": np.dtype(dtype).name, "cpus": os.cpu_count(),
            "machine": platform.processor() or platform.machine(),
            "numpy": np.__version__, "results": results, "target_plastic": 1_000_000,
@@ -112,6 +114,7 @@ def main(argv: list[str] | None = None) -> int:
     if not args.no_cycles:
         out["against_cycles"] = against_cycles(results["default"], args.size,
                                                max(args.repeat, 9))
+    out["loadavg_after"] = [round(x, 2) for x in os.getloadavg()]
     (ROOT / "bench" / "results" / "reference_speed.json").write_text(
         json.dumps(out, indent=2) + "\n")
     print(json.dumps(out))
