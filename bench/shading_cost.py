@@ -116,9 +116,10 @@ print("RESULT " + json.dumps({"wall": times, "cpu": cpu}))
 
 
 def render_items(items: list[dict], rig_toml: str, size: int, repeat: int, work: Path
-                 ) -> dict[str, list[float]]:
+                 ) -> dict[str, dict[str, list[float]]]:
     """Run :data:`CHILD` on ``items`` ({"name", "osl": text or None for Principled/SVM,
-    "spp", "filter_width"}); returns each item's render times."""
+    "spp", "filter_width", optional "size"}); returns ``{"wall": {name: [s, ...]}, "cpu":
+    {name: [s, ...]}}``, each item's render times."""
     job_items = []
     for item in items:
         osl = None
