@@ -131,7 +131,10 @@ def render_one(path: str, args, target: Path) -> int:
         imager = _imager(args.imager, opts)
         if isinstance(imager, int):
             return imager
-    tr = translate_file(path, opts, lights=args.lights)
+    lights, own = _blend_lights(args)
+    if isinstance(lights, int):
+        return lights
+    tr = translate_file(path, opts, lights=lights)
     if tr.diagnostics:
         print(render_all_text(tr.diagnostics, tr.smap), file=sys.stderr)
     if not tr.ok or tr.osl is None:
@@ -139,7 +142,8 @@ def render_one(path: str, args, target: Path) -> int:
     spp = args.spp or (1 if args.mode == "exact" else 32)
     with tempfile.TemporaryDirectory(prefix="rsl_bridge_render_") as tmp:
         try:
-            result = render_subprocess(tr.osl, args.scene, tr.rig, resolution=args.size,
+            result = render_subprocess(tr.osl, args.scene, None if own else tr.rig,
+                                       resolution=args.size,
                                        samples=spp, out_dir=tmp, passes=False,
                                        timeout=args.timeout)
         except RenderError as exc:
@@ -160,6 +164,24 @@ def render_one(path: str, args, target: Path) -> int:
             return 2
     print(f"{target}  ({result['seconds']:.2f} s render, {spp} spp)")
     return 0
+
+
+def _blend_lights(args):
+    """(what to translate with, whether it is the .blend's own lights): without
+    ``--lights`` a .blend is lit by its own lights (read in a child bpy process,
+    rsl_bridge.batch.scene_lights), or the built-in rig when it has none; an exit code
+    when the file's lights cannot be read."""
+    if args.lights or not str(args.scene).endswith(".blend"):
+        return args.lights, False
+    from .batch.scene_lights import SceneRigError, probe_subprocess
+    from .rig import Rig
+
+    try:
+        text = probe_subprocess(str(Path(args.scene).resolve()), args.mode)
+    except SceneRigError as exc:
+        _err(str(exc))
+        return 2, False
+    return (Rig.from_toml_text(text, args.scene), True) if text else (None, False)
 
 
 def _imager(path: str, opts):

@@ -38,6 +38,7 @@ class Translated:
     cached: bool = False
     key: str = ""
     translation: Any = None  # the api.Translation, when a comparison needs the IR (not cached)
+    scene_lights: bool = False  # rig_toml is a .blend's lights, set per frame (not cached)
 
 
 @lru_cache(maxsize=1)

@@ -101,6 +101,8 @@ def commit_reply(job: Job, task: Task, req: dict[str, Any], reply: dict[str, Any
     for k in ("seconds", "setup_seconds", "compile_seconds", "total_seconds"):
         rec[f"render_{k}"] = reply.get(k)
     rec["mean"] = reply.get("mean")
+    if reply.get("frame_rig"):
+        rec["frame_rig"] = reply["frame_rig"]
     store.commit(rec, req["record_path"], files, req["events"])
     return rec
 

@@ -40,6 +40,7 @@ from typing import Any
 from . import store
 from .cache import Translated, translate_cached
 from .job import Job, Task, tasks
+from .scene_lights import Probe, SceneRigError, scene_rig_path
 
 #: A local worker process is replaced after this many tasks, or when its peak memory
 #: passes this many MB (guards against leaks in Blender).
@@ -135,7 +136,9 @@ def render_request(out: Path, task: Task, tr: Translated, exr: bool = False
     image = out / task.image
     osl = tr.osl  # RSL time/dtime are inputs the worker sets per frame (frametime.py)
     req = {
-        "op": "render", "osl_text": osl, "scene": task.scene, "rig": tr.rig_toml,
+        "op": "render", "osl_text": osl, "scene": task.scene,
+        "rig": None if tr.scene_lights else tr.rig_toml, "mode": task.mode,
+        "scene_rig": tr.rig_toml if tr.scene_lights else None,
         "resolution": task.size, "samples": task.spp, "frame": task.frame,
         "turntable_degrees": task.angle, "png": str(image), "png_tmp": str(store.temporary_beside(image)),
         "record": base_record(task, tr), "record_path": str(record_path(out, task)),
@@ -220,18 +223,46 @@ def groups_of(all_tasks: list[Task]) -> list[list[Task]]:
     return sorted(out.values(), key=lambda g: (g[0].scene, str(g[0].rig or "")))
 
 
+def task_rig(job: Job, task: Task, probe: Probe | None = None) -> tuple[Path | None, bool]:
+    """The rig file ``task`` is translated with and whether it is its .blend's own lights
+    (rsl_bridge.batch.scene_lights: a .blend task without a job rig); None: the built-in
+    rig. Raises SceneRigError when the .blend's lights cannot be read."""
+    if task.rig is not None or not task.scene.endswith(".blend"):
+        return task.rig, False
+    path = scene_rig_path(task.scene, task.mode, job.output / ".cache" / "rigs", probe)
+    return path, path is not None
+
+
+def fail_group(job: Job, group: list[Task], error: str, progress: Progress,
+               records: dict[str, dict[str, Any]]) -> None:
+    """Record every task of ``group`` as failed at the ``lights`` stage."""
+    tr = Translated(False, None, None)
+    for task in group:
+        rec = failed_record(task, tr, "lights", error)
+        store.write_json_atomically(record_path(job.output, task), rec)
+        records[task.id] = rec
+        progress.finish(task, rec)
+
+
 def translate_groups(job: Job, all_tasks: list[Task], resume: bool, progress: Progress,
-                     records: dict[str, dict[str, Any]]):
+                     records: dict[str, dict[str, Any]], probe: Probe | None = None):
     """Yield (tasks to render, translation) per group; failed translations and tasks kept
-    from an earlier run are recorded and reported here."""
+    from an earlier run are recorded and reported here. ``probe`` reads a .blend's lights
+    (rsl_bridge.batch.scene_lights; default: a child bpy process)."""
     cache_dir = job.output / ".cache" / "translate"
     seen: dict[tuple[str, str, str], Translated] = {}
     for group in groups_of(all_tasks):
         first = group[0]
-        key = first.group[:3]
+        try:
+            rig, scene_lights = task_rig(job, first, probe)
+        except SceneRigError as exc:
+            fail_group(job, group, str(exc), progress, records)
+            continue
+        key = (str(first.shader), first.mode, str(rig or ""))
         if key not in seen:
             seen[key] = translate_cached(first.shader, first.mode, job.defines, job.include,
-                                         first.rig, cache_dir)
+                                         rig, cache_dir)
+            seen[key].scene_lights = scene_lights
         tr = seen[key]
         if job.compare and tr.ok and tr.translation is None:
             tr.translation = full_translation(job, first)
@@ -302,7 +333,14 @@ def run_inprocess(job: Job, all_tasks: list[Task], resume: bool, progress: Progr
     from ..blender.serve import Session, handle
 
     session = Session()
-    for group, tr in translate_groups(job, all_tasks, resume, progress, records):
+
+    def probe(blend: str, mode: str) -> str | None:
+        from ..blender.lights import scene_rig_toml
+
+        session.drop()  # reading the lights opens the file: the kept scene is gone
+        return scene_rig_toml(blend, mode)
+
+    for group, tr in translate_groups(job, all_tasks, resume, progress, records, probe):
         for task in group:
             start = time.perf_counter()
             req = render_request(job.output, task, tr, job.exr or job.compare)

@@ -382,3 +382,51 @@ def push_panel_value(obj: bpy.types.Object, name: str) -> int:
                     socket.default_value = _socket_value(socket, value)
                     done += 1
     return done
+
+
+# --- a .blend's lights as the rig of a batch task, frame by frame ----------------------------
+
+
+class SceneLightsError(RuntimeError):
+    """The .blend's lights at a frame are not the lights the shader was translated with
+    (a light that appears, disappears, or changes type or RSL shader during the shot)."""
+
+
+def _layout(rig: Rig) -> list[tuple[str, str, str, bool]]:
+    return [(li.name, li.shader, li.category, li.shadows) for li in rig.lights]
+
+
+def apply_scene_lights(scene: bpy.types.Scene, node: bpy.types.Node, mode: str,
+                       translated: Rig | None) -> Rig:
+    """Set ``node``'s light sockets from ``scene``'s lights as they are now (call it after
+    ``scene.frame_set``): the rig of :func:`rig_from_scene`, socket ``<light>_<param>`` =
+    that light's value. ``translated`` is the rig the OSL was translated with (read from
+    the same scene); a different set of lights raises :class:`SceneLightsError`. Returns
+    the rig of this frame (what the shader was lit by)."""
+    rig, _bindings = rig_from_scene(scene, [], mode)
+    if translated is not None and _layout(rig) != _layout(translated):
+        now = ", ".join(f"{n} ({s})" for n, s, _c, _h in _layout(rig)) or "none"
+        then = ", ".join(f"{n} ({s})" for n, s, _c, _h in _layout(translated)) or "none"
+        raise SceneLightsError(
+            f"the lights of scene '{scene.name}' at frame {scene.frame_current} are {now}, "
+            f"but the shader was translated with {then}: a light that appears, disappears "
+            "or changes type during a shot cannot drive one translation (give the job a "
+            "rig, or render those frames as a separate job)")
+    lights = {li.name: li for li in rig.lights}
+    for identifier, (light, param, _ty) in light_sockets(rig).items():
+        socket = node.inputs.get(identifier)
+        value = lights[light].params.get(param)
+        if socket is not None and value is not None and hasattr(socket, "default_value"):
+            socket.default_value = _socket_value(socket, value)
+    return rig
+
+
+def scene_rig_toml(blend: str, mode: str) -> str | None:
+    """The rig of a .blend's lights at its current frame as TOML (opens the file), or None
+    when the file has no light object that renders (the built-in rig is used then)."""
+    bpy.ops.wm.open_mainfile(filepath=blend, load_ui=False)
+    scene = bpy.context.scene
+    if not rendered_lights(scene):
+        return None
+    rig, _bindings = rig_from_scene(scene, [], mode)
+    return rig.to_toml()

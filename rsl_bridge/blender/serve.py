@@ -30,7 +30,10 @@ Compiled materials are kept by OSL text (OSL compiled once per shader) for the l
 orphan data purged. A task that raises drops the scene, so the next one starts clean.
 Frames: ``frame`` sets ``scene.frame_set(frame)`` (a .blend's animated objects follow)
 and, when the OSL has the inputs of :mod:`rsl_bridge.batch.frametime`, RSL time and
-dtime. ``turntable_degrees`` turns the shaded object about world Z from its own rotation
+dtime. With ``scene_rig`` (the TOML of the .blend's lights the OSL was translated with,
+``rig`` null, ``mode``), the light sockets are then set from the .blend's lights at that
+frame (rsl_bridge.blender.lights.apply_scene_lights; lights that differ in layout are a
+``"kind": "lights"`` failure) and the record gets ``frame_rig``, the rig of the frame. ``turntable_degrees`` turns the shaded object about world Z from its own rotation
 (which every task puts back first).
 """
 
@@ -173,12 +176,30 @@ def _prepare(session: Session, req: dict[str, Any]) -> dict[str, Any]:
     if not reused_material:
         link_uv_maps(material, node, [obj])
     _set_frame(scene, node, req.get("frame"))
+    frame_rig = _scene_lights(scene, node, req)
     obj.rotation_mode = "XYZ"
     obj.rotation_euler = session.rotation  # a turntable turns it again below
     if req.get("turntable_degrees"):
         obj.rotation_euler[2] = session.rotation[2] + math.radians(req["turntable_degrees"])
-    return {"reused_scene": reused_scene, "reused_material": reused_material,
+    info = {"reused_scene": reused_scene, "reused_material": reused_material,
             "compile_seconds": compile_seconds}
+    if frame_rig is not None:
+        info["frame_rig"] = frame_rig
+    return info
+
+
+def _scene_lights(scene: Any, node: Any, req: dict[str, Any]) -> str | None:
+    """With ``scene_rig`` (the .blend's lights the OSL was translated with), set the light
+    sockets from the lights at this frame (lights.apply_scene_lights); the frame's rig as
+    TOML, else None."""
+    if not req.get("scene_rig"):
+        return None
+    from ..rig import Rig
+    from .lights import apply_scene_lights
+
+    rig = apply_scene_lights(scene, node, str(req.get("mode") or "exact"),
+                             Rig.from_toml_text(req["scene_rig"]))
+    return rig.to_toml()
 
 
 def render_task(session: Session, req: dict[str, Any]) -> dict[str, Any]:
@@ -213,6 +234,8 @@ def render_task(session: Session, req: dict[str, Any]) -> dict[str, Any]:
         from ..batch.store import commit
 
         record = dict(req.get("record") or {}, status="done", **_render_fields(result))
+        if "frame_rig" in result:
+            record["frame_rig"] = result["frame_rig"]
         commit(record, req["record_path"], files, req.get("events"))
     result["rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     return result
@@ -227,6 +250,7 @@ def _render_fields(result: dict[str, Any]) -> dict[str, Any]:
 
 def handle(session: Session, req: dict[str, Any]) -> dict[str, Any]:
     """One request to one reply; an exception becomes ``{"ok": false}``."""
+    from .lights import SceneLightsError
     from .render import OSLCompileError
 
     try:
@@ -236,6 +260,9 @@ def handle(session: Session, req: dict[str, Any]) -> dict[str, Any]:
     except OSLCompileError as exc:
         session.drop()
         return {"ok": False, "kind": "compile", "error": str(exc)}
+    except SceneLightsError as exc:
+        session.drop()
+        return {"ok": False, "kind": "lights", "error": str(exc)}
     except Exception as exc:  # the next task starts from a clean scene
         traceback.print_exc()
         session.drop()
