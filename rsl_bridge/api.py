@@ -20,6 +20,7 @@ from pathlib import Path
 
 from .diagnostics import Diagnostic, Reporter
 from .ir import nodes as N
+from .ir.coordsys import named_spaces
 from .osl.assemble import write_osl
 from .pipeline import (
     FrontEnd,
@@ -60,6 +61,11 @@ class Translation:
     @property
     def ok(self) -> bool:
         return self.osl is not None and not any(d.is_error for d in self.diagnostics)
+
+    @property
+    def coordsys(self) -> list[str]:
+        """The named coordinate systems the shader needs (rsl_bridge.ir.coordsys)."""
+        return named_spaces(self.shader) if self.shader is not None else []
 
     @property
     def shader_name(self) -> str:
@@ -104,8 +110,11 @@ def translate_front(fe: FrontEnd, options: Options, lights=None,
         rep.report("E0003", message=f"shader '{chosen.name}' has no parameter "
                    f"{', '.join(repr(u) for u in unknown)}")
         return tr
+    for name in named_spaces(chosen):  # ir/coordsys.py: resolved when rendering
+        if name not in rig.coordsys:
+            rep.report("W3015", fe.checked.named_spaces.get(name), space=name)
     osl = write_osl(chosen, used, options.mode, rep, os.path.basename(source_name), generic,
-                    dict(options.params))
+                    dict(options.params), rig.coordsys)
     if not rep.has_errors:
         tr.osl = osl
     return tr

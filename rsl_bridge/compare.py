@@ -116,7 +116,9 @@ def compare(path: str | Path, scene: str = "plane", mode: str = "exact", spp: in
     rep = Reporter()
     used = light_shaders(tr.rig, rep) if tr.rig is not None else []
     t1 = time.perf_counter()
-    points, fine, info, behind = _shading_points(scene, size, rendered, k)
+    spaces = {**(tr.rig.coordsys if tr.rig is not None else {}),
+              **(rendered.get("coordsys") or {})}  # what the render's shader got
+    points, fine, info, behind = _shading_points(scene, size, rendered, k, spaces)
     params = dict(opts.params) if getattr(opts, "params", None) else None
     pics = reference_pictures(tr.shader, used, fine, info, params, rep, k, filter_width,
                               behind)
@@ -145,11 +147,13 @@ def compare(path: str | Path, scene: str = "plane", mode: str = "exact", spp: in
                       verdict.diff.max(axis=-1))
 
 
-def _shading_points(scene: Any, size: int, rendered: dict, k: int
-                    ) -> tuple[dict, dict, Any, Any]:
+def _shading_points(scene: Any, size: int, rendered: dict, k: int,
+                    spaces: dict[str, Any] | None = None) -> tuple[dict, dict, Any, Any]:
     """(pixel-centre points, the points the reference shades (K x K per pixel when
     filtered), SceneInfo, the next surfaces behind given points or None) for a built-in
-    scene or a .blend's passes (which hold the first surface only)."""
+    scene or a .blend's passes (which hold the first surface only). ``spaces``: named
+    coordinate systems, name -> 16 numbers (space to world)."""
+    coordsys = {n: np.asarray(m, np.float64).reshape(4, 4) for n, m in (spaces or {}).items()}
     from .reference.images import inputs_from_passes, scene_info
     from .scenes import get_scene, shade_scene
 
@@ -161,7 +165,7 @@ def _shading_points(scene: Any, size: int, rendered: dict, k: int
         def behind(pts: dict) -> dict:
             return shade_scene(sc, size, size, supersample=k, behind=pts)
 
-        return points, fine, scene_info(sc, size, size), behind
+        return points, fine, scene_info(sc, size, size, coordsys), behind
     from .reference.spaces import SceneInfo
     from .scenes import Camera
 
@@ -173,7 +177,7 @@ def _shading_points(scene: Any, size: int, rendered: dict, k: int
     camera = Camera(tuple(cam["location"]), tuple(cam["direction"]), tuple(cam["up"]),
                     cam["lens_mm"], cam["sensor_mm"])
     points = inputs_from_passes(rendered, camera)
-    return points, points, SceneInfo(camera, size, size), None
+    return points, points, SceneInfo(camera, size, size, coordsys=coordsys), None
 
 
 def reference_pictures(shader: Any, used: list, points: dict, info: Any, params: Any,

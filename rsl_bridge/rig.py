@@ -68,6 +68,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
 
+from .rigspaces import coordsys_toml, read_coordsys
 from .source import read_input_bytes
 
 Vec3 = tuple[float, float, float]
@@ -173,6 +174,9 @@ class Rig:
     """An ordered list of lights; the order is the order of the unrolled illuminance loop."""
 
     lights: list[Light] = field(default_factory=list)
+    #: Named coordinate systems (``[coordsys.NAME]``, rsl_bridge.rigspaces): name -> the
+    #: 16 numbers of the space-to-world matrix (row-vector convention).
+    coordsys: dict[str, tuple[float, ...]] = field(default_factory=dict)
 
     @classmethod
     def from_toml(cls, path: str | Path) -> Rig:
@@ -209,6 +213,7 @@ class Rig:
             if light.params:
                 out.append("[light.params]")
                 out += [f"{_toml_key(k)} = {_toml_value(v)}" for k, v in light.params.items()]
+        out += coordsys_toml(self.coordsys, _toml_key, _toml_float)
         return "\n".join(out) + "\n"
 
     def by_name(self, name: str) -> Light:
@@ -294,9 +299,10 @@ class _Reader:
                 f"malformed TOML: {message}", int(found.group(1)) if found else None, self.source
             ) from exc
         for key in data:
-            if key != "light":
+            if key not in ("light", "coordsys"):
                 raise RigError(
-                    f"unknown top-level key '{key}': a rig holds only [[light]] tables",
+                    f"unknown top-level key '{key}': a rig holds only [[light]] and "
+                    "[coordsys.NAME] tables",
                     self._top_line(key),
                     self.source,
                 )
@@ -305,7 +311,15 @@ class _Reader:
             raise RigError("'light' must be an array of tables ([[light]])", None, self.source)
         lights = [self.light(i, entry) for i, entry in enumerate(entries)]
         self.check_names(lights)
-        return Rig(lights)
+        from .sema.lenient import STANDARD_SPACES
+
+        try:
+            spaces = read_coordsys(data.get("coordsys", {}), STANDARD_SPACES)
+        except ValueError as exc:
+            name = str(exc).split(":", 1)[0].removeprefix("coordsys.")
+            raise RigError(str(exc), self._top_line(f"coordsys.{name}")
+                           or self._top_line("coordsys"), self.source) from None
+        return Rig(lights, spaces)
 
     def check_names(self, lights: list[Light]) -> None:
         """Names are unique, and so are their OSL spellings (``osl_name``)."""

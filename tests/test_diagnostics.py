@@ -56,14 +56,14 @@ def test_seed_ward_C1_full_text() -> None:
 
 
 def test_unknown_space_full_text() -> None:
-    src = 'surface s()\n{\n    point p = point "wrld" (0, 0, 0);\n}\n'
+    src = 'surface s()\n{\n    color c = color "hsx" (0, 0, 0);\n}\n'
     assert text_of(src) == """\
-t.sl:3:21: error[E3020]: unknown space 'wrld' for point
+t.sl:3:21: error[E3020]: unknown space 'hsx' for color
  --> t.sl:3:21
   |
-3 |     point p = point "wrld" (0, 0, 0);
-  |                     ^^^^^^
-  = help: known spaces: current, object, shader, world, camera, screen, raster, NDC
+3 |     color c = color "hsx" (0, 0, 0);
+  |                     ^^^^^
+  = help: known spaces: rgb, hsv, hsl, YIQ, xyz, XYZ, xyY
 
 1 error generated."""
 

@@ -495,12 +495,9 @@ def test_condition_must_be_float_E3015() -> None:
 
 
 def test_spaces_E3020_lists_the_known_ones() -> None:
-    fe = check(surface('point p = point "wrld" (0, 0, 0);'))
-    (d,) = fe.diagnostics
-    assert d.code == "E3020" and d.message == "unknown space 'wrld' for point"
-    assert d.help_text == ("known spaces: current, object, shader, world, camera, screen, "
-                           "raster, NDC")
     fe = check(surface('color c = color "hsx" (0, 0, 0);'))
+    (d,) = fe.diagnostics
+    assert d.code == "E3020" and d.message == "unknown space 'hsx' for color"
     assert fe.diagnostics[0].help_text == "known spaces: rgb, hsv, hsl, YIQ, xyz, XYZ, xyY"
     assert codes(surface('float f = float "world" 1;')) == ["E3020"]
     clean(surface('point p = point "shader" (s, t, 0); vector v2 = vector "world" (0, 0, 1);'
@@ -1065,7 +1062,22 @@ def test_eye_is_camera_space_W3011() -> None:
                        ' matrix m = matrix "eye" 1; Ci = comp(m, 0, 0) * xcomp(a + b);'))
     assert [d.code for d in fe.diagnostics] == ["W3011"] * 3
     assert codes(surface('color c = color "eye" (1, 0, 0);')) == ["E3020"]
-    assert codes(surface('point p = point "eyes" (1, 0, 0);')) == ["E3020"]
+    assert codes(surface('point p = point "eyes" (1, 0, 0);')) == []  # a named space
+
+
+def test_named_coordinate_systems_are_accepted_W3016_near_a_standard_name() -> None:
+    clean(surface('point a = transform("projector", P); vector b = vtransform("shadowcamera",'
+                  ' "world", I); normal c = ntransform("lightsource", N);'
+                  ' point d = point "projector" (0, 0, 0); matrix m = matrix "projector" 1;'
+                  ' Ci = xcomp(a + b + c + d) * comp(m, 0, 0);'))
+    fe = check(surface('point p = point "wrld" (0, 0, 0); point q = transform("objetc", P);'
+                       ' Ci = color(p + q);'))
+    w = [d for d in fe.diagnostics if d.code == "W3016"]
+    assert [d.message for d in w] == [
+        "'wrld' is not a standard space: it is taken as a named coordinate system",
+        "'objetc' is not a standard space: it is taken as a named coordinate system"]
+    assert w[0].help_text.startswith("did you mean 'world'?")
+    assert w[1].help_text.startswith("did you mean 'object'?")
 
 
 def test_literals_outside_float32_warn_W3014() -> None:

@@ -260,7 +260,7 @@ def render_subprocess(
     images: dict[str, Any] = {"combined": layers["Combined"]}
     images.update({k: v for k, v in layers.items() if k != "Combined"})
     keys = ("seconds", "compile_seconds", "setup_seconds", "total_seconds", "exr", "png",
-            "log", "camera")
+            "log", "camera", "coordsys")
     images.update({k: result.get(k) for k in keys})
     images["wall_seconds"] = time.perf_counter() - start
     return images

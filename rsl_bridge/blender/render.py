@@ -43,6 +43,7 @@ import bpy
 from .. import scenes as data
 from ..kinds import DISPLACEMENT_SOCKET, MATERIAL_INPUT, OUTPUT_SOCKETS
 from ..rig import Rig
+from .coordsys import apply_coordsys
 
 _PASS_NAMES = ("Position", "Normal", "UV", "Depth")
 
@@ -364,6 +365,7 @@ def render_osl(
     link_uv_maps(material, node, [obj])
     if prepare is not None:
         prepare(scene, obj)
+    spaces = apply_coordsys(node, scene)  # named coordinate systems (blender/coordsys.py)
     if out_path is None:
         fd, name = tempfile.mkstemp(prefix="rsl_bridge_", suffix=".exr")
         os.close(fd)
@@ -378,7 +380,7 @@ def render_osl(
         result.update({k: layers[k] for k in _PASS_NAMES if k in layers})
     result.update(
         seconds=seconds, compile_seconds=compile_seconds, setup_seconds=setup_seconds,
-        path=str(path), camera=camera_data(scene),
+        path=str(path), camera=camera_data(scene), coordsys=spaces,
     )
     return result
 

@@ -101,6 +101,7 @@ def run_job(job: dict[str, Any]) -> dict[str, Any]:
         "setup_seconds": result["setup_seconds"],
         "total_seconds": time.perf_counter() - start,
         "camera": result.get("camera"),
+        "coordsys": result.get("coordsys"),
     }
 
 
@@ -122,9 +123,11 @@ def main(argv: list[str]) -> int:
     except JobError as exc:
         result, status = {"ok": False, "kind": "job", "error": str(exc)}, EXIT_BAD_JOB
     except Exception as exc:  # headless runs end with a non-zero exit on any exception
+        from .coordsys import CoordSysError
         from .render import OSLCompileError
 
-        kind = "compile" if isinstance(exc, OSLCompileError) else "render"
+        kind = ("compile" if isinstance(exc, OSLCompileError) else
+                "coordsys" if isinstance(exc, CoordSysError) else "render")
         if kind == "render":
             traceback.print_exc()
         result, status = {"ok": False, "kind": kind, "error": str(exc)}, EXIT_FAILED

@@ -158,6 +158,7 @@ def _set_frame(scene: Any, node: Any, frame: int | None) -> None:
 
 
 def _prepare(session: Session, req: dict[str, Any]) -> dict[str, Any]:
+    from .coordsys import apply_coordsys
     from .render import assign_material, link_uv_maps, set_passes
 
     reused_scene = session.open(str(req["scene"]), req.get("rig"))
@@ -177,6 +178,7 @@ def _prepare(session: Session, req: dict[str, Any]) -> dict[str, Any]:
         link_uv_maps(material, node, [obj])
     _set_frame(scene, node, req.get("frame"))
     frame_rig = _scene_lights(scene, node, req)
+    apply_coordsys(node, scene)  # named spaces follow their objects per frame
     obj.rotation_mode = "XYZ"
     obj.rotation_euler = session.rotation  # a turntable turns it again below
     if req.get("turntable_degrees"):
@@ -250,6 +252,7 @@ def _render_fields(result: dict[str, Any]) -> dict[str, Any]:
 
 def handle(session: Session, req: dict[str, Any]) -> dict[str, Any]:
     """One request to one reply; an exception becomes ``{"ok": false}``."""
+    from .coordsys import CoordSysError
     from .lights import SceneLightsError
     from .render import OSLCompileError
 
@@ -263,6 +266,9 @@ def handle(session: Session, req: dict[str, Any]) -> dict[str, Any]:
     except SceneLightsError as exc:
         session.drop()
         return {"ok": False, "kind": "lights", "error": str(exc)}
+    except CoordSysError as exc:
+        session.drop()
+        return {"ok": False, "kind": "coordsys", "error": str(exc)}
     except Exception as exc:  # the next task starts from a clean scene
         traceback.print_exc()
         session.drop()

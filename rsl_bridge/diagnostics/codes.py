@@ -46,6 +46,10 @@ _CODES: list[Code] = [
     Code("W0001", "{count} more warning(s) not shown",
          "--max-errors N shows up to N errors and N warnings (0: all)"),
     Code("E0009", "'{shader}' is a shader of type {kind}; {command} needs {expected}"),
+    Code("E0010", "the shader needs the coordinate system '{space}', but scene '{scene}' "
+         "has no object named '{space}' and the light rig no [coordsys.{space}]",
+         "add an object (an Empty) named '{space}' to the scene, or the rig entry "
+         "(docs/compat.md, \"Named coordinate systems\")"),
     # --- preprocessor ----------------------------------------------------------------------
     Code("E1001", "include file '{name}' not found", "searched: {searched}"),
     Code("E1002", "#include cycle: '{name}' includes itself through {chain}"),
@@ -132,6 +136,12 @@ _CODES: list[Code] = [
          "direction there): the value is evaluated and dropped"),
     Code("W3009", "'L' assigned inside {where}: the assigned direction is what surfaces see"),
     Code("W3011", "space 'eye' is taken as 'camera' (the same space in PRMan and BMRT)"),
+    Code("W3015", "the named coordinate system '{space}' is not in the light rig: it must "
+         "be an object of that name in the Blender scene when rendering",
+         "or add [coordsys.{space}] to the rig (--lights): docs/compat.md"),
+    Code("W3016", "'{space}' is not a standard space: it is taken as a named coordinate "
+         "system", "did you mean '{suggestion}'? (a named space is a Blender object or a "
+         "rig [coordsys.{space}] entry when rendering: docs/compat.md)"),
     Code("W3012", "local '{name}' hides the shader parameter of the same name from here on"),
     Code("W3013", "array '{name}' initialiser has {got} values; the {extra} past its size "
          "{expected} are dropped"),

@@ -28,6 +28,7 @@ from ..sema.types import ERROR, FLOAT, STRING, Type
 from ..source import SourceMap
 from ..syntax import ast as A
 from . import nodes as N
+from .coordsys import map_lightsource
 from .walk import exprs_of, has_return, root_var, walk_expr, walk_stmts
 
 
@@ -575,4 +576,5 @@ def lower(checked: Checked, reporter: Reporter, smap: SourceMap | None,
     for info in checked.shaders:
         lw.funcs = {}
         shaders.append(lw.lower_shader(info))
+        map_lightsource(shaders[-1])  # "lightsource" in a light: its own space (coordsys.py)
     return shaders

@@ -14,6 +14,7 @@ import re
 from typing import Any
 
 from ..ir import nodes as N
+from . import coordsys
 from .names import safe
 
 SPACE_HELPERS = ("rsl_transform_point", "rsl_transform_vector", "rsl_transform_normal")
@@ -95,8 +96,11 @@ def ambient(w: Any, e: N.Call) -> Out:
 def transform(w: Any, e: N.Call) -> Out:
     """transform/vtransform/ntransform by space names, through a matrix, or from a space
     through a matrix (``transform("space", m, p)``: into current, then m)."""
-    args = _args(w, e)
     helper = _SPACE_OF.get(e.ty.base)
+    named = coordsys.transform(w, e, helper)  # a named coordinate system (osl/coordsys.py)
+    if named is not None:
+        return named
+    args = _args(w, e)
     if any(a.ty.base == "matrix" for a in e.args):
         if e.args[0].ty.base == "string":
             w.use(helper)

@@ -29,10 +29,11 @@ from dataclasses import dataclass, field
 
 from ..diagnostics import Reporter
 from ..ir import nodes as N
+from ..ir.coordsys import function_uses_named
 from ..ir.lights import LightShader
 from ..ir.walk import assigned_vars, captured_vars, has_return, walk_stmts
 from ..sema.types import Type
-from . import arrays, physical
+from . import arrays, coordsys, physical
 from .builtins import OSL
 from .lightloop import LightLoopMixin, light_function_name
 from .messages import query_field, surface_queries
@@ -86,6 +87,8 @@ class Writer(LightLoopMixin):
         self.closures: dict[str, str] = {}  # physical: captured term key -> closure local
         self.closure_of: dict[int, list[str]] = {}  # var id -> its closure locals
         self.at = _Section()
+        self.spaces: dict[str, tuple[float, ...]] = {}  # the rig's named coordinate systems
+        self.named_spaces: list[str] = []  # those the shader uses (osl/coordsys.py)
         self.renames = shadowing_renames(shader)
         self.init_light_loops()
 
@@ -318,6 +321,9 @@ class Writer(LightLoopMixin):
         return f"{self.type_name(e.ty)}({', '.join(self.expr(i) for i in e.items)})", 9
 
     def x_SpaceTo(self, e: N.SpaceTo):
+        named = coordsys.space_to(self, e)  # a named coordinate system (osl/coordsys.py)
+        if named is not None:
+            return named
         helper = SPACE_HELPER[e.ty.base]
         self.use(helper)
         if e.ty.base == "matrix":  # the space-to-current matrix times the value
@@ -559,7 +565,8 @@ def needs_globals(fn: N.Function) -> bool:
     """Whether a function takes ``RslGlobals g``: it (or a callee) reads or writes an RSL
     global other than the light loop's, or calls a built-in that reads one (lowering
     counts those in ``globals_read``)."""
-    return bool((fn.globals_read | fn.globals_written) - {"L", "Cl", "Ol"})
+    return bool((fn.globals_read | fn.globals_written) - {"L", "Cl", "Ol"}) or (
+        function_uses_named(fn))  # the named spaces' matrices are fields of g
 
 
 def function_name(fn: N.Function) -> str:

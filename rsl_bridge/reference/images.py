@@ -105,10 +105,15 @@ def evaluate_image(shader: N.Shader, lights: list[LightShader],
     return out
 
 
-def scene_info(scene: Scene, width: int, height: int) -> SceneInfo:
+def scene_info(scene: Scene, width: int, height: int,
+               coordsys: dict[str, Any] | None = None) -> SceneInfo:
     """The evaluator's view of a built-in scene (identity object transform; the shaded
-    object is named after the scene, as ``blender/scenes.py`` names it)."""
-    return SceneInfo(scene.camera, width, height, mesh=scene.mesh, object_name=scene.name)
+    object is named after the scene, as ``blender/scenes.py`` names it); ``coordsys``:
+    named coordinate systems, name -> 16 numbers or a 4x4 (space to world)."""
+    spaces = {k: np.asarray(v, dtype=np.float64).reshape(4, 4)
+              for k, v in (coordsys or {}).items()}
+    return SceneInfo(scene.camera, width, height, mesh=scene.mesh, object_name=scene.name,
+                     coordsys=spaces)
 
 
 def evaluate_scene(translation_or_path: Any, scene_name: str, width: int = 64,
@@ -116,9 +121,11 @@ def evaluate_scene(translation_or_path: Any, scene_name: str, width: int = 64,
                    dtype: type = np.float64, params: dict[str, Any] | None = None,
                    options: Any = None, shader: str | None = None,
                    reporter: Reporter | None = None,
-                   layers: int = TRANSPARENT_MAX_BOUNCES) -> dict[str, np.ndarray]:
+                   layers: int = TRANSPARENT_MAX_BOUNCES,
+                   coordsys: dict[str, Any] | None = None) -> dict[str, np.ndarray]:
     """Images (``(H, W, 3)``, 0 where not hit, and ``hit``) of a shader on a built-in
-    scene. ``options``: ``pipeline.Options`` for a path (include dirs, defines).
+    scene. ``coordsys``: named coordinate systems (name -> space-to-world matrix, as a
+    Blender object of that name gives it) over the rig's ``[coordsys]``. ``options``: ``pipeline.Options`` for a path (include dirs, defines).
     ``layers``: a surface shader's ``Ci`` composites up to that many surfaces along each
     eye ray where ``Oi`` < 1 (``composite.py``; 1: the first surface only, as ``Oi``).
     Raises EvalError with the diagnostics when the shader does not check or cannot run,
@@ -135,7 +142,7 @@ def evaluate_scene(translation_or_path: Any, scene_name: str, width: int = 64,
     if rep.has_errors:
         raise EvalError(rep.errors)
     points = shade_scene(scene, width, height)
-    info = scene_info(scene, width, height)
+    info = scene_info(scene, width, height, {**getattr(rig, "coordsys", {}), **(coordsys or {})})
 
     def shade(pts: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
         return evaluate_image(sh, used, pts, scene=info, dtype=dtype, params=params,

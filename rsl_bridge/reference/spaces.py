@@ -24,8 +24,13 @@ Contract
   to, vector)``; a linear approximation through projective spaces), normals by the
   inverse transpose of it; the raster/NDC y flip of a vector or normal is a sign change.
 
-Non-goals: named coordinate systems (``RiCoordinateSystem``): an unknown name raises
-:class:`UnknownSpace` (the evaluator reports it); orthographic and panoramic cameras.
+- Named coordinate systems (``RiCoordinateSystem``; rsl_bridge.ir.coordsys) come from
+  ``SceneInfo.coordsys`` (name -> space-to-world matrix), filled from the rig's
+  ``[coordsys.NAME]`` or a Blender object's matrix; the OSL back end builds the same
+  matrices from its ``rsl_cs_NAME_*`` inputs. A name found nowhere raises
+  :class:`UnknownSpace` (the evaluator reports it, W5004).
+
+Non-goals: orthographic and panoramic cameras.
 """
 
 from __future__ import annotations
@@ -68,6 +73,9 @@ class SceneInfo:
     mesh: Mesh | None = None
     extra: dict[str, np.ndarray] = field(default_factory=dict)
     object_name: str = ""  # attribute("identifier:name") ("" = unknown: 0)
+    #: Named coordinate systems (rsl_bridge.ir.coordsys): name -> the 4x4 row-vector
+    #: matrix from that space to world (a Blender object's, or the rig's [coordsys]).
+    coordsys: dict[str, np.ndarray] = field(default_factory=dict)
 
     @property
     def eye(self) -> np.ndarray:
@@ -101,7 +109,11 @@ class SceneInfo:
         except KeyError:
             if space in KNOWN:
                 raise UnknownSpace(f"space '{space}' needs a camera") from None
-            raise UnknownSpace(f"unknown space '{space}'") from None
+            if space in self.coordsys:
+                return np.asarray(self.coordsys[space], dtype=np.float64).reshape(4, 4)
+            raise UnknownSpace(f"the named coordinate system '{space}' is not defined (no "
+                               f"object of that name, no [coordsys.{space}] in the rig)"
+                               ) from None
 
     def matrix(self, src: str, dst: str) -> np.ndarray:
         """RSL ``rsl_space_matrix(src, dst)``: points in RSL space ``src`` -> ``dst``,

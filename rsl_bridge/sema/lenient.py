@@ -31,7 +31,7 @@ from ..diagnostics import Reporter
 from ..source import Span
 from ..syntax import ast as A
 from . import builtins as B
-from .scopes import Symbol
+from .scopes import Symbol, suggest
 from .types import COLOR, ERROR, FLOAT, Type, conversion_cost
 
 # built-ins whose colour form takes a point, vector or normal as well (W3006)
@@ -41,6 +41,10 @@ COMPONENT_CALLS = frozenset(("comp", "setcomp"))
 COLORWISE_CALLS: dict[str, tuple[int, ...]] = {"pow": (0, 1), "mix": (0, 1, 2)}
 # built-ins whose string arguments name spaces ("eye" is the camera space, W3011)
 SPACE_CALLS = frozenset(("transform", "vtransform", "ntransform"))
+#: RSL's standard spaces (RISpec 3.2 section 15.1), OSL's "common", PRMan's "eye"; any
+#: other constant name is a named coordinate system (rsl_bridge.ir.coordsys).
+STANDARD_SPACES = frozenset(("current", "world", "common", "object", "shader", "camera",
+                             "eye", "screen", "raster", "NDC"))
 MAX_RUNS = 16  # each rerun makes at least one more variable varying
 
 
@@ -58,6 +62,7 @@ class LenientMixin:
 
     def init_leniency(self, lenient: Leniency | None) -> None:
         self.lenient = lenient if lenient is not None else Leniency()
+        self.space_uses: dict[str, Span] = {}  # named coordinate systems: first use
         self.rerun = False
         self.edits = []
 
@@ -155,6 +160,16 @@ class LenientMixin:
             return True
         return False
 
+    def named_space(self, space: A.StringLit) -> None:
+        """A space name that is not standard is a named coordinate system (resolved when
+        rendering, ir/coordsys.py); one close to a standard name may be a typo: W3016."""
+        if space.value in STANDARD_SPACES:
+            return
+        self.space_uses.setdefault(space.value, space.span)
+        close = suggest(space.value, set(STANDARD_SPACES) - {"eye", "common"})
+        if close is not None:
+            self.rep.report("W3016", space.span, space=space.value, suggestion=close)
+
     def eye_space(self, space: A.StringLit, target: Type) -> bool:
         if space.value == "eye" and (target.is_pointlike or target.base == "matrix"):
             self.rep.report("W3011", space.span)
@@ -168,6 +183,8 @@ class LenientMixin:
             for arg in e.args:
                 if isinstance(arg, A.StringLit) and arg.value == "eye":
                     self.rep.report("W3011", arg.span)
+                elif isinstance(arg, A.StringLit):
+                    self.named_space(arg)
         lenient_name = e.name in COMPONENT_CALLS or e.name in COLORWISE_CALLS
         if (lenient_name and not user and ERROR not in arg_types
                 and not any(_fits(s, arg_types) for s in sigs)):

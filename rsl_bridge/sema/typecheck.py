@@ -45,6 +45,7 @@ from dataclasses import dataclass, field, fields
 
 from ..diagnostics import Reporter
 from ..kinds import CLASS_METHOD_KINDS
+from ..source import Span
 from ..syntax import ast as A
 from . import builtins as B
 from .calls import CallsMixin
@@ -94,6 +95,8 @@ class Checked:
     shaders: list[ShaderInfo]
     functions: list[FunctionSym]
     structs: dict[str, A.StructDef]
+    #: Named coordinate systems (sema/lenient.py): name -> the span of its first use.
+    named_spaces: dict[str, Span] = field(default_factory=dict)
 
 
 @dataclass
@@ -149,7 +152,7 @@ class Checker(LenientMixin, CallsMixin):
                 self.check_shader(item)
             elif isinstance(item, A.ClassDef):
                 self.check_class(item)
-        return Checked(prog, self.shaders, self.functions, self.structs)
+        return Checked(prog, self.shaders, self.functions, self.structs, self.space_uses)
 
     def kind_of(self, node: A.ShaderDef | A.ClassDef) -> str:
         if isinstance(node, A.ShaderDef):
@@ -817,9 +820,13 @@ class Checker(LenientMixin, CallsMixin):
             self.rep.report("E3020", space.span, space=space.value, type=str(target),
                             known="none (only triples and matrices take a space)")
             return
-        if space.value not in known and not self.eye_space(space, target):
-            self.rep.report("E3020", space.span, space=space.value, type=str(target),
-                            known=", ".join(known))
+        if space.value in known or self.eye_space(space, target):
+            return
+        if target.base != "color":  # a named coordinate system (RiCoordinateSystem)
+            self.named_space(space)
+            return
+        self.rep.report("E3020", space.span, space=space.value, type=str(target),
+                        known=", ".join(known))
 
     def expr_Index(self, e: A.Index, expected: Type | None) -> Type:
         bt = self.check_expr(e.base, None)

@@ -96,6 +96,9 @@ def test_cycles_matches_the_reference(path: Path, tmp_path: Path) -> None:
     if path.stem in LIGHTS:
         cmp = compare(MATTE, "plane", "exact", 1, 32, lights=_rig(path, tmp_path),
                       out_dir=tmp_path)
+    elif (HERE / f"{path.stem}.toml").is_file():  # a rig with the named spaces it needs
+        cmp = compare(path, "plane", "exact", 1, 32, lights=HERE / f"{path.stem}.toml",
+                      out_dir=tmp_path)
     else:
         cmp = compare(path, "plane", "exact", 1, 32, out_dir=tmp_path)
     r = cmp.report
