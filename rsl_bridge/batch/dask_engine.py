@@ -101,8 +101,9 @@ def commit_reply(job: Job, task: Task, req: dict[str, Any], reply: dict[str, Any
     for k in ("seconds", "setup_seconds", "compile_seconds", "total_seconds"):
         rec[f"render_{k}"] = reply.get(k)
     rec["mean"] = reply.get("mean")
-    if reply.get("frame_rig"):
-        rec["frame_rig"] = reply["frame_rig"]
+    for key in ("frame_rig", "coordsys"):
+        if reply.get(key):
+            rec[key] = reply[key]
     store.commit(rec, req["record_path"], files, req["events"])
     return rec
 

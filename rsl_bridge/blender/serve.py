@@ -33,7 +33,10 @@ and, when the OSL has the inputs of :mod:`rsl_bridge.batch.frametime`, RSL time 
 dtime. With ``scene_rig`` (the TOML of the .blend's lights the OSL was translated with,
 ``rig`` null, ``mode``), the light sockets are then set from the .blend's lights at that
 frame (rsl_bridge.blender.lights.apply_scene_lights; lights that differ in layout are a
-``"kind": "lights"`` failure) and the record gets ``frame_rig``, the rig of the frame. ``turntable_degrees`` turns the shaded object about world Z from its own rotation
+``"kind": "lights"`` failure) and the record gets ``frame_rig``, the rig of the frame.
+Named coordinate systems are set from their objects at each frame
+(rsl_bridge.blender.coordsys; a missing one is a ``"kind": "coordsys"`` failure, E0010)
+and the record gets ``coordsys`` (name -> the 16 numbers of the matrix used). ``turntable_degrees`` turns the shaded object about world Z from its own rotation
 (which every task puts back first).
 """
 
@@ -178,7 +181,7 @@ def _prepare(session: Session, req: dict[str, Any]) -> dict[str, Any]:
         link_uv_maps(material, node, [obj])
     _set_frame(scene, node, req.get("frame"))
     frame_rig = _scene_lights(scene, node, req)
-    apply_coordsys(node, scene)  # named spaces follow their objects per frame
+    spaces = apply_coordsys(node, scene)  # named spaces follow their objects per frame
     obj.rotation_mode = "XYZ"
     obj.rotation_euler = session.rotation  # a turntable turns it again below
     if req.get("turntable_degrees"):
@@ -187,6 +190,8 @@ def _prepare(session: Session, req: dict[str, Any]) -> dict[str, Any]:
             "compile_seconds": compile_seconds}
     if frame_rig is not None:
         info["frame_rig"] = frame_rig
+    if spaces:
+        info["coordsys"] = spaces
     return info
 
 
@@ -236,8 +241,9 @@ def render_task(session: Session, req: dict[str, Any]) -> dict[str, Any]:
         from ..batch.store import commit
 
         record = dict(req.get("record") or {}, status="done", **_render_fields(result))
-        if "frame_rig" in result:
-            record["frame_rig"] = result["frame_rig"]
+        for key in ("frame_rig", "coordsys"):
+            if key in result:
+                record[key] = result[key]
         commit(record, req["record_path"], files, req.get("events"))
     result["rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     return result
