@@ -1091,3 +1091,18 @@ def test_literals_outside_float32_warn_W3014() -> None:
     assert fe.ok and len(w) == 2
     assert "infinite" in w[0].message and "1e39" in w[0].message
     assert "where it is 0" in w[1].message
+
+
+def test_a_named_space_missing_from_the_rig_W3015_at_its_first_use() -> None:
+    """The checker records where a named space is first used; the translation warns there
+    when the rig has no [coordsys] entry for it (it must come from the scene)."""
+    from rsl_bridge.api import translate_text
+    from rsl_bridge.rig import Rig
+
+    src = surface('point a = transform("projector", P); point b = point "projector" (0, 0, 1);'
+                  ' Ci = xcomp(a + b);')
+    tr = translate_text(src, "t.sl")
+    (d,) = tr.diagnostics
+    assert d.code == "W3015" and tr.smap.locate(d.span.start).line_col == (3, 25)
+    rig = Rig.from_toml_text('[coordsys.projector]\nfrom = [0, 0, 5]\nto = [0, 0, 0]\n')
+    assert translate_text(src, "t.sl", lights=rig).diagnostics == []
