@@ -211,3 +211,60 @@ def test_an_animated_empty_moves_the_space_per_frame_in_a_batch(tmp_path: Path) 
         assert stripes(got) > 0.2
         pictures.append(got)
     assert np.abs(pictures[0] - pictures[1]).max() > 0.3  # the moved Empty moved the stripes
+
+
+ADDON_SESSION = r'''
+import json, sys
+ROOT, TMP, SHADER, POSES = sys.argv[1], sys.argv[2], sys.argv[3], json.loads(sys.argv[4])
+sys.path.insert(0, ROOT)
+import bpy
+import numpy as np
+import rsl_bridge
+rsl_bridge.register()
+from rsl_bridge.blender import scenes as S
+
+bpy.ops.wm.open_mainfile(filepath=ROOT + "/sample_blends/plane.blend")
+scene = bpy.context.scene
+scene.render.resolution_x = scene.render.resolution_y = 32
+try:
+    bpy.ops.rsl_bridge.import_shader(filepath=SHADER)  # no "projector" yet
+except RuntimeError as exc:  # the operator's error report
+    print("IMPORT ERROR", exc)
+empty = bpy.data.objects.new("projector", None)
+scene.collection.objects.link(empty)
+bpy.ops.rsl_bridge.import_shader(filepath=SHADER)
+for frame in ("1", "3"):
+    loc, rot, scale = POSES[frame]
+    empty.location, empty.rotation_euler, empty.scale = loc, rot, scale  # no re-import
+    bpy.context.view_layer.update()
+    np.save(f"{TMP}/f{frame}.npy", S.render_passes(f"{TMP}/f{frame}.exr")["Combined"])
+print("RESULT" + json.dumps({"nodes": sum(n.bl_idname == "ShaderNodeScript"
+      for m in bpy.data.materials for n in m.node_tree.nodes)}))
+'''
+
+
+@pytest.mark.bpy
+def test_in_the_addon_the_space_follows_the_object_without_re_importing(tmp_path: Path
+                                                                         ) -> None:
+    from rsl_bridge.reference.images import evaluate_scene
+
+    proc = subprocess.run([sys.executable, "-c", ADDON_SESSION, str(ROOT), str(tmp_path),
+                           str(PROJECTOR), json.dumps(POSES)], capture_output=True, text=True,
+                          timeout=300, cwd=tmp_path)
+    assert "RESULT" in proc.stdout, proc.stderr[-3000:]
+    log = proc.stdout + proc.stderr
+    assert "IMPORT ERROR Error: E0010: the shader needs the coordinate system 'projector', " \
+        "but scene 'plane' has no object named 'projector'" in log
+    assert "coordinate systems projector follow the objects of those names" in log
+    pictures = []
+    for frame in (1, 3):
+        got = np.load(tmp_path / f"f{frame}.npy")[..., :3]
+        want = evaluate_scene(translate_file(PROJECTOR), "plane", 32,
+                              coordsys={"projector": pose_matrix(*POSES[frame])})
+        hit = want["hit"]
+        inner = hit & np.roll(hit, 1, 0) & np.roll(hit, -1, 0) & np.roll(hit, 1, 1) & np.roll(
+            hit, -1, 1)
+        assert np.abs(got[inner] - want["Ci"][inner]).max() < 2e-3, frame
+        assert stripes(got) > 0.2
+        pictures.append(got)
+    assert np.abs(pictures[0] - pictures[1]).max() > 0.3

@@ -78,3 +78,32 @@ def apply_coordsys(node: bpy.types.Node, scene: bpy.types.Scene) -> dict[str, li
                                     f"\n  = help: {code.help.format(space=name)}")
         out[name] = [c for row in rows for c in (*row, 0.0)][:15] + [1.0]
     return out
+
+
+def drive_coordsys(material: bpy.types.Material, node: bpy.types.Node,
+                   scene: bpy.types.Scene) -> tuple[list[str], list[str]]:
+    """In the add-on: drive each named space's inputs with the world matrix of the object
+    of that name (RNA ``matrix_world[column][row]``, a simple-expression driver, so moving
+    the object updates the picture). Returns (names driven, E0010 messages for names that
+    neither an object nor the rig's defaults resolve)."""
+    from .light_map import DriverSpec, Var
+    from .lights import _add_driver, remove_drivers
+
+    driven: list[str] = []
+    missing: list[str] = []
+    for name, sockets in required(node).items():
+        remove_drivers(material.node_tree, node, [s.identifier for s in sockets])
+        obj = scene.objects.get(name)
+        if obj is None:
+            if _degenerate([tuple(s.default_value) for s in sockets]):
+                code = lookup("E0010")
+                missing.append(code.template.format(space=name, scene=scene.name))
+            continue
+        sign = "-" if obj.type == "CAMERA" else ""
+        for col, socket in enumerate(sockets):
+            for row in range(3):
+                var = Var("m", "PROP", f"matrix_world[{col}][{row}]", "OBJECT")
+                flip = sign if col == 2 else ""
+                _add_driver(socket, DriverSpec(row, f"{flip}m", (var,)), obj, None)
+        driven.append(name)
+    return driven, missing

@@ -39,6 +39,7 @@ from ..diagnostics.render import render_all_text, render_text
 from ..pipeline import Options
 from ..rig import Rig
 from . import lights
+from .coordsys import drive_coordsys
 from .render import OSLCompileError, link_uv_maps, material_output, output_socket_name
 from .settings import (
     ImportSettings,
@@ -348,6 +349,11 @@ def _wire_and_report(context: bpy.types.Context, settings: ImportSettings, tr: T
     driven = lights.drive_sockets(material, node, sockets, bindings, scene)
     if lights.drive_time(material, node):
         log.info("RSL time follows the frame (seconds)")
+    spaces, missing = drive_coordsys(material, node, scene)
+    if spaces:
+        log.info(f"coordinate systems {', '.join(spaces)} follow the objects of those names")
+    for message in missing:
+        log.error(f"E0010: {message}")
     lit = sorted({v[0] for v in light_map.values()})
     kind = tr.shader.kind
     log.info(f"'{tr.shader_name}' ({kind}, {settings.mode}) in material '{material.name}'"
