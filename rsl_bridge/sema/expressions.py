@@ -1,0 +1,306 @@
+"""The checker's expressions: types, conversions, names, assignments, casts and spaces,
+indexing (a mixin of ``typecheck.Checker``, which holds the scopes, the reporter and the
+statement checks; the calls are ``calls.CallsMixin``, the leniencies ``lenient.py``).
+
+Every ``expr_<Node>`` method returns the expression's type (``ERROR`` after reporting)
+and sets ``e.varying``; ``check_expr`` dispatches on the node class.
+"""
+
+from __future__ import annotations
+
+from ..syntax import ast as A
+from . import builtins as B
+from .scopes import Symbol, suggest
+from .types import (
+    ERROR,
+    FLOAT,
+    MATRIX,
+    POINT,
+    STRING,
+    VECTOR,
+    Type,
+    binary_result,
+    can_convert,
+)
+
+POINT_SPACES = ("current", "object", "shader", "world", "camera", "screen", "raster", "NDC")
+# "eye" (PRMan, BMRT) is accepted as "camera" with W3011; see lenient.py
+COLOR_SPACES = ("rgb", "hsv", "hsl", "YIQ", "xyz", "XYZ", "xyY")
+_FLT_MAX = 3.4028234663852886e38  # float32's largest finite value
+_FLT_TRUE_MIN = 1.401298464324817e-45  # its smallest denormal
+LIGHT_LOOPS = {"illuminance": "an illuminance loop", "illuminate": "illuminate or solar"}
+
+
+class ExpressionsMixin:
+    """Expression checks (see the module docstring)."""
+
+    def expect_type(self, e: A.Expr | None, ty: Type) -> None:
+        if e is None:
+            return
+        got = self.check_expr(e, ty)
+        self.require_convertible(e, got, ty)
+
+    def require_convertible(self, e: A.Expr, got: Type, want: Type) -> None:
+        if got != ERROR and want != ERROR and not can_convert(got, want):
+            self.rep.report("E3005", e.span, src=str(got), dst=str(want))
+
+    def check_expr(self, e: A.Expr, expected: Type | None) -> Type:
+        method = getattr(self, "expr_" + type(e).__name__)
+        ty = method(e, expected)
+        e.ty = ty
+        return ty
+
+    def expr_FloatLit(self, e: A.FloatLit, expected: Type | None) -> Type:
+        e.varying = False
+        v = abs(e.value)
+        if v > _FLT_MAX:
+            self.rep.report("W3014", e.span, text=e.text or repr(e.value), what="infinite")
+        elif 0 < v < _FLT_TRUE_MIN / 2:
+            self.rep.report("W3014", e.span, text=e.text or repr(e.value), what="0")
+        return FLOAT
+
+    def expr_StringLit(self, e: A.StringLit, expected: Type | None) -> Type:
+        e.varying = False
+        return STRING
+
+    def expr_Name(self, e: A.Name, expected: Type | None) -> Type:
+        sym = self.resolve_name(e)
+        if sym is None:
+            e.varying = False
+            return ERROR
+        e.sym = sym
+        e.varying = sym.varying
+        return sym.type
+
+    def resolve_name(self, e: A.Name) -> Symbol | None:
+        fn = self.ctx.function
+        sym = self.scope.lookup(e.name, stop_at_function=fn is not None)
+        outer = None
+        if sym is None and fn is not None:
+            outer = self.scope.lookup(e.name)
+            if outer is not None and outer.kind == "global" and outer.only_in is not None:
+                sym = outer  # L, Cl inside an illuminance loop belong to the loop
+            elif outer is not None and outer.kind == "global":
+                self.rep.report("W3001", e.span, func=fn.name, name=e.name,
+                                type=str(outer.type))
+                # warn once per function: the alias lives in the function's own scope
+                self.scope.function_scope().names[e.name] = outer
+                sym = outer
+            elif outer is not None and outer.kind == "constant":
+                sym = outer
+        if sym is None:
+            self.report_undeclared(e, outer)
+            return None
+        if fn is not None and sym.varying and sym.owner is not fn:
+            fn.varying_result = True  # a global, an extern or a member: varying state
+        if sym.only_in is not None and self.ctx.light_loop != sym.only_in:
+            if not (sym.only_in == "illuminance" and self.ctx.light_loop == "gather"):
+                self.rep.report("E3008", e.span, name=e.name, where=LIGHT_LOOPS[sym.only_in])
+        self.note_global(sym, write=False)
+        return sym
+
+    def report_undeclared(self, e: A.Name, outer: Symbol | None = None) -> None:
+        if outer is not None:  # a variable of the enclosing shader or function
+            help = (f"'{e.name}' belongs to an enclosing scope; add `extern {outer.type} "
+                    f"{e.name};` to the function body to use it")
+            self.rep.report("E3001", e.span, help=help, name=e.name)
+            return
+        names = self.scope.visible_names() | self.globals_scope.visible_names()
+        names |= set(B.GLOBALS.get(self.ctx.kind, {}))
+        guess = suggest(e.name, names)
+        help = f"did you mean '{guess}'?" if guess else None
+        self.rep.report("E3001", e.span, help=help, name=e.name)
+
+    def note_global(self, sym: Symbol, write: bool) -> None:
+        if sym.kind != "global" or self.ctx.shader is None:
+            return
+        info = self.ctx.shader
+        (info.globals_written if write else info.globals_read).add(sym.name)
+
+    def expr_Unary(self, e: A.Unary, expected: Type | None) -> Type:
+        ty = self.check_expr(e.operand, expected if e.op != "!" else FLOAT)
+        e.varying = e.operand.varying
+        if ty == ERROR:
+            return ERROR
+        if e.op == "!":
+            if ty.is_float:
+                return FLOAT
+        elif ty.is_numeric:
+            return ty
+        self.rep.report("E3007", e.span, op=e.op, operand=str(ty))
+        return ERROR
+
+    def expr_Binary(self, e: A.Binary, expected: Type | None) -> Type:
+        hint = expected if e.op in ("+", "-", "*", "/") else None
+        lt = self.check_expr(e.left, hint)
+        rt = self.check_expr(e.right, hint)
+        e.varying = e.left.varying or e.right.varying
+        res = binary_result(e.op, lt, rt)
+        if res is None:
+            self.rep.report("E3006", e.span, op=e.op, left=str(lt), right=str(rt))
+            return ERROR
+        if e.op == "-" and lt.base == "point" and rt.base == "point":
+            return VECTOR
+        return res
+
+    def expr_Ternary(self, e: A.Ternary, expected: Type | None) -> Type:
+        self.check_condition(e.cond)
+        a = self.check_expr(e.then, expected)
+        b = self.check_expr(e.other, expected)
+        e.varying = e.cond.varying or e.then.varying or e.other.varying
+        if a == ERROR or b == ERROR:
+            return ERROR
+        if a == b:
+            return a
+        for ty in ((expected,) if expected else ()) + (a, b):
+            if can_convert(a, ty) and can_convert(b, ty):
+                return ty
+        self.rep.report("E3006", e.span, op="?:", left=str(a), right=str(b))
+        return ERROR
+
+    def expr_Assign(self, e: A.Assign, expected: Type | None) -> Type:
+        tt = self.check_lvalue(e.target)
+        vt = self.check_expr(e.value, tt if tt != ERROR else None)
+        e.varying = e.value.varying or e.target.varying
+        if tt == ERROR or vt == ERROR:
+            return tt
+        if e.op != "=":
+            res = binary_result(e.op[0], tt, vt)
+            if res is None:
+                self.rep.report("E3006", e.span, op=e.op, left=str(tt), right=str(vt))
+                return ERROR
+            vt = res
+        self.require_convertible(e.value, vt, tt)
+        self.check_uniform_store(e.target, e.value.varying)
+        return tt
+
+    def check_lvalue(self, target: A.Expr) -> Type:
+        ty = self.check_expr(target, None)
+        root = target
+        while isinstance(root, A.Index | A.Arrow):
+            root = root.base if isinstance(root, A.Index) else root.obj
+        if isinstance(root, A.Name) and root.sym is not None:
+            sym = root.sym
+            if not sym.writable and not self.writable_global(sym, target.span):
+                self.rep.report("E3010", target.span, name=sym.name)
+            self.note_global(sym, write=True)
+        elif not isinstance(root, A.Name):
+            self.rep.report("E3010", target.span, name=_describe(target))
+        return ty
+
+    def check_uniform_store(self, target: A.Expr, value_varying: bool) -> None:
+        root = target
+        while isinstance(root, A.Index | A.Arrow):
+            root = root.base if isinstance(root, A.Index) else root.obj
+        sym = root.sym if isinstance(root, A.Name) else None
+        if sym is None or sym.varying:
+            return
+        if value_varying or self.ctx.varying_control:
+            if self.promote_store(sym, target.span):
+                return
+            help = None
+            if not value_varying:
+                help = "the assignment sits under varying control flow (a condition that " \
+                       "differs between points); declare '{name}' varying"
+            self.rep.report("E3009", target.span, help=help, name=sym.name)
+
+    def expr_Tuple(self, e: A.Tuple, expected: Type | None) -> Type:
+        for item in e.items:
+            self.expect_type(item, FLOAT)
+        e.varying = any(i.varying for i in e.items)
+        n = len(e.items)
+        if n == 16:
+            return MATRIX
+        if n == 3:
+            if expected is not None and expected.is_triple:
+                return expected
+            return POINT
+        self.rep.report("E3023", e.span, type="a tuple", expected="3 or 16", got=n)
+        return ERROR
+
+    def expr_ArrayLit(self, e: A.ArrayLit, expected: Type | None) -> Type:
+        elem = expected.element if expected is not None and expected.is_array else None
+        tys = [self.check_expr(i, elem) for i in e.items]
+        e.varying = any(i.varying for i in e.items)
+        if elem is None:
+            elem = tys[0] if tys else FLOAT
+        for item, ty in zip(e.items, tys, strict=True):
+            self.require_convertible(item, ty, elem)
+        return elem.array_of(len(e.items))
+
+    def expr_Cast(self, e: A.Cast, expected: Type | None) -> Type:
+        target = Type(e.type_name)
+        if e.space is not None:
+            self.check_expr(e.space, STRING)
+            self.check_space(e.space, target)
+        op = e.operand
+        got = self.check_expr(op, target)
+        e.varying = op.varying or (e.space is not None and e.space.varying)
+        if got == ERROR:
+            return target
+        if got == target or can_convert(got, target):
+            return target
+        if target.is_pointlike and got.is_pointlike:
+            return target
+        if self.color_pointlike_cast(got, target, e.span):
+            return target
+        self.rep.report("E3005", op.span, src=str(got), dst=str(target))
+        return target
+
+    def check_space(self, space: A.Expr, target: Type) -> None:
+        if not isinstance(space, A.StringLit):
+            return
+        if target.base == "color":
+            known = COLOR_SPACES
+        elif target.is_pointlike or target.base == "matrix":
+            known = POINT_SPACES
+        else:
+            self.rep.report("E3020", space.span, space=space.value, type=str(target),
+                            known="none (only triples and matrices take a space)")
+            return
+        if space.value in known or self.eye_space(space, target):
+            return
+        if target.base != "color":  # a named coordinate system (RiCoordinateSystem)
+            self.named_space(space)
+            return
+        self.rep.report("E3020", space.span, space=space.value, type=str(target),
+                        known=", ".join(known))
+
+    def expr_Index(self, e: A.Index, expected: Type | None) -> Type:
+        bt = self.check_expr(e.base, None)
+        self.expect_type(e.index, FLOAT)
+        e.varying = e.base.varying or e.index.varying
+        return self.index_result(e, bt)
+
+    def index_result(self, e: A.Index, bt: Type) -> Type:
+        if bt == ERROR:
+            return ERROR
+        if bt.is_array:
+            return bt.element
+        if bt.is_triple:
+            return FLOAT
+        self.rep.report("E3017", e.span, type=str(bt))
+        return ERROR
+
+    def expr_Arrow(self, e: A.Arrow, expected: Type | None) -> Type:
+        ot = self.check_expr(e.obj, None)
+        for arg in e.args or ():
+            self.check_expr(arg, None)
+        e.varying = True
+        if ot == ERROR:
+            return ERROR
+        if ot.base == "shader":
+            return ERROR  # co-shader members and methods are typed at run time
+        struct = self.structs.get(ot.base)
+        if struct is not None and e.args is None and not ot.is_array:
+            for group in struct.fields:
+                for d in group.declarators:
+                    if d.name == e.member:
+                        e.varying = e.obj.varying
+                        return Type(group.type.base, d.array)
+        self.rep.report("E3018", e.span, type=str(ot), member=e.member)
+        return ERROR
+
+
+def _describe(e: A.Expr) -> str:
+    return type(e).__name__.lower()
