@@ -29,6 +29,10 @@ TOML form (``Rig.to_toml`` writes it, ``Rig.from_toml`` reads it)::
     lightcolor = [1.0, 0.9, 0.8]   # or a single number
     from = [-3.0, -4.0, 5.0]
 
+A rig may also name coordinate systems for shaders that use named spaces
+(``transform("projector", P)``): ``[coordsys.projector]`` tables with a ``matrix`` or
+``from``/``to``/``up``, read into :attr:`Rig.coordsys` (rsl_bridge.rigspaces).
+
 Every problem with the text raises :class:`RigError` with the message and, where it is
 known, the 1-based line of the TOML text it is about: unknown light type, unknown or
 wrongly typed parameter, a number that is not finite (``nan``, ``inf``), unknown key,
