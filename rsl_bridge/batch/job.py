@@ -12,7 +12,8 @@ Job file (every key optional but ``shaders``; paths relative to the file's folde
     frames = "1-48"                  # "1-48", "1-48x4" (every 4th), "1,13,25", [1, 13]
     turntable = false                # the shaded object turns 360 degrees about world Z
                                      # over the frames (frame i of n: 360 * i / n)
-    rigs = ["key_fill.toml"]         # light rigs (default: the built-in rig)
+    rigs = ["key_fill.toml"]         # light rigs (default: the built-in rig; a .blend
+                                     # scene: its own lights, batch/scene_lights.py)
     include = ["include/"]           # -I folders
     defines = {QUALITY = "2"}        # -D macros
     output = "out/"                  # the job's output folder

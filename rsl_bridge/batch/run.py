@@ -12,6 +12,9 @@ Contract:
   and the compiled shader across a group's sizes, sample counts and frames. A worker is
   replaced after :data:`TASKS_PER_WORKER` tasks or past :data:`WORKER_MAX_MB` of peak
   memory (guards against leaks in Blender).
+- A task on a .blend without a job rig is lit by the file's own lights
+  (rsl_bridge.batch.scene_lights: read once, translated with, set per frame by the
+  worker); a file whose lights cannot be read fails its tasks at stage ``lights``.
 - Failures are recorded with their stage: ``translate`` (the diagnostics), ``compile``
   (Cycles' OSL compiler rejected the OSL), ``render``, ``timeout`` (the render ran past
   ``timeout`` seconds: the worker is stopped and replaced) and ``crash`` (the worker
