@@ -147,3 +147,18 @@ lightcolor = 0.05
     want, hit = _reference(rig, 32)
     got = _exr(target)
     assert np.abs(got[hit] - want[hit]).max() < 2e-3  # the file's lamp at frame 1, not the built-in rig
+
+
+@pytest.mark.bpy
+def test_a_blend_whose_lights_cannot_be_read_fails_its_tasks_not_the_batch(
+        tmp_path: Path) -> None:
+    broken = tmp_path / "broken.blend"
+    broken.write_bytes(b"not a blend file\n")
+    out = tmp_path / "out"
+    assert rsl_bridge_main(["batch", str(PLASTIC), "--scene", str(broken), "--scene", "plane",
+                            "--size", "16", "-o", str(out)]) == 1
+    recs = {Path(r["scene"]).name: r for r in
+            json.loads((out / "results.json").read_text())["results"]}
+    assert recs["plane"]["status"] == "done"
+    assert recs["broken.blend"]["stage"] == "lights"
+    assert recs["broken.blend"]["error"].startswith(f"cannot read the lights of {broken}")
