@@ -10,7 +10,9 @@ Contract
   replaced by the absolute path, so both back ends read the same file. A name that is
   not found, a folder, an empty file, a file that is not an image (by its first bytes)
   or a constant channel past the image's channels is error E4007 at the literal, with
-  the paths tried and the search path. A shader parameter passed straight as the name
+  the paths tried and the search path; a cube-face environment map (its TIFF header
+  says so) named by ``environment()`` is E4013: Cycles reads lat-long maps only, ``rsl-bridge maketx --envcube``
+  converts one. A shader parameter passed straight as the name
   has its string default found the same way (made absolute when found; left as it is,
   without an error, when not: a socket may change it). Other names are left alone: the
   OSL back end checks them at render time (docs/design.md, "Textures"). A constant
@@ -21,6 +23,10 @@ Contract
   signature, and other formats OpenImageIO reads (``.tga``, ``.bmp``, ...) by their
   suffix (:data:`OTHER_FORMATS`), with the channel count unknown. It imports
   neither bpy nor OpenImageIO (the translation path must not).
+- It returns the texture files the program names (:class:`TextureUse`, once per name and
+  parameter, in source order): the add-on lists them in its panel. ``remap`` (the
+  add-on's Relink, ``Options.texture_map``) replaces a name as written by another before
+  it is looked up.
 - ``shadow()`` names a shadow map that Cycles has no use for (the OSL back end traces a
   ray instead); its name is not looked up.
 """
@@ -29,7 +35,7 @@ from __future__ import annotations
 
 import os
 import struct
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -42,6 +48,7 @@ OTHER_FORMATS = frozenset((".tga", ".bmp", ".dds", ".psd", ".gif", ".webp", ".pt
                            ".cin", ".ico", ".sgi", ".rgb", ".pic", ".iff", ".pnm", ".ppm",
                            ".pgm", ".pbm", ".heic", ".avif", ".jp2", ".j2k", ".fits"))
 ENV_VAR = "RSL_TEXTURE_PATH"
+CUBE_FACE_FORMAT = b"CubeFace Environment"
 
 
 class TextureFileError(Exception):
@@ -49,9 +56,22 @@ class TextureFileError(Exception):
 
 
 @dataclass(frozen=True)
+class TextureUse:
+    """A texture file a shader names: ``name`` as written (the key of ``remap``), ``path`` the
+    usable file found (None: not found or not an image), ``param`` the shader parameter
+    that passes it (None: a constant name in the code), ``call`` the built-in."""
+
+    name: str
+    path: str | None
+    param: str | None
+    call: str
+
+
+@dataclass(frozen=True)
 class Header:
     format: str
     channels: int | None  # None: the format's header was not read
+    cubeface: bool = False  # a TIFF saying it is a cube-face environment map
 
 
 def search_path(base: Path | None, dirs: Sequence[Path]) -> list[Path]:
@@ -118,10 +138,16 @@ def _tiff(head: bytes) -> Header:
             tag, typ, _, value = struct.unpack(end + "HHI4s", head[ifd + 2 + 12 * k:
                                                                     ifd + 14 + 12 * k])
             if tag == 277:  # SamplesPerPixel
-                return Header("tiff", struct.unpack(end + "H", value[:2])[0])
+                return Header("tiff", struct.unpack(end + "H", value[:2])[0], _cube(head))
     except struct.error:
         raise TextureFileError("truncated TIFF header") from None
-    return Header("tiff", 1)  # the TIFF default
+    return Header("tiff", 1, _cube(head))  # the TIFF default
+
+
+def _cube(head: bytes) -> bool:
+    """The texture-format tag's value of OpenImageIO's maketx and PRMan's txmake (in the
+    header, read with the first bytes)."""
+    return CUBE_FACE_FORMAT in head
 
 
 def _exr(head: bytes) -> Header:
@@ -150,16 +176,19 @@ _READERS = (
 
 
 def resolve_textures(program: A.Program, source_name: str | None,
-                     texture_dirs: Sequence[Path], reporter: Reporter) -> None:
+                     texture_dirs: Sequence[Path], reporter: Reporter,
+                     remap: Mapping[str, str] | None = None) -> list[TextureUse]:
     """Find the constant texture names of ``program``; see the module doc."""
     base = Path(source_name).resolve().parent if source_name and source_name != "<string>" \
         else Path.cwd()
     folders = search_path(base, [Path(d) for d in texture_dirs])
+    remap = remap or {}
     defaults = _param_defaults(program)
+    uses: dict[tuple[str, str | None], TextureUse] = {}
     for node in A.walk(program):
         if isinstance(node, A.Call) and node.name == "textureinfo" and node.args and \
                 isinstance(node.args[0], A.StringLit):
-            _resolve_default(node.args[0], folders)  # a query: not found is its answer (0)
+            _resolve_default(node.args[0], folders, remap)  # not found: its answer is 0
             continue
         if not isinstance(node, A.Call) or node.name not in TEXTURE_CALLS or not node.args:
             continue
@@ -167,60 +196,77 @@ def resolve_textures(program: A.Program, source_name: str | None,
         if isinstance(arg, A.Index):
             arg, channel = arg.base, arg.index
         if isinstance(arg, A.StringLit):
-            _resolve(arg, channel, folders, reporter)
+            name = arg.value
+            found = _resolve(arg, channel, folders, reporter, remap,
+                             node.name == "environment")
+            uses.setdefault((name, None), TextureUse(name, found, None, node.name))
         elif isinstance(arg, A.Name) and id(arg.sym) in defaults:
-            _resolve_default(defaults[id(arg.sym)], folders)
+            param, lit = defaults[id(arg.sym)]
+            if not lit.value:
+                continue
+            name = lit.value
+            found = _resolve_default(lit, folders, remap)
+            uses.setdefault((name, param), TextureUse(name, found, param, node.name))
+    return list(uses.values())
 
 
-def _param_defaults(program: A.Program) -> dict[int, A.StringLit]:
-    """The string-literal defaults of the shaders' parameters, by their symbol."""
-    out: dict[int, A.StringLit] = {}
+def _param_defaults(program: A.Program) -> dict[int, tuple[str, A.StringLit]]:
+    """(name, string-literal default) of the shaders' parameters, by their symbol."""
+    out: dict[int, tuple[str, A.StringLit]] = {}
     for item in program.items:
         if isinstance(item, A.ShaderDef):
             for vd in item.params:
                 for d in vd.declarators:
                     if isinstance(d.init, A.StringLit) and d.sym is not None:
-                        out[id(d.sym)] = d.init
+                        out[id(d.sym)] = (d.name, d.init)
     return out
 
 
-def _resolve_default(lit: A.StringLit, folders: list[Path]) -> None:
+def _resolve_default(lit: A.StringLit, folders: list[Path],
+                     remap: Mapping[str, str]) -> str | None:
     """A shader parameter's default file name, found as a constant name is; one that is
-    not found (or empty) stays as it is: a socket may change it, so the render checks."""
+    not found (or empty) stays as it is: a socket may change it, so the render checks.
+    Returns the file found, or None."""
     if not lit.value:
-        return
-    path, _ = find(lit.value, folders)
+        return None
+    path, _ = find(remap.get(lit.value, lit.value), folders)
     if path is None:
-        return
+        return None
     try:
         image_header(path)
     except TextureFileError:
-        return
+        return None
     lit.value = str(path)
+    return lit.value
 
 
 def _resolve(lit: A.StringLit, channel: A.Expr | None, folders: list[Path],
-             reporter: Reporter) -> None:
-    path, tried = find(lit.value, folders)
+             reporter: Reporter, remap: Mapping[str, str], env: bool = False) -> str | None:
+    name = lit.value
+    path, tried = find(remap.get(name, name), folders)
     search = os.pathsep.join(str(f) for f in folders) or "(none)"
-    where = ", ".join(str(t) for t in tried) or lit.value
+    where = ", ".join(str(t) for t in tried) or name
     if path is None:
-        reporter.report("E4007", lit.span, name=lit.value, reason="no such file",
+        reporter.report("E4007", lit.span, name=name, reason="no such file",
                         tried=where, search=search)
-        return
+        return None
     try:
         header = image_header(path)
     except TextureFileError as exc:
-        reporter.report("E4007", lit.span, name=lit.value, reason=str(exc), tried=str(path),
+        reporter.report("E4007", lit.span, name=name, reason=str(exc), tried=str(path),
                         search=search)
-        return
+        return None
+    if header.cubeface and env:
+        reporter.report("E4013", lit.span, name=name, path=str(path))
+        return None
     k = _constant(channel)
     if k is not None and header.channels is not None and k >= header.channels:
-        reporter.report("E4007", lit.span, name=lit.value,
+        reporter.report("E4007", lit.span, name=name,
                         reason=f"channel {k} is past its {header.channels} channel(s)",
                         tried=str(path), search=search)
-        return
+        return None
     lit.value = str(path)
+    return lit.value
 
 
 def _constant(e: A.Expr | None) -> int | None:
