@@ -71,6 +71,20 @@ CALLERS: dict[str, str] = {
         string k = "";
         acc += rsl_textureinfo_type("no such file.tx", k) + strlen(k);""",
     "rsl_occlusion": "acc += rsl_occlusion(P, N, 16, 0) + rsl_occlusion(P, N, 1, 2);",
+    "rsl_trace_eps": "acc += rsl_trace_eps(P);",
+    "rsl_hit_color": "cacc += rsl_hit_color(P, N, 0) + rsl_hit_color(P, -N, 2);",
+    "rsl_transmission": "cacc += rsl_transmission(P, P + N);",
+    "rsl_visibility": "acc += rsl_visibility(P, P + N);",
+    "rsl_indirectdiffuse": "cacc += rsl_indirectdiffuse(P, N, 4, 0);",
+    "rsl_cone_dir": """
+        vector d = rsl_cone_dir(N, 0.5, 2, 0, 1);
+        acc += d[0] + d[2];""",
+    "rsl_gather_trace": "acc += rsl_gather_trace(P, N, 0) + rsl_gather_trace(P, N, 1);",
+    "rsl_rayinfo_depth": "acc += rsl_rayinfo_depth();",
+    "rsl_rayinfo_type": "acc += strlen(rsl_rayinfo_type());",
+    "rsl_rayinfo_set": """
+        float d = 0; string k = "";
+        acc += rsl_rayinfo_set(d, 2) + rsl_rayinfo_set(k, "camera") + d;""",
     "rsl_hemisphere_dir": """
         vector d = rsl_hemisphere_dir(N, 0.25, 0.75);
         acc += d[0] + d[2];""",

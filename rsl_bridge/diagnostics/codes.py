@@ -160,6 +160,15 @@ _CODES: list[Code] = [
          "returns 0 and leaves the output unchanged", "rsl_bridge/messages.py lists the "
          "answered queries"),
     Code("E4008", "cannot apply the atmosphere to '{shader}': {reason}"),
+    Code("E4009", "gather() category {category} is not supported",
+         "\"illuminance\" (rays against the scene) is the category translated"),
+    Code("E4010", "gather() output '{name}' needs a {expected} variable, not {type}"),
+    Code("W4006", "physical mode keeps {construct} as in exact mode: {reason}"),
+    Code("W4007", "{function}() option '{option}' is ignored in Cycles",
+         "the ray count is the samples argument and the self-intersection distance is "
+         "fixed (docs/design.md, \"Ray tracing\")"),
+    Code("W4008", "gather() output '{name}' has no answer in Cycles: the variable is left "
+         "unchanged", "answered: {answered}"),
     # --- reference evaluator ---------------------------------------------------------------
     Code("E5002", "{construct} is not supported by the reference evaluator"),
     Code("W5001", "division by zero (the result is 0, as RenderMan renderers give)"),

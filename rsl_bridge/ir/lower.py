@@ -376,10 +376,9 @@ class Lowerer:
         return [N.Solar(line, file, axis, angle, self.block(s.body))]
 
     def stmt_Gather(self, s: A.Gather, line: int, file: str) -> list[N.Stmt]:
-        self.rep.report("E4001", s.span, construct="gather()", mode="the IR",
-                        hint="gather needs ray tracing of other shaders; rewrite it with "
-                             "trace() or use an environment map")
-        return []
+        from .gather import lower_gather
+
+        return lower_gather(self, s, line, file)
 
     # ----------------------------------------------------------------- expressions
     def expr(self, e: A.Expr, want: Type | None) -> N.Expr:

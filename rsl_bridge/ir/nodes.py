@@ -245,6 +245,23 @@ class Solar(Stmt):
     body: Block = None  # type: ignore[assignment]
 
 
+@dataclass(eq=False)
+class Gather(Stmt):
+    """``gather("illuminance", P, dir, angle, samples, ...)``: k x k rays (k =
+    ceil(sqrt(samples))) over the cone (dir, angle); for each ray that hits, the
+    ``outputs`` (query name, lvalue; ``ir/gather.py``) are set and ``body`` runs, for
+    each that escapes ``other`` runs. A loop: break/continue act on it."""
+
+    position: Expr = None  # type: ignore[assignment]
+    direction: Expr = None  # type: ignore[assignment]
+    angle: Expr = None  # type: ignore[assignment]
+    samples: Expr = None  # type: ignore[assignment]
+    maxdist: Expr | None = None
+    outputs: list[tuple[str, Expr]] = field(default_factory=list)
+    body: Block = None  # type: ignore[assignment]
+    other: Block | None = None
+
+
 # ------------------------------------------------------------------ definitions
 
 

@@ -39,6 +39,10 @@ def walk_stmts(b: N.Stmt | None):
             stack.append(s.then)
             if s.other is not None:
                 stack.append(s.other)
+        elif isinstance(s, N.Gather):
+            if s.other is not None:
+                stack.append(s.other)
+            stack.append(s.body)
         elif isinstance(s, N.Loop | N.Illuminance | N.Illuminate | N.Solar):
             stack.append(s.body)
             sb = s.step_block if isinstance(s, N.Loop) else None
@@ -66,6 +70,9 @@ def exprs_of(s: N.Stmt) -> list[N.Expr]:
         out = [s.position, s.axis, s.angle]
     elif isinstance(s, N.Solar):
         out = [s.axis, s.angle]
+    elif isinstance(s, N.Gather):
+        out = [s.position, s.direction, s.angle, s.samples, s.maxdist,
+               *(target for _, target in s.outputs)]
     return [e for e in out if e is not None]
 
 
@@ -102,6 +109,8 @@ def assigned_vars(body: N.Block) -> set[int]:
             targets.append(st.target)
         elif isinstance(st, N.Eval) and isinstance(st.expr, N.Call | N.CallUser):
             targets.extend(st.expr.args)
+        elif isinstance(st, N.Gather):
+            targets.extend(target for _, target in st.outputs)
         for t in targets:
             root = root_var(t)
             if root is not None:

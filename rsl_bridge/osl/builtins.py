@@ -33,6 +33,7 @@ from . import arrays as ARR
 from . import calls as C
 from . import messages as MSG
 from . import texcalls as T
+from . import tracecalls as TR
 
 How = Literal["native", "helper", "emit", "lowered", "unsupported"]
 Emitter = Callable[[Any, Any], tuple[str, int]]
@@ -124,8 +125,7 @@ OSL: dict[str, Impl] = {
     "ambient": emit(C.ambient),
     "diffuse": lowered("diffuse"), "specular": lowered("specular"), "phong": lowered("phong"),
     "specularbrdf": helper("rsl_specularbrdf"),
-    "trace": unsupported("RSL trace() returns the colour seen along a ray; Cycles' OSL can "
-                         "only test hits (use the physical mode for reflections)"),
+    "trace": emit(TR.trace, "rsl_hit_color"),
     # 15.7 textures
     "texture": emit(T.texture, "rsl_texture_check"),
     "environment": emit(T.environment, "rsl_texture_check"),
@@ -134,7 +134,27 @@ OSL: dict[str, Impl] = {
     "textureinfo": emit(T.textureinfo, *(h for _, h in T.TEXTUREINFO.values())),
     "bake3d": unsupported("point clouds do not exist in Cycles"),
     "texture3d": unsupported("point clouds and brick maps do not exist in Cycles"),
-    "visibility": unsupported("Pixie's visibility() is not translated yet (a traced ray)"),
+    "visibility": helper("rsl_visibility"),
+    # ray tracing (osl/tracecalls.py), and what is known but not translated
+    "transmission": emit(TR.transmission, "rsl_transmission"),
+    "indirectdiffuse": emit(TR.indirectdiffuse, "rsl_indirectdiffuse"),
+    "rayinfo": emit(TR.rayinfo, "rsl_rayinfo_set", *(h for _, h in TR.RAYINFO.values())),
+    "raydepth": helper("rsl_rayinfo_depth"), "raylevel": helper("rsl_rayinfo_depth"),
+    "photonmap": unsupported("photon maps do not exist in Cycles (physical mode's path "
+                             "tracing computes the light they cache)"),
+    "caustic": unsupported("photon maps do not exist in Cycles (physical mode's path "
+                           "tracing renders caustics)"),
+    "irradiancecache": unsupported("irradiance caches do not exist in Cycles"),
+    "bake": unsupported("writing bake files from a shader is not available in Cycles' OSL"),
+    "subsurface": unsupported("point-cloud subsurface scattering does not exist in Cycles "
+                              "(its closure is bssrdf, not mapped yet)"),
+    "areashadow": unsupported("area-light shadows are not a shader call in Cycles (its "
+                              "lights cast them in physical mode)"),
+    "fulltrace": unsupported("BMRT's fulltrace() is not translated; trace() is"),
+    "rayhittest": unsupported("BMRT's rayhittest() is not translated; gather() reads hits"),
+    "isshadowray": unsupported("BMRT's isshadowray() is not translated; rayinfo(\"type\", "
+                               "s) is"),
+    "raylabel": unsupported("ray labels do not exist in Cycles"),
     # 15.8 message passing and information
     "atmosphere": unsupported(_MESSAGE), "displacement": unsupported(_MESSAGE),
     "surface": emit(MSG.surface_query), "incident": unsupported(_MESSAGE),

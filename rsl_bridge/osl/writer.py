@@ -32,7 +32,7 @@ from ..ir import nodes as N
 from ..ir.lights import LightShader
 from ..ir.walk import assigned_vars, captured_vars, has_return, walk_stmts
 from ..sema.types import Type
-from . import arrays, physical
+from . import arrays, physical, tracecalls
 from .builtins import OSL
 from .lightloop import LightLoopMixin, light_function_name
 from .messages import query_field, surface_queries
@@ -474,6 +474,10 @@ class Writer(LightLoopMixin):
         with self.indented():
             self.block(s.body)
         self.line("}")
+        self.propagate_return(s)
+
+    def s_Gather(self, s: N.Gather) -> None:
+        tracecalls.gather_statement(self, s)
         self.propagate_return(s)
 
     def propagate_return(self, loop: N.Stmt) -> None:

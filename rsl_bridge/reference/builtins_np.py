@@ -635,10 +635,76 @@ def _arraylength(m, e, a):
 
 # -- not evaluated here (E5002 with the reason) ---------------------------------------------
 
-not_here("ray-traced colour lookups", "trace")
 not_here("texture maps", "bump")
 not_here("point clouds", "bake3d", "texture3d")
-not_here("ray-traced visibility", "visibility")
+not_here("photon maps", "photonmap", "caustic")
+not_here("irradiance caches", "irradiancecache")
+not_here("bake files", "bake")
+not_here("subsurface scattering", "subsurface")
+not_here("area-light shadows", "areashadow")
+not_here("BMRT's ray queries", "fulltrace", "rayhittest", "isshadowray")
+not_here("ray labels", "raylabel")
+
+
+# -- ray tracing (tracing.py; imported on first use: it imports this module) ------------
+
+
+def _maxdist(a: list, start: int) -> float:
+    """The value of a trailing "maxdist" option (0: none); other options are ignored."""
+    for i in range(start, len(a) - 1, 2):
+        if a[i] == "maxdist":
+            return float(np.max(a[i + 1]))
+    return 0.0
+
+
+def _limit_name(e: Any) -> str | None:
+    from ..ir import nodes as N
+
+    return None if isinstance(e.args[0], N.Const) else f"{e.name}() with a computed name"
+
+
+@kernel("trace")
+def _trace(m, e, a):
+    from . import tracing
+
+    return tracing.trace(m, a[0], a[1], _maxdist(a, 2))
+
+
+@kernel("transmission")
+def _transmission(m, e, a):
+    from . import tracing
+
+    return tracing.transmission(m, a[0], a[1])
+
+
+@kernel("visibility")
+def _visibility(m, e, a):
+    from . import tracing
+
+    return tracing.transmission(m, a[0], a[1])[:, 0]
+
+
+@kernel("indirectdiffuse")
+def _indirectdiffuse(m, e, a):
+    from . import tracing
+
+    return tracing.indirectdiffuse(m, a[0], a[1], float(np.max(a[2])), _maxdist(a, 3))
+
+
+@kernel("rayinfo", limit=_limit_name)
+def _rayinfo(m, e, a):
+    from . import tracing
+
+    got = tracing.RAYINFO.get(e.args[0].value)
+    if got is None or str(e.args[1].ty) != got[0]:
+        return 0.0
+    m.store(e.args[1], got[1])
+    return 1.0
+
+
+@kernel("raydepth", "raylevel")
+def _raydepth(m, e, a):
+    return 0.0
 kernel("textureinfo")(textures.textureinfo)
 kernel("texture")(textures.texture)
 kernel("environment")(textures.environment)

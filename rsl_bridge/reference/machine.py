@@ -136,7 +136,7 @@ class Machine(LightingMixin):
             N.ColorFrom, N.Call, N.CallUser, N.Index, N.ArrayLit)}
         self._ex = {cls: getattr(self, "s_" + cls.__name__) for cls in (
             N.Block, N.Declare, N.Assign, N.Eval, N.If, N.Loop, N.Break, N.Continue, N.Return,
-            N.Illuminance, N.Illuminate, N.Solar)}
+            N.Illuminance, N.Illuminate, N.Solar, N.Gather)}
         self.init_lighting()
 
     # ----------------------------------------------------------------- running
@@ -658,6 +658,11 @@ class Machine(LightingMixin):
         finally:
             f.loops.pop()
             f.version += 1
+
+    def s_Gather(self, s: N.Gather, act: Mask) -> None:
+        from . import tracing  # ray tracing against the scene mesh
+
+        tracing.run_gather(self, s, act)
 
     def s_Break(self, s: N.Break, act: Mask) -> None:
         loops = self.frame.loops

@@ -434,8 +434,8 @@ _l(
     **_std,
 )
 _l(
-    "color trace(point P; vector R)",
-    "colour seen along the ray from P in direction R",
+    "color trace(point P; vector R; ...pairs)",
+    "colour seen along the ray from P in direction R (options: \"maxdist\")",
     varying="varying",
     pure=False,  # depends on the scene
 )
@@ -504,6 +504,44 @@ _x3("float texture3d(string filename; point P; normal N; ...pairs)",
     pure=False)
 _x3("float visibility(point P1, P2)", "1 if nothing lies between P1 and P2 (Pixie)",
     varying="varying", pure=False)
+# Ray tracing of PRMan 11+ and Pixie (docs/design.md, "Ray tracing"): what a ray sees
+# is the hit object's colour; the shader of the surface hit is not run in Cycles.
+_ray = {"varying": "varying", "pure": False}  # they depend on the scene
+_x3("color transmission(point Psrc, Pdst; ...pairs)",
+    "color 1 where nothing lies between Psrc and Pdst, else 0 (PRMan 11+, Pixie)", **_ray)
+_x3("color indirectdiffuse(point P; normal N; float samples; ...pairs)",
+    "mean colour seen over the cosine-weighted hemisphere round N (PRMan 11+, Pixie)",
+    **_ray)
+_x3("float rayinfo(string name; output {T} variable)",
+    'information about the ray being shaded ("depth", "type"); 1 if answered',
+    types=ANY_VALUE, varying="uniform", pure=False)
+_x3("float raydepth()", "the bounce count of the ray being shaded (Pixie)",
+    varying="uniform", pure=False)
+_x3("float raylevel()", "the bounce count of the ray being shaded (BMRT)",
+    varying="uniform", pure=False)
+# Known to the checker so that a call is reported as not translated (E4001, naming what
+# is missing), never as an unknown function (docs/compat.md, "Built-in audit"). The
+# prototypes marked "any arguments" were not checked against the renderers' manuals:
+# they accept any call, which then gets its E4001.
+_known = {"varying": "varying", "pure": False}
+_x3("color photonmap(string filename; point P; ...args)",
+    "irradiance or caustics looked up in a photon map (PRMan 11+, Pixie)", **_known)
+_x3("color caustic(point P; normal N)", "caustics from the photon map (PRMan 11+)",
+    **_known)
+_x3("float irradiancecache(...args)", "PRMan 11's irradiance cache (any arguments)",
+    **_known)
+_x3("float bake(...args)", "write a value to a 2D bake file (PRMan 11+, Aqsis; any "
+    "arguments)", **_known)
+_x3("color subsurface(point P; ...args)", "subsurface scattering from a point cloud "
+    "(PRMan 13+, Pixie)", **_known)
+_x3("float areashadow(...args)", "shadowing of an area light (any arguments)", **_known)
+_x3("color fulltrace(...args)", "BMRT's trace with the hit distance (any arguments)",
+    **_known)
+_x3("float rayhittest(...args)", "BMRT's ray hit test with the hit point (any arguments)",
+    **_known)
+_x3("float isshadowray()", "1 when shading a shadow ray (BMRT)", **_known)
+_x3("string raylabel()", "the label of the ray being shaded (Pixie)", varying="uniform",
+    pure=False)
 
 # --- 15.8 Message passing and information functions -----------------------------------------
 _i = _in("15.8")
