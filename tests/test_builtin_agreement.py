@@ -714,6 +714,21 @@ PROBES["textures"] = Probe((
 ))
 
 
+# ray tracing on the lone plane: every ray leaves it and escapes (trace() and
+# indirectdiffuse() see 0, transmission() and visibility() 1); the hits are compared on the
+# occluder scene in tests/test_raytrace_render.py. Camera rays only: depth 0 (rayinfo's
+# "type", a string, is in that file too: strings must be uniform here).
+PROBES["raytracing"] = Probe((
+    R("c = trace(P, vector(x - 0.5, y - 0.5, 1)) + color(x, y, 0.5);"),
+    R('c = trace(P, vector(0, 0, 1), "maxdist", 2) * 0.5 + transmission(P, point(x, y, 3)) '
+      "* 0.25 + color(0, x, y) * 0.5;"),
+    R("c = color(visibility(P, P + vector(x, y, 1)) * 0.5, x, "
+      "comp(indirectdiffuse(P, normalize(N), 4), 0) + y * 0.5);"),
+    R('float d = -1;\nfloat ok = rayinfo("depth", d);\n'
+      "c = color(ok / 4 + x * 0.5, d + y, 0.5 + raydepth() + raylevel());"),
+))
+
+
 # ------------------------------------------------------------------ not compared
 
 #: Built-ins the comparison cannot reach, by name: the reason names the side that rejects
@@ -723,7 +738,6 @@ NOT_COMPARED: dict[str, str] = {
     "shadow": "shadow() in a surface shader (which light?): writer E4001, reference E5002; "
               "in a light: tests/test_textures_render.py",
     "bump": "bump maps (RISpec 3.1): writer E4001, reference E5002",
-    "trace": "ray-traced colour: writer E4001, reference E5002",
     "atmosphere": "message passing: writer E4001, reference E5002",
     "displacement": "message passing: writer E4001, reference E5002",
     "incident": "message passing: writer E4001, reference E5002",
@@ -738,7 +752,18 @@ NOT_COMPARED: dict[str, str] = {
     "hasmethod": "co-shaders: writer E4001, reference E5002",
     "bake3d": "point clouds: writer E4001, reference E5002",
     "texture3d": "point clouds: writer E4001, reference E5002",
-    "visibility": "ray-traced visibility: writer E4001, reference E5002",
+    "photonmap": "photon maps: writer E4001, reference E5002",
+    "caustic": "photon maps: writer E4001, reference E5002",
+    "irradiancecache": "irradiance caches: writer E4001, reference E5002",
+    "bake": "bake files: writer E4001, reference E5002",
+    "subsurface": "subsurface scattering: writer E4001, reference E5002",
+    "areashadow": "area-light shadows: writer E4001, reference E5002",
+    "fulltrace": "BMRT's ray queries: writer E4001, reference E5002",
+    "rayhittest": "BMRT's ray queries: writer E4001, reference E5002",
+    "isshadowray": "BMRT's ray queries: writer E4001, reference E5002",
+    "raylabel": "ray labels: writer E4001, reference E5002",
+    "colormap": "Pixie's colour maps: writer E4001, reference E5002",
+    "clearlighting": "Pixie's lighting cache: writer E4001, reference E5002",
 }
 
 #: Single overloads that are not compared, although their name is (the key is the
@@ -751,7 +776,6 @@ NOT_COMPARED_FORMS: dict[str, str] = {
 REJECTION_CALLS: dict[str, str] = {
     "shadow": 'float r = shadow("key.shad", P);',
     "bump": 'point r = bump("bump.tx", N, dPdu, dPdv);',
-    "trace": "color r = trace(P, N);",
     "atmosphere": 'float v = 0; float r = atmosphere("Kd", v);',
     "displacement": 'float v = 0; float r = displacement("Kd", v);',
     "incident": 'float v = 0; float r = incident("Kd", v);',
@@ -766,7 +790,18 @@ REJECTION_CALLS: dict[str, str] = {
     "hasmethod": 'shader h = getshader("other"); float r = hasmethod(h, "surface");',
     "bake3d": 'float r = bake3d("a.ptc", "", P, N, "Ci", Ci);',
     "texture3d": 'color c = 0; float r = texture3d("a.ptc", P, N, "Ci", c);',
-    "visibility": "float r = visibility(P, point(0, 0, 10));",
+    "photonmap": 'color r = photonmap("caustic.map", P, N);',
+    "caustic": "color r = caustic(P, N);",
+    "irradiancecache": 'float r = irradiancecache("query", "ic.dat", P, N);',
+    "bake": 'float r = bake("a.bake", s, t, Ci);',
+    "subsurface": "color r = subsurface(P, N);",
+    "areashadow": 'float r = areashadow("key", P);',
+    "fulltrace": "float d = 0; color r = fulltrace(P, N, d);",
+    "rayhittest": "point h = 0; vector n = 0; float r = rayhittest(P, N, h, n);",
+    "isshadowray": "float r = isshadowray();",
+    "raylabel": "string r = raylabel();",
+    "colormap": 'color r = colormap("ramp.map", s);',
+    "clearlighting": "clearlighting();",
     "string shadername(string shadertype)": 'string r = shadername("surface");',
 }
 

@@ -264,3 +264,29 @@ def render_subprocess(
     images.update({k: result.get(k) for k in keys})
     images["wall_seconds"] = time.perf_counter() - start
     return images
+
+
+_SAVE_SCENE = """
+import sys, bpy
+from rsl_bridge.blender.scenes import build_scene
+from rsl_bridge.rig import Rig
+name, rig_path, path = sys.argv[1:4]
+build_scene(name, Rig.from_toml(rig_path) if rig_path else None, ambient_world=True)
+bpy.ops.wm.save_as_mainfile(filepath=path, compress=True, check_existing=False)
+"""
+
+
+def save_scene_blend(scene: str, path: str | Path, rig: Rig | None = None,
+                     python: str | None = None, timeout: float = 120.0) -> Path:
+    """Write built-in ``scene`` under ``rig`` as a .blend in a child process, with the
+    rig's ambient lights as the world colour (so physical mode's closures see them, as
+    in the sample .blend files). Raises :class:`RenderError` when the child fails."""
+    out = Path(path).resolve()
+    out.parent.mkdir(parents=True, exist_ok=True)
+    rig_path = _rig_file(rig, out.parent) or ""
+    cmd = [python or sys.executable, "-c", _SAVE_SCENE, scene, rig_path, str(out)]
+    done = subprocess.run(cmd, env=_child_env(), capture_output=True, text=True,
+                          timeout=timeout, check=False)
+    if done.returncode != 0 or not out.is_file():
+        raise RenderError(f"could not write {out.name}: {done.stderr.strip()[-2000:]}")
+    return out

@@ -120,7 +120,10 @@ def write_osl(sh: N.Shader, lights: list[LightShader], mode: str, reporter: Repo
         return None
     finally:
         for construct, hint in dict(w.unsupported).items():
-            reporter.report("E4001", construct=construct, mode=mode, hint=hint)
+            d = reporter.report("E4001", construct=construct, mode=mode, hint=hint)
+            file, line = w.unsupported_at.get(construct, ("", -1))
+            if line > 0:  # the RSL statement being written (a file:line, no column)
+                d.where = (file or source_name, line, 1)
 
 
 def plan_lighting(sh: N.Shader, lights: list[LightShader], mode: str, rep: Reporter,

@@ -155,6 +155,9 @@ OSL: dict[str, Impl] = {
     "isshadowray": unsupported("BMRT's isshadowray() is not translated; rayinfo(\"type\", "
                                "s) is"),
     "raylabel": unsupported("ray labels do not exist in Cycles"),
+    "colormap": unsupported("Pixie's colormap() is not translated; use texture()"),
+    "clearlighting": unsupported("Pixie's lighting cache does not exist in Cycles (nothing "
+                                 "to clear)"),
     # 15.8 message passing and information
     "atmosphere": unsupported(_MESSAGE), "displacement": unsupported(_MESSAGE),
     "surface": emit(MSG.surface_query), "incident": unsupported(_MESSAGE),

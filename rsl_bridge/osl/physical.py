@@ -23,6 +23,8 @@ RSL picture; units: docs/cycles.md, "Light units"):
 | specular(N, V, roughness)    | microfacet("ggx", N, a, 0, 0), a = sqrt(2/(n+2)), n = 1/roughness | 4 a^2 |
 | phong(N, V, size)            | the same with n = size                         | 4 a^2   |
 | Ward function (seed)         | microfacet("ggx", N, xdir, ax, ay, 0, 0)        | 1       |
+| trace(P, reflect(I, Nn))     | reflection(Nn): a sharp mirror (the colour of   | 1       |
+|                              | what it reflects, lit by Cycles)                |         |
 The specular weight matches RSL's peak (N.H = 1, normal incidence): a GGX lobe's peak is
 1/(4 pi a^2) and Cycles multiplies by pi cos; the lobe width follows the usual
 Blinn-Phong to Beckmann correspondence a^2 = 2/(n+2). These are model differences the
@@ -38,6 +40,7 @@ from ..ir import nodes as N
 from ..ir.walk import exprs_of, walk_expr, walk_stmts
 from ..sema.types import COLOR, FLOAT
 from .builtins import OSL
+from .tracecalls import mirror_normal
 
 
 @dataclass
@@ -46,7 +49,7 @@ class Term:
     that renders the OSL closure text from an expression writer."""
 
     weight: N.Expr | None
-    kind: str  # diffuse | oren_nayar | specular | phong | ward | var
+    kind: str  # diffuse | oren_nayar | specular | phong | ward | mirror | var
     args: list[N.Expr] = field(default_factory=list)
     name: str = ""  # kind == "var": an already captured closure local
 
@@ -73,6 +76,8 @@ def lighting_kind(e: N.Expr) -> str | None:
     """The closure kind of a lighting call: an RSL definition of a built-in whose OSL
     registry entry names a closure (``lowered("diffuse")``), or the seed's Oren-Nayar and
     Ward functions recognised by name."""
+    if isinstance(e, N.Call):
+        return "mirror" if mirror_normal(e) is not None else None
     if isinstance(e, N.CallUser):
         fn = e.func
         impl = OSL.get(fn.name) if fn.stdlib else None
@@ -84,6 +89,13 @@ def lighting_kind(e: N.Expr) -> str | None:
         if "ward" in low and len(e.args) >= 5:
             return "ward"
     return None
+
+
+def _term_args(e: N.Expr, kind: str) -> list[N.Expr]:
+    if kind == "mirror":
+        return [mirror_normal(e)]  # type: ignore[list-item]
+    assert isinstance(e, N.CallUser)
+    return list(e.args)
 
 
 def contains_lighting(e: N.Expr) -> bool:
@@ -147,8 +159,8 @@ def _describe(e: N.Expr) -> str:
     for x in walk_expr(e):
         kind = lighting_kind(x)
         if kind is not None:
-            assert isinstance(x, N.CallUser)
-            return f"{x.func.name}()"
+            assert isinstance(x, N.CallUser | N.Call)
+            return f"{x.func.name if isinstance(x, N.CallUser) else x.name}()"
     return "a lighting call"
 
 
@@ -171,10 +183,10 @@ def _nonlinear_uses(sh: N.Shader, p: Plan, env: dict[int, Lin]) -> set[int]:
 def linearize(e: N.Expr, env: dict[int, Lin]) -> Lin:
     kind = lighting_kind(e)
     if kind is not None:
-        assert isinstance(e, N.CallUser)
-        if any(contains_lighting(a) for a in e.args):
+        args = _term_args(e, kind)
+        if any(contains_lighting(a) for a in args):
             raise NotLinear
-        return Lin(None, [Term(None, kind, list(e.args))])
+        return Lin(None, [Term(None, kind, args)])
     if not contains_lighting(e) and not _reads_holder(e, env):
         return Lin(e, [])
     if isinstance(e, N.Ref):
@@ -253,6 +265,7 @@ CLOSURES: dict[str, Callable[[list[str]], str]] = {
     "specular": lambda a: _microfacet("specular", a),
     "phong": lambda a: _microfacet("phong", a),
     "ward": lambda a: f"microfacet(\"ggx\", {a[0]}, {a[2]}, {a[3]}, {a[4]}, 0.0, 0)",
+    "mirror": lambda a: f"reflection(normal({a[0]}))",
 }
 
 

@@ -15,6 +15,10 @@ Mapping (exact mode; docs/design.md, "Ray tracing")
   cosine-weighted hemisphere rays of ``occlusion()`` (k = ceil(sqrt(samples))).
 - ``rayinfo(name, v)``: ``"depth"`` (OSL's ``path:ray_depth``) and ``"type"`` (from
   ``raytype()``); other names have no answer: W4002, 0, and v unchanged.
+- Physical mode: ``trace(P, reflect(I, Nn))`` (no options) is a ``reflection(Nn)``
+  closure (``physical.py``); another ``trace()`` and ``indirectdiffuse()`` keep their
+  exact-mode answer there, with W4006 (``occlusion()``, ``transmission()`` and
+  ``gather`` keep theirs silently: they measure geometry, not light).
 - Options: ``"maxdist"`` bounds the rays; ``DROPPED`` options (sampling controls that
   Cycles' fixed grid replaces, bias, labels) are ignored with W4007; any other name is
   E4001.
@@ -36,6 +40,19 @@ DROPPED = ("samples", "samplecone", "bias", "label", "subset", "hitmode", "hitsi
 
 #: rayinfo() names answered: name -> (RSL type, prelude helper)
 RAYINFO = {"depth": ("float", "rsl_rayinfo_depth"), "type": ("string", "rsl_rayinfo_type")}
+
+
+def mirror_normal(e: N.Expr) -> N.Expr | None:
+    """The normal of a mirror ``trace(P, reflect(I, Nn))`` without options (physical
+    mode's sharp reflection closure), else None."""
+    if not (isinstance(e, N.Call) and e.name == "trace" and len(e.args) == 2):
+        return None
+    r = e.args[1]
+    while isinstance(r, N.Convert):
+        r = r.value
+    if isinstance(r, N.Call) and r.name == "reflect" and len(r.args) == 2:
+        return r.args[1]
+    return None
 
 
 def warn_at(w: Any, code: str, **args: Any) -> None:
@@ -68,6 +85,10 @@ def options(w: Any, name: str, rest: list[N.Expr], allowed: tuple[str, ...] = ("
 
 
 def trace(w: Any, e: N.Call) -> Out:
+    if w.mode == "physical" and mirror_normal(e) is None:
+        warn_at(w, "W4006", construct="trace()", reason="its direction is not "
+                "reflect(I, N), so no Cycles closure matches; it returns the hit object's "
+                "colour")
     opts = options(w, "trace", e.args[2:])
     w.use("rsl_hit_color")
     p, r = w.expr(e.args[0]), w.expr(e.args[1])
@@ -81,6 +102,10 @@ def transmission(w: Any, e: N.Call) -> Out:
 
 
 def indirectdiffuse(w: Any, e: N.Call) -> Out:
+    if w.mode == "physical":
+        warn_at(w, "W4006", construct="indirectdiffuse()", reason="the traced estimate "
+                "is added to the picture, and Cycles' own diffuse closures gather the "
+                "indirect light by path tracing as well")
     opts = options(w, "indirectdiffuse", e.args[3:])
     w.use("rsl_indirectdiffuse")
     args = ", ".join(w.expr(a) for a in e.args[:3])
@@ -103,6 +128,8 @@ def rayinfo(w: Any, e: N.Call) -> Out:
 
 
 
+GATHER_HELPERS = ("rsl_cone_dir", "rsl_gather_trace")  # the gather statement's
+
 #: gather() outputs: name -> the OSL statement that sets the variable (``{v}``) for the
 #: ray just traced from ``{p}`` along ``{d}`` (ir/gather.py states their meaning)
 GATHER_OUTPUTS = {
@@ -120,8 +147,8 @@ GATHER_OUTPUTS = {
 def gather_statement(w: Any, s: N.Gather) -> None:
     """``gather`` as one OSL loop over the k x k cone grid (``rsl_cone_dir``), so that
     RSL's break and continue act on it; a hit sets the outputs and runs the body."""
-    w.use("rsl_cone_dir")
-    w.use("rsl_gather_trace")
+    for h in GATHER_HELPERS:
+        w.use(h)
     count = getattr(w, "gathers_written", 0)
     w.gathers_written = count + 1
     tag = f"rsl_g{count}"

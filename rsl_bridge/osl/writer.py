@@ -49,7 +49,7 @@ LIGHT_LOCALS = ("Ps", "L", "Cl", "Ol")  # a light function's own variables
 #: spaces and colour spaces of constructors, components of expressions, the light
 #: loops' cone test and shadow rays (lightloop.py), dPdu/dPdv (assemble.py).
 WRITER_HELPERS = (*SPACE_HELPER.values(), "rsl_ctransform", "rsl_comp", "rsl_incone",
-                  "rsl_unshadowed", "rsl_dPduv")
+                  "rsl_unshadowed", "rsl_dPduv", *tracecalls.GATHER_HELPERS)
 
 
 class WriteError(Exception):
@@ -81,6 +81,7 @@ class Writer(LightLoopMixin):
         self.helpers: set[str] = set()
         self.own_helpers: dict[str, str] = {}  # helpers written for this shader only
         self.unsupported: list[tuple[str, str]] = []
+        self.unsupported_at: dict[str, tuple[str, int]] = {}  # construct -> first RSL line
         self.used_fns: set[int] = set()
         self.local_params: set[int] = set()  # shader params the body changes: a local copy
         self.closures: dict[str, str] = {}  # physical: captured term key -> closure local
@@ -112,6 +113,7 @@ class Writer(LightLoopMixin):
     def reject(self, construct: str, hint: str) -> None:
         """``construct`` cannot be translated: E4001 with ``hint`` (the text goes on)."""
         self.unsupported.append((construct, hint))
+        self.unsupported_at.setdefault(construct, self.at.last_line)
 
     def glob(self, name: str) -> str:
         """The OSL spelling of RSL global ``name`` where the writer is."""

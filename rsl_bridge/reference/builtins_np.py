@@ -644,6 +644,7 @@ not_here("subsurface scattering", "subsurface")
 not_here("area-light shadows", "areashadow")
 not_here("BMRT's ray queries", "fulltrace", "rayhittest", "isshadowray")
 not_here("ray labels", "raylabel")
+not_here("Pixie's colour maps and lighting cache", "colormap", "clearlighting")
 
 
 # -- ray tracing (tracing.py; imported on first use: it imports this module) ------------

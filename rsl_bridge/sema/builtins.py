@@ -542,6 +542,9 @@ _x3("float rayhittest(...args)", "BMRT's ray hit test with the hit point (any ar
 _x3("float isshadowray()", "1 when shading a shadow ray (BMRT)", **_known)
 _x3("string raylabel()", "the label of the ray being shaded (Pixie)", varying="uniform",
     pure=False)
+_x3("color colormap(...args)", "Pixie's colour map lookup (any arguments)", **_known)
+_x3("void clearlighting()", "Pixie's reset of the cached lighting", contexts=LIGHTING,
+    pure=False)
 
 # --- 15.8 Message passing and information functions -----------------------------------------
 _i = _in("15.8")
