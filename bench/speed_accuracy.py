@@ -84,6 +84,7 @@ def plot(rows: list[dict], base: dict, path: Path) -> None:
                         fontsize=7, xytext=(3, 3), textcoords="offset points")
         ax.plot([r["render_seconds"] for r in ex], [max(r["rmse"], 1e-7) for r in ex], "s",
                 color=line.get_color(), label=f"{name} exact (1 spp)")
+    add_raytrace(ax)
     for t in base.values():
         ax.axvline(t, color="0.85", lw=0.8, zorder=0)
     ax.set_xscale("log")
@@ -94,6 +95,27 @@ def plot(rows: list[dict], base: dict, path: Path) -> None:
     ax.legend(fontsize=7, ncol=2)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
+
+
+def add_raytrace(ax) -> None:
+    """bench/occlusion.py's rows (same row format; occluder scene, 96 px, error against
+    the reference at 1024 rays), when it has been run: one line per function and mode."""
+    path = OUT / "occlusion.json"
+    if not path.exists():
+        return
+    rows = json.loads(path.read_text())["rows"]
+    for key in dict.fromkeys((r["function"], r["mode"]) for r in rows):
+        got = [r for r in rows if (r["function"], r["mode"]) == key]
+        ax.plot([r["render_seconds"] for r in got], [max(r["rmse"], 1e-7) for r in got],
+                "^:" if key[1] == "exact" else "v:", ms=4, lw=0.8,
+                label=f"{key[0]}() {key[1]} (occluder 96px)")
+
+
+def replot() -> None:
+    """Redraw the plot from the recorded JSON files (no rendering)."""
+    got = json.loads((OUT / "speed_accuracy.json").read_text())
+    base = {int(k): v for k, v in got["emission_baseline_seconds"].items()}
+    plot(got["rows"], base, OUT / "speed_accuracy.png")
 
 
 def table(rows: list[dict], base: dict) -> str:
@@ -136,4 +158,7 @@ def main() -> dict:
 
 
 if __name__ == "__main__":
-    print(json.dumps(main()))
+    if sys.argv[1:] == ["--replot"]:  # python bench/speed_accuracy.py --replot
+        replot()
+    else:
+        print(json.dumps(main()))

@@ -73,6 +73,20 @@ def test_gather_output_of_the_wrong_type_is_e4010() -> None:
                   "{ Ci += len; }")
     assert _codes(tr) == ["E4010"] and not tr.ok
     assert "float" in tr.diagnostics[0].message and "color" in tr.diagnostics[0].message
+    tr = _surface('gather("illuminance", P, N, 0.5, 4, "ray:length", 2) { Ci += 1; }')
+    assert _codes(tr) == ["E4010"] and "a value" in tr.diagnostics[0].message
+
+
+@pytest.mark.bpy
+def test_gather_into_a_parameter_and_a_global_compiles() -> None:
+    """An output variable may be a shader parameter (the writer copies it) or a
+    writable global."""
+    text = ('surface t(float len = 0)\n{\n    gather("illuminance", P, N, 0.5, 4, '
+            '"ray:length", len, "surface:Ci", Ci) { Oi = len; }\n}\n')
+    tr = translate_text(text, "t.sl")
+    assert tr.ok, [d.message for d in tr.diagnostics]
+    res = compile_osl(tr)
+    assert res.ok, res.messages
 
 
 def test_gather_output_without_an_answer_is_w4008_and_left_unchanged() -> None:

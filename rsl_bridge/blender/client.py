@@ -270,21 +270,26 @@ _SAVE_SCENE = """
 import sys, bpy
 from rsl_bridge.blender.scenes import build_scene
 from rsl_bridge.rig import Rig
-name, rig_path, path = sys.argv[1:4]
-build_scene(name, Rig.from_toml(rig_path) if rig_path else None, ambient_world=True)
+name, rig_path, path, bounces = sys.argv[1:5]
+scene = build_scene(name, Rig.from_toml(rig_path) if rig_path else None, ambient_world=True)
+if bounces:
+    scene.cycles.max_bounces = int(bounces)
 bpy.ops.wm.save_as_mainfile(filepath=path, compress=True, check_existing=False)
 """
 
 
 def save_scene_blend(scene: str, path: str | Path, rig: Rig | None = None,
-                     python: str | None = None, timeout: float = 120.0) -> Path:
+                     max_bounces: int | None = None, python: str | None = None,
+                     timeout: float = 120.0) -> Path:
     """Write built-in ``scene`` under ``rig`` as a .blend in a child process, with the
     rig's ambient lights as the world colour (so physical mode's closures see them, as
-    in the sample .blend files). Raises :class:`RenderError` when the child fails."""
+    in the sample .blend files) and, when given, Cycles' ``max_bounces`` (0: direct light
+    only). Raises :class:`RenderError` when the child fails."""
     out = Path(path).resolve()
     out.parent.mkdir(parents=True, exist_ok=True)
     rig_path = _rig_file(rig, out.parent) or ""
-    cmd = [python or sys.executable, "-c", _SAVE_SCENE, scene, rig_path, str(out)]
+    bounces = "" if max_bounces is None else str(int(max_bounces))
+    cmd = [python or sys.executable, "-c", _SAVE_SCENE, scene, rig_path, str(out), bounces]
     done = subprocess.run(cmd, env=_child_env(), capture_output=True, text=True,
                           timeout=timeout, check=False)
     if done.returncode != 0 or not out.is_file():

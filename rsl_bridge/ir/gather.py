@@ -23,6 +23,7 @@ from typing import Any
 
 from ..syntax import ast as A
 from . import nodes as N
+from .walk import root_var
 
 #: output name -> the RSL types its variable may have
 _TRIPLE = ("point", "vector", "normal", "color")
@@ -54,7 +55,10 @@ def lower_gather(low: Any, s: A.Gather, line: int, file: str) -> list[N.Stmt]:
             g.maxdist = low.expr(value, FLOAT)
         elif name in OUTPUTS:
             target = low.expr(value, None)
-            if target.ty.base not in OUTPUTS[name] or target.ty.is_array:
+            if root_var(target) is None:
+                low.rep.report("E4010", value.span, name=name, type="a value",
+                               expected=" or ".join(OUTPUTS[name]))
+            elif target.ty.base not in OUTPUTS[name] or target.ty.is_array:
                 low.rep.report("E4010", value.span, name=name, type=str(target.ty),
                                expected=" or ".join(OUTPUTS[name]))
             else:
