@@ -78,11 +78,11 @@ def test_model_only_what_the_scene_requires() -> None:
 
 
 def test_unsupported_constructs_are_diagnosed_not_translated() -> None:
-    src = 'surface s() { Ci = trace(P, N); }'
+    src = 'surface s() { Ci = photonmap("caustics.map", P, N); }'
     tr = translate_text(src, "s.sl")
     assert not tr.ok and tr.osl is None
     err = next(d for d in tr.diagnostics if d.code == "E4001")
-    assert "trace" in err.message and "Cycles" in (err.help_text or "")
+    assert "photonmap" in err.message and "Cycles" in (err.help_text or "")
     tr = translate_text("volume fog() { Ci = Ci * 0.5; }", "fog.sl")
     assert not tr.ok and any(d.code == "E4001" and "volume" in d.message
                              for d in tr.diagnostics)

@@ -446,14 +446,14 @@ def test_matrix_spaces_and_matrix_transforms() -> None:
 
 
 def test_unsupported_builtins_are_e5002_with_the_line() -> None:
-    sh = ir('surface t() {\n  Ci = 0;\n  Ci = trace(P, N);\n  float v = 0;\n'
+    sh = ir('surface t() {\n  Ci = 0;\n  Ci = caustic(P, N);\n  float v = 0;\n'
             '  Oi = isshadingcontext("surface");\n}')
     rep = Reporter()
     with pytest.raises(EvalError) as info:
         evaluate(sh, [], {"P": point(0, 0, 0)}, reporter=rep)
     got = [(d.code, d.where[1]) for d in info.value.diagnostics]
     assert got == [("E5002", 3), ("E5002", 5)]
-    assert "trace" in info.value.diagnostics[0].message
+    assert "caustic" in info.value.diagnostics[0].message
 
 
 def test_runaway_loop_is_e5003() -> None:
@@ -587,7 +587,7 @@ def test_cli_exit_codes(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> N
     assert rsl_bridge(["reference", str(SEED / "errors" / "ward_c1.sl"), "-o", out]) == 1
     assert "error[E3001]" in capsys.readouterr().err
     bad = tmp_path / "tex.sl"
-    bad.write_text('surface t() {\n  Ci = trace(P, N);\n}\n')
+    bad.write_text('surface t() {\n  Ci = caustic(P, N);\n}\n')
     assert rsl_bridge(["reference", str(bad), "-o", out]) == 1
     assert "error[E5002]" in capsys.readouterr().err
     bad.write_text('surface t() {\n  Ci = texture("a.tx");\n}\n')  # a missing texture
