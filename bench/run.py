@@ -10,8 +10,8 @@ import time
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-BENCHMARKS = ["parse_speed.py", "reference_speed.py", "model_only.py", "speed_accuracy.py",
-              "batch.py", "occlusion.py"]
+BENCHMARKS = ["parse_speed.py", "reference_speed.py", "model_only.py", "occlusion.py",
+              "speed_accuracy.py", "batch.py"]  # occlusion.py's rows go on speed_accuracy's plot
 
 
 def main() -> int:

@@ -119,3 +119,16 @@ def test_physical_mode_mirror_is_a_reflection_closure() -> None:
                   Options(mode="physical"))
     assert tr.ok and not _codes(tr)
     assert "reflection(normal(" in tr.osl and "rsl_hit_color" not in tr.osl
+
+
+def test_physical_mirror_through_a_local_declared_once() -> None:
+    """`vector R = reflect(I, Nf); ... trace(P, R)` is the same mirror; a direction that
+    is assigned again, or whose normal is, keeps the traced ray (W4006)."""
+    mirror = ("normal Nf = faceforward(normalize(N), I);\n"
+              "vector R = reflect(I, Nf);\nCi = 0.8 * trace(P, R);")
+    tr = _surface(mirror, Options(mode="physical"))
+    assert tr.ok and not _codes(tr) and "reflection(normal(" in tr.osl
+    for change in ("R = -R;", "Nf = -Nf;"):
+        body = mirror.replace("Ci =", change + "\nCi =")
+        tr = _surface(body, Options(mode="physical"))
+        assert tr.ok and _codes(tr) == ["W4006"] and "reflection(" not in tr.osl, change

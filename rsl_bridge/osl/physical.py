@@ -23,8 +23,9 @@ RSL picture; units: docs/cycles.md, "Light units"):
 | specular(N, V, roughness)    | microfacet("ggx", N, a, 0, 0), a = sqrt(2/(n+2)), n = 1/roughness | 4 a^2 |
 | phong(N, V, size)            | the same with n = size                         | 4 a^2   |
 | Ward function (seed)         | microfacet("ggx", N, xdir, ax, ay, 0, 0)        | 1       |
-| trace(P, reflect(I, Nn))     | reflection(Nn): a sharp mirror (the colour of   | 1       |
-|                              | what it reflects, lit by Cycles)                |         |
+| trace(P, reflect(I, Nn)), or | reflection(Nn): a sharp mirror (the colour of   | 1       |
+| trace(P, R) with R declared  | what it reflects, lit by Cycles)                |         |
+| once as reflect(I, Nn)       |                                                 |         |
 The specular weight matches RSL's peak (N.H = 1, normal incidence): a GGX lobe's peak is
 1/(4 pi a^2) and Cycles multiplies by pi cos; the lobe width follows the usual
 Blinn-Phong to Beckmann correspondence a^2 = 2/(n+2). These are model differences the
@@ -40,7 +41,7 @@ from ..ir import nodes as N
 from ..ir.walk import exprs_of, walk_expr, walk_stmts
 from ..sema.types import COLOR, FLOAT
 from .builtins import OSL
-from .tracecalls import mirror_normal
+from .tracecalls import REFLECTIONS, mirror_normal, reflection_locals
 
 
 @dataclass
@@ -105,11 +106,15 @@ def contains_lighting(e: N.Expr) -> bool:
 def plan(sh: N.Shader) -> Plan:
     """Decide which top-level statements become closures (see the module docstring)."""
     excluded: set[int] = set()
-    while True:
-        p, bad = _attempt(sh, excluded)
-        if not bad:
-            return p
-        excluded |= bad
+    token = REFLECTIONS.set(reflection_locals(sh.body))  # `vector R = reflect(I, N)`
+    try:
+        while True:
+            p, bad = _attempt(sh, excluded)
+            if not bad:
+                return p
+            excluded |= bad
+    finally:
+        REFLECTIONS.reset(token)
 
 
 def _attempt(sh: N.Shader, excluded: set[int]) -> tuple[Plan, set[int]]:

@@ -26,9 +26,11 @@ Mapping (exact mode; docs/design.md, "Ray tracing")
 
 from __future__ import annotations
 
+from contextvars import ContextVar
 from typing import Any
 
 from ..ir import nodes as N
+from ..ir.walk import assigned_vars, walk_expr
 
 Out = tuple[str, int]
 
@@ -42,14 +44,41 @@ DROPPED = ("samples", "samplecone", "bias", "label", "subset", "hitmode", "hitsi
 RAYINFO = {"depth": ("float", "rsl_rayinfo_depth"), "type": ("string", "rsl_rayinfo_type")}
 
 
+#: physical mode: locals of the shader body declared once as ``reflect(I, Nn)`` (and never
+#: assigned again, Nn's variables neither): id(var) -> that call (set by physical.plan)
+REFLECTIONS: ContextVar[dict[int, N.Call] | None] = ContextVar("REFLECTIONS", default=None)
+
+
+def reflection_locals(body: N.Block) -> dict[int, N.Call]:
+    """:data:`REFLECTIONS` of a shader body."""
+    written = assigned_vars(body)
+    out: dict[int, N.Call] = {}
+    for st in body.stmts:
+        if not isinstance(st, N.Declare) or st.init is None or id(st.var) in written:
+            continue
+        r = _unconverted(st.init)
+        if (isinstance(r, N.Call) and r.name == "reflect" and len(r.args) == 2
+                and all(id(x.var) not in written for x in walk_expr(r.args[1])
+                        if isinstance(x, N.Ref))):
+            out[id(st.var)] = r
+    return out
+
+
+def _unconverted(e: N.Expr) -> N.Expr:
+    while isinstance(e, N.Convert):
+        e = e.value
+    return e
+
+
 def mirror_normal(e: N.Expr) -> N.Expr | None:
-    """The normal of a mirror ``trace(P, reflect(I, Nn))`` without options (physical
-    mode's sharp reflection closure), else None."""
+    """The normal of a mirror ``trace(P, reflect(I, Nn))`` without options, the direction
+    written out or a local of :data:`REFLECTIONS` (physical mode's sharp reflection
+    closure), else None."""
     if not (isinstance(e, N.Call) and e.name == "trace" and len(e.args) == 2):
         return None
-    r = e.args[1]
-    while isinstance(r, N.Convert):
-        r = r.value
+    r = _unconverted(e.args[1])
+    if isinstance(r, N.Ref):
+        r = (REFLECTIONS.get() or {}).get(id(r.var), r)
     if isinstance(r, N.Call) and r.name == "reflect" and len(r.args) == 2:
         return r.args[1]
     return None
@@ -86,9 +115,9 @@ def options(w: Any, name: str, rest: list[N.Expr], allowed: tuple[str, ...] = ("
 
 def trace(w: Any, e: N.Call) -> Out:
     if w.mode == "physical" and mirror_normal(e) is None:
-        warn_at(w, "W4006", construct="trace()", reason="its direction is not "
-                "reflect(I, N), so no Cycles closure matches; it returns the hit object's "
-                "colour")
+        warn_at(w, "W4006", construct="trace()", reason="no Cycles closure matches it "
+                "here (a mirror is trace(P, reflect(I, N)) in a top-level assignment); it "
+                "returns the hit object's colour")
     opts = options(w, "trace", e.args[2:])
     w.use("rsl_hit_color")
     p, r = w.expr(e.args[0]), w.expr(e.args[1])
