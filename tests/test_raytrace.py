@@ -132,3 +132,12 @@ def test_physical_mirror_through_a_local_declared_once() -> None:
         body = mirror.replace("Ci =", change + "\nCi =")
         tr = _surface(body, Options(mode="physical"))
         assert tr.ok and _codes(tr) == ["W4006"] and "reflection(" not in tr.osl, change
+
+
+def test_the_ir_dump_shows_gather() -> None:
+    from rsl_bridge.ir.dump import dump_shader
+
+    tr = _surface(GATHER)
+    text = dump_shader(tr.shader)
+    assert "gather position=" in text and "ray:length=" in text and "\n" in text
+    assert text.count("else") >= 1

@@ -105,6 +105,16 @@ class _Dumper:
         elif isinstance(s, N.Solar):
             self.line(d, f"solar axis={self.expr(s.axis)} angle={self.expr(s.angle)}{at}")
             self.block(s.body, d + 1)
+        elif isinstance(s, N.Gather):
+            outs = " ".join(f"{name}={self.expr(t)}" for name, t in s.outputs)
+            self.line(d, f"gather position={self.expr(s.position)} "
+                         f"dir={self.expr(s.direction)} angle={self.expr(s.angle)} "
+                         f"samples={self.expr(s.samples)} maxdist={self.expr(s.maxdist)}"
+                         f"{' ' + outs if outs else ''}{at}")
+            self.block(s.body, d + 1)
+            if s.other is not None:
+                self.line(d, "else")
+                self.block(s.other, d + 1)
         else:
             raise TypeError(type(s).__name__)
 
