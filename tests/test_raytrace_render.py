@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rsl_bridge.api import Options, translate_file
+from rsl_bridge.api import Options, translate_file, translate_text
 from rsl_bridge.compare import compare
 
 pytestmark = pytest.mark.bpy
@@ -133,10 +133,13 @@ def test_physical_mirror_is_a_reflection_closure(tmp_path: Path) -> None:
 
 
 def test_physical_mode_warns_where_a_ray_keeps_its_exact_answer() -> None:
-    """W4006: a trace() whose direction is not written as reflect(I, N), and
-    indirectdiffuse() (Cycles' closures gather indirect light themselves)."""
+    """W4006: a trace() that is no mirror closure, and indirectdiffuse() (Cycles'
+    closures gather indirect light themselves); a mirror the plan could not capture (the
+    two trace() calls of a ?: are not linear) has W4001 instead, once."""
     tr = translate_file(SHADERS / "trace_mirror.sl", Options(mode="physical"))
     assert tr.ok and "rsl_hit_color" in tr.osl
-    assert [d.code for d in tr.diagnostics] == ["W4006", "W4006"]  # two trace() calls
+    assert [d.code for d in tr.diagnostics] == ["W4001"]
+    tr = translate_text("surface t() { Ci = trace(P, N); }", "t.sl", Options(mode="physical"))
+    assert tr.ok and [d.code for d in tr.diagnostics] == ["W4006"]
     tr = translate_file(SHADERS / "indirect.sl", Options(mode="physical"))
     assert tr.ok and {d.code for d in tr.diagnostics} == {"W4006"}

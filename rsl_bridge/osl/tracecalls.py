@@ -114,7 +114,10 @@ def options(w: Any, name: str, rest: list[N.Expr], allowed: tuple[str, ...] = ("
 
 
 def trace(w: Any, e: N.Call) -> Out:
-    if w.mode == "physical" and mirror_normal(e) is None:
+    planned = getattr(w, "plan", None)
+    fallback = planned is not None and w.at.last_line in {(f, n) for _, f, n in
+                                                          planned.fallbacks}
+    if w.mode == "physical" and mirror_normal(e) is None and not fallback:  # W4001 said so
         warn_at(w, "W4006", construct="trace()", reason="no Cycles closure matches it "
                 "here (a mirror is trace(P, reflect(I, N)) in a top-level assignment); it "
                 "returns the hit object's colour")
