@@ -1,14 +1,14 @@
 """Texture maps rendered by Cycles against the reference evaluator (exact mode, 1 spp, the
 plane scene; the test textures of tests/textures).
 
-Cycles filters each lookup over the pixel's footprint (OSL takes the derivatives of s and
-t); the reference makes point lookups (it has no derivatives of arbitrary expressions
-yet). Where the texture is magnified (a footprint under one texel) OpenImageIO's
-bilinear lookup at MIP level 0 is what both sides compute, so the shaders here magnify:
-the checker at 128 px shows 32 texels over 72 pixels. Measured max |Cycles - reference|
-on this machine: checker 2.4e-6 (128 px), gradient 3.0e-6 (64 px, smooth, so the filter
-changes little), environment 3.8e-3 at 64 px (Cycles filters over about 1.3 texels of
-the 64 x 32 map there) and 6e-7 at 128 px; all within OSL's tolerance.
+Both sides filter each lookup over the pixel's footprint: Cycles' OSL by the derivatives
+of s and t, the reference with OpenImageIO's TextureSystem over the same derivatives
+(its derivative lanes, reference/derivs.py). Measured max |Cycles - reference| on this
+machine: checker 2.4e-6 (128 px), gradient 3.0e-6 (64 px), the minified checker at a
+grazing angle 1.6e-5 with blur 0.05 and 4.3e-5 without, environment 3.8e-3 at 64 px
+(the 64 x 32 map has no MIP levels, so OpenImageIO ignores the derivatives on both
+sides; the difference, in a band of pixels where R.z is near 0, is not traced) and 6e-7 at 128 px;
+all within OSL's tolerance.
 """
 
 from __future__ import annotations
@@ -73,6 +73,24 @@ def test_environment_direction_convention(tmp_path: Path) -> None:
     assert np.percentile(err, 99) < 0.01 and err.max() < 0.02, (err.max(), np.percentile(err, 99))
 
 
+def test_cube_face_environment_made_lat_long(tmp_path: Path) -> None:
+    """RenderMan's cube-face map (six direction-coded faces written from RISpec's face
+    axes, tests/textures/make_textures.py) made a lat-long .tx by ``rsl-bridge maketx
+    --envcube``: environment(R) returns about 0.5 + 0.5 R for every R, so no face is
+    misplaced, turned or mirrored; Cycles and the reference read the same file (measured
+    7.7e-7 apart). Against 0.5 + 0.5 R: measured max 0.0042, 99% 0.0038 (16 x 16
+    8-bit faces, resampled once into 64 x 32 texels)."""
+    cmp = compare(SHADERS / "tex_envcube.sl", "plane", "exact", 1, 64, out_dir=tmp_path)
+    r = cmp.report
+    assert r["passes"] and r["max_abs_error"] < 1e-4, r
+    s, t, _ = _st(64)
+    hit = cmp.reference.max(axis=-1) > 0
+    theta, phi = 2 * np.pi * s[hit], np.pi * (t[hit] - 0.5)
+    R = np.stack([np.cos(phi) * np.cos(theta), np.cos(phi) * np.sin(theta), np.sin(phi)], -1)
+    err = np.abs(cmp.cycles[hit] - (0.5 + 0.5 * R))
+    assert np.percentile(err, 99) < 0.01 and err.max() < 0.02, (err.max(), np.percentile(err, 99))
+
+
 def test_a_name_that_is_not_constant_renders_magenta_with_a_warning(tmp_path: Path) -> None:
     from rsl_bridge.api import translate_text
     from rsl_bridge.blender.client import render_subprocess
@@ -84,6 +102,53 @@ def test_a_name_that_is_not_constant_renders_magenta_with_a_warning(tmp_path: Pa
     img = np.asarray(got["combined"])[..., :3]
     assert np.allclose(img[16, 16], [1, 0, 1])
     assert 'texture "no such file.tx" not found' in got["log"]
+
+
+def _bad_texture(tmp: Path, case: str) -> tuple[str, str]:
+    """(the map parameter's default, the texture call) of a bad-texture case."""
+    checker = SHADERS.parent / "textures" / "checker.tx"
+    if case == "empty .tx":
+        (tmp / "empty.tx").write_bytes(b"")
+        return str(tmp / "empty.tx"), "texture(map, s, t)"
+    if case == "a folder":
+        (tmp / "folder.tx").mkdir()
+        return str(tmp / "folder.tx"), "texture(map, s, t)"
+    if case == "not an image":
+        (tmp / "notes.tx").write_text("not an image\n")
+        return str(tmp / "notes.tx"), "texture(map, s, t)"
+    if case == "channel past (name not constant)":
+        return str(checker), "texture(map[5], s, t)"
+    return "", f'texture("{checker}"[3 + 2 * k], s, t)'  # a channel that is not constant
+
+
+@pytest.mark.parametrize("case", ["empty .tx", "a folder", "not an image",
+                                  "channel past (name not constant)",
+                                  "channel past (channel not constant)"])
+def test_a_bad_texture_known_only_at_render_time_is_magenta_with_a_warning(
+        case: str, tmp_path: Path) -> None:
+    """Bad texture files whose name (or channel) is not a constant, so translation
+    cannot check them (constant ones are E4007): Cycles warns while rendering and shows
+    the fill colour magenta, never black; the reference does the same (W5006, W5008)."""
+    from rsl_bridge.api import translate_file
+    from rsl_bridge.blender.client import render_subprocess
+
+    default, call = _bad_texture(tmp_path, case)
+    src = tmp_path / "bad.sl"
+    src.write_text(f'surface bad(string map = "{default}"; float k = 0)\n'
+                   f'{{\n    Ci = color {call};\n    Oi = 1;\n}}\n')
+    tr = translate_file(src)
+    assert tr.ok, [str(d) for d in tr.diagnostics]
+    got = render_subprocess(tr.osl, "plane", tr.rig, resolution=24, samples=1,
+                            out_dir=tmp_path / "render", passes=False)
+    img = np.asarray(got["combined"])[..., :3]
+    hit = img.max(axis=-1) > 0
+    assert hit.sum() > 100 and np.allclose(img[hit], [1, 0, 1], atol=1e-6), img[hit][:3]
+    word = "not one of them" if "channel" in case else "not found or not readable"
+    assert word in got["log"], got["log"][-2000:]
+    cmp = compare(src, "plane", "exact", 1, 24, out_dir=tmp_path / "compare")
+    assert cmp.report["passes"] and cmp.report["max_abs_error"] < 1e-6, cmp.report
+    code = "W5008" if "channel" in case else "W5006"
+    assert any(w.startswith(code) for w in cmp.report["warnings"]), cmp.report["warnings"]
 
 
 def _mapspot(shadowname: str):
@@ -130,20 +195,52 @@ def test_shadow_outside_a_light_is_rejected_on_both_sides() -> None:
     assert exc.value.diagnostics[0].code == "E5002"
 
 
-def test_blur_smooths_and_parts_from_the_point_reference_by_a_measured_bound(
-        tmp_path: Path) -> None:
-    """blur 0.05 widens the lookup on both sides; OpenImageIO adds the pixel footprint,
-    which the reference (no derivatives yet) does not have: measured max 0.032, RMSE
-    0.0067 at 128 px. Unblurred, the two agree to 2.4e-6 (the orientation test)."""
+def test_blur_smooths_and_agrees_with_the_filtered_reference(tmp_path: Path) -> None:
+    """blur 0.05 widens the lookup on both sides, added by OpenImageIO to the footprint
+    the derivatives of s and t give (the reference carries them as Cycles does). On this
+    plane the footprint lies at 45 degrees to the s, t axes (|ds/dx| = |ds/dy|), where
+    OpenImageIO adds the blur to whichever derivative is larger: a tie decided by
+    rounding, so at 27 of 5184 pixels Cycles' float32 derivatives and the float64
+    reference's pick differently (those pixels match the reference's float32 variants,
+    the judge's edge pixels); judged, measured max 0.0019, RMSE 8.8e-6 (point lookups
+    in the reference: max 0.032)."""
     cmp = compare(SHADERS / "tex_blur.sl", "plane", "exact", 1, 128, out_dir=tmp_path)
     r = cmp.report
-    assert r["max_abs_error"] < 0.05 and r["rmse"] < 0.01, r
+    assert r["passes"] and r["max_abs_error"] < 0.004 and r["rmse"] < 1e-4, r
+    assert r["edge_pixels"] < 0.01 * r["hit_pixels"] and not r["edge_pixels_unmatched"], r
     hit = cmp.reference.max(axis=-1) > 0
     sharp = compare(SHADERS / "tex_checker.sl", "plane", "exact", 1, 128,
                     out_dir=tmp_path / "sharp")
     # the checker's R (0.2 / 0.8) is smoothed: fewer texels at the extremes
     at_ends = lambda img: (np.abs(img[hit][:, 0] - 0.5) > 0.29).mean()  # noqa: E731
     assert at_ends(cmp.cycles) < 0.5 * at_ends(sharp.cycles)
+
+
+#: measured max |Cycles - reference| (128 px, the displace scene's oblique plane)
+GRAZING_BOUND = 1e-4
+
+
+@pytest.mark.parametrize(("shader", "params", "measured"), [
+    ("tex_blur_grazing.sl", {"amount": 0.05}, 1.6e-5),
+    ("tex_blur_grazing.sl", {"amount": 0.0}, 3.9e-5),
+    ("tex_grazing.sl", {"width": 1.0}, 4.3e-5),
+    ("tex_grazing.sl", {"width": 0.0}, 1.9e-4)])
+def test_grazing_angle_blur_and_width_agree_with_the_reference(
+        shader: str, params: dict, measured: float, tmp_path: Path) -> None:
+    """A MIP-mapped checker minified at a grazing angle, with blur 0.05 or none, width 1
+    or 0: the reference filters with OpenImageIO's TextureSystem over the derivatives of
+    s and t (Cycles' ray differentials, reference/derivs.py), as Cycles' OSL does, so the
+    two agree to ``GRAZING_BOUND`` (measured per case; with point lookups in the
+    reference the blur case parted by 0.22). Width 0 is a point lookup on both sides."""
+    from rsl_bridge.api import Options
+
+    cmp = compare(SHADERS / shader, "displace", "exact", 1, 128, out_dir=tmp_path,
+                  options=Options(params=params))
+    r = cmp.report
+    bound = 0.002 if params.get("width") == 0.0 else GRAZING_BOUND  # aliased point lookups
+    assert r["passes"] and r["max_abs_error"] < bound and not r["edge_pixels"], (r, measured)
+    hit = cmp.reference.max(axis=-1) > 0
+    assert hit.sum() > 2000 and np.ptp(cmp.reference[hit][:, 0]) > 0.2
 
 
 @pytest.mark.parametrize(("samples", "maxdist"), [(16, 0.0), (64, 0.0), (64, 0.3)])
