@@ -160,6 +160,15 @@ _CODES: list[Code] = [
          "returns 0 and leaves the output unchanged", "rsl_bridge/messages.py lists the "
          "answered queries"),
     Code("E4008", "cannot apply the atmosphere to '{shader}': {reason}"),
+    Code("E4009", "gather() category {category} is not supported",
+         "\"illuminance\" (rays against the scene) is the category translated"),
+    Code("E4010", "gather() output '{name}' needs a {expected} variable, not {type}"),
+    Code("W4006", "physical mode keeps {construct} as in exact mode: {reason}"),
+    Code("W4007", "{function}() option '{option}' is ignored in Cycles",
+         "the ray count is the samples argument and the self-intersection distance is "
+         "fixed (docs/design.md, \"Ray tracing\")"),
+    Code("W4008", "gather() output '{name}' has no answer in Cycles: the variable is left "
+         "unchanged", "answered: {answered}"),
     Code("E4013", "texture '{name}' is a cube-face environment map ({path}): Cycles' "
          "OSL environment() reads lat-long maps only",
          "make a lat-long map of its six faces: rsl-bridge maketx --envcube PX NX PY NY PZ "
