@@ -482,6 +482,15 @@ PROBES["matrices"] = Probe((
       "matrix m = (k, y, 0, 0, 0, 1, 0, 0, 0, 0, 1 + y, 0, 0, 0, 0, 1);\n"
       "matrix mi = 1 / m;\n"
       "c = color(determinant(m), comp(mi, 0, 0), -comp(mi, 0, 1));", rel=1e-4),
+    # Aqsis' mtransform: the space matrix times m, from current or from a named space
+    R("matrix m = (2 + x, y, 0.1, 0, -y, 1 + x * y, 0.3, 0, 0.2, x, 1.5, 0.1 * y,\n"
+      "            x - 0.5, y, 0.25, 1);\n"
+      "matrix a = mtransform(\"world\", m);\n"
+      "matrix b = mtransform(\"camera\", \"object\", m);\n"
+      "point p = point(0.3, -0.2, 0.7);\n"
+      "c = color(xcomp(transform(a, p)) + ycomp(transform(b, p)),\n"
+      "          ycomp(transform(a, p)) + zcomp(transform(b, p)),\n"
+      "          zcomp(transform(a, p)) + xcomp(transform(b, p))) * 0.1 + 2;", rel=2e-5),
 ))
 
 PROBES["colour"] = Probe((

@@ -55,6 +55,7 @@ AUDIT: dict[str, str] = {
     "caustic": "PRMan 11+",
     "irradiancecache": "PRMan 11, 12",
     "bake": "PRMan 11+, Aqsis",
+    "mtransform": "Aqsis",
     "bake3d": "PRMan 13+, Pixie",
     "texture3d": "PRMan 13+, Pixie",
     "subsurface": "PRMan 13+",

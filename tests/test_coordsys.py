@@ -131,6 +131,17 @@ def test_a_named_space_in_a_light_shader_is_not_translated_yet() -> None:
     assert [d.code for d in tr.diagnostics if d.is_error] == ["E4001"]
 
 
+def test_mtransform_into_a_named_space_is_not_translated_but_a_standard_one_is() -> None:
+    """Aqsis' mtransform() resolves the standard spaces only (its agreement probe is in
+    test_builtin_agreement); a named one is E4001 naming it, not an unknown OSL space."""
+    body = 'matrix a = mtransform("{}", matrix 1); Ci = color(comp(a, 3, 0));'
+    named = translate_text("surface s() { " + body.format("projector") + " }", "s.sl")
+    assert [d.code for d in named.diagnostics if d.is_error] == ["E4001"]
+    assert "mtransform() with a named coordinate system" in named.diagnostics[0].message
+    world = translate_text("surface s() { " + body.format("world") + " }", "s.sl")
+    assert world.ok and 'rsl_space_matrix("current", "world") * ' in world.osl
+
+
 # --- rendering: the object, the rig, a missing one -------------------------------------------
 
 

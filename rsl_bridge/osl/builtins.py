@@ -117,7 +117,7 @@ OSL: dict[str, Impl] = {
     # 15.3 colours, 15.4 matrices
     "comp": helper("rsl_comp"), "setcomp": helper("rsl_setcomp"),
     "ctransform": helper("rsl_ctransform"), "determinant": native("determinant"),
-    "translate": helper("rsl_translate"), "scale": helper("rsl_scale"),
+    "translate": helper("rsl_translate"), "mtransform": emit(C.mtransform, "rsl_space_matrix"), "scale": helper("rsl_scale"),
     # 15.5 strings
     "printf": emit(C.printf), "format": emit(C.format_), "concat": native("concat"),
     "match": emit(C.match),

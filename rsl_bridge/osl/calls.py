@@ -14,6 +14,7 @@ import re
 from typing import Any
 
 from ..ir import nodes as N
+from ..ir.coordsys import space_name
 from . import coordsys
 from .names import safe
 
@@ -111,6 +112,20 @@ def transform(w: Any, e: N.Call) -> Out:
         return "matrix(1)", 9
     w.use(helper)
     return f"{helper}({', '.join(args)})", 9
+
+
+def mtransform(w: Any, e: N.Call) -> Out:
+    """Aqsis' mtransform([fromspace,] tospace, m): the fromspace-to-tospace matrix times
+    m, the composition of RSL's ``matrix "space" m`` cast (fromspace defaults to current).
+    A named coordinate system is not resolved here (only transform()'s family and casts
+    are): it is rejected rather than passed to Cycles as an unknown space."""
+    spaces, mat = e.args[:-1], e.args[-1]
+    if any(space_name(s) is not None for s in spaces):
+        w.reject("mtransform() with a named coordinate system",
+                 "use transform(\"NAME\", m, p) or a matrix \"NAME\" cast")
+        return "matrix(1)", 9
+    src = w.expr(spaces[0]) if len(spaces) == 2 else '"current"'
+    return f"rsl_space_matrix({src}, {w.expr(spaces[-1])}) * {w.expr(mat, 6)}", 6
 
 
 def spline(w: Any, e: N.Call) -> Out:

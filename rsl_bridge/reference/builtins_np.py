@@ -532,6 +532,14 @@ def _determinant(m, e, a):
     return ml.determinant(a[0])
 
 
+@kernel("mtransform")
+def _mtransform(m, e, a):
+    # Aqsis' mtransform([fromspace,] tospace, m): the space matrix times m, as the
+    # `matrix "space" m` cast composes (rsl_bridge.osl.calls.mtransform)
+    src, dst = (a[0], a[1]) if len(a) == 3 else ("current", a[0])
+    return apply_space(m, "matrix", src, dst, a[-1])
+
+
 @kernel("translate")
 def _translate(m, e, a):
     return ml.translate(a[0], a[1])

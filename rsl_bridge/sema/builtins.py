@@ -403,6 +403,11 @@ _x("float determinant(matrix m)", "determinant")
 _x("matrix translate(matrix m; vector t)", "m followed by a translation by t")
 _x("matrix rotate(matrix m; float angle; vector axis)", "m followed by a rotation (radians)")
 _x("matrix scale(matrix m; point s)", "m followed by a scale")
+# Aqsis' extension (its compiler's function table): a matrix from current, or from
+# fromspace, into tospace, composed like RSL's `matrix "space" m` cast.
+_x("matrix mtransform(string tospace; matrix m)", "m carried from current into tospace (Aqsis)")
+_x("matrix mtransform(string fromspace, tospace; matrix m)",
+   "m carried from fromspace into tospace (Aqsis)")
 
 # --- 15.5 String functions ------------------------------------------------------------------
 _s = _in("15.5")
