@@ -3,7 +3,8 @@
 Contract (docs/design.md)::
 
     rsl2osl [-I DIR]... [-T DIR]... [-D NAME[=VAL]]... [-o OUT|-] [--mode exact|physical]
-            [--lights RIG.toml] [--atmosphere VOLUME.sl] [--profile NAME] [--check]
+            [--lights RIG.toml] [--atmosphere VOLUME.sl] [--coshader NAME=FILE.sl]...
+            [--profile NAME] [--check]
             [--compile] [--diagnostics text|json] [--max-errors N]
             [--max-input-size BYTES] FILE.sl
     exit 0 success (warnings allowed) | 1 errors in the input | 2 usage or I/O error
@@ -78,6 +79,9 @@ def _rsl2osl_parser() -> argparse.ArgumentParser:
                         "docs/compat.md)")
     p.add_argument("--atmosphere", metavar="VOLUME.sl",
                    help="apply this volume shader to the surface's colour (exact mode)")
+    p.add_argument("--coshader", action="append", default=[], metavar="NAME=FILE.sl",
+                   help="a co-shader present under handle NAME (getshader(\"NAME\")); "
+                        "repeatable")
     p.add_argument("--check", action="store_true",
                    help="preprocess, parse and check only; write nothing")
     p.add_argument("--compile", action="store_true",
@@ -106,6 +110,19 @@ def _parse_defines(items: list[str]) -> dict[str, str]:
         if not name.isidentifier():
             raise _UsageError(f"-D {item}: '{name}' is not a macro name")
         out[name] = value if "=" in item else "1"
+    return out
+
+
+def parse_coshaders(items: list[str]) -> dict[str, str]:
+    """``--coshader NAME=FILE.sl`` items as handle -> file (a _UsageError when malformed)."""
+    out: dict[str, str] = {}
+    for item in items:
+        name, eq, path = item.partition("=")
+        if not eq or not name or not path:
+            raise _UsageError(f"--coshader {item}: expected NAME=FILE.sl")
+        if name in out:
+            raise _UsageError(f"--coshader {item}: handle '{name}' is named twice")
+        out[name] = path
     return out
 
 
@@ -192,6 +209,7 @@ def run_rsl2osl(argv: list[str]) -> int:
     try:
         args = parser.parse_args(argv)
         defines = _parse_defines(args.define)
+        coshaders = parse_coshaders(args.coshader)
     except _UsageError as exc:
         print(f"rsl2osl: error[E0003]: {exc}\n{parser.format_usage().rstrip()}",
               file=sys.stderr)
@@ -199,7 +217,7 @@ def run_rsl2osl(argv: list[str]) -> int:
     options = api.Options(include_dirs=[Path(d) for d in args.include], defines=defines,
                           mode=args.mode, profile=args.profile,
                           texture_dirs=[Path(d) for d in args.texture_dirs],
-                          atmosphere=args.atmosphere)
+                          atmosphere=args.atmosphere, coshaders=coshaders)
 
     def emit(diags: list[Diagnostic], smap: SourceMap | None) -> None:
         emit_diagnostics(diags, smap, args.diagnostics, args.max_errors)

@@ -27,6 +27,7 @@ from .kinds import DEFAULT_MODE, KIND_PRIORITY
 from .preprocess import PreprocessResult, preprocess
 from .profiles import DEFAULT_PROFILE
 from .rig import Light, Rig, RigError, default_rig
+from .sema.coshaders import CoShader, catalogue_entry
 from .sema.typecheck import Checked, check
 from .source import SourceFile, SourceMap
 from .syntax import ast as A
@@ -46,6 +47,8 @@ class Options:
     texture_dirs: Sequence[Path] = ()
     # a volume shader file applied as the surface's atmosphere (ir/atmosphere.py)
     atmosphere: str | Path | None = None
+    # the co-shaders present: handle -> class .sl file (sema/coshaders.py)
+    coshaders: Mapping[str, str | Path] = field(default_factory=dict)
 
 
 @dataclass
@@ -95,8 +98,29 @@ def front_end(source: SourceFile, options: Options | None = None,
     fe.program = parse(tokens, fe.pre.text, rep)
     if rep.has_errors:
         return fe
-    fe.checked = check(fe.program, rep)
+    catalogue = load_coshaders(options, rep)
+    if rep.has_errors:
+        return fe
+    fe.checked = check(fe.program, rep, catalogue)
     return fe
+
+
+def load_coshaders(options: Options, reporter: Reporter) -> list[CoShader]:
+    """The co-shaders ``options.coshaders`` names, each checked in its own file (its
+    diagnostics located there); E0001 unreadable, E3031 without a class."""
+    out: list[CoShader] = []
+    for index, (handle, path) in enumerate(options.coshaders.items(), 1):
+        fe = front_end_path(path, Options(options.include_dirs, options.defines,
+                                          profile=options.profile))
+        reporter.extend([_in_own_file(d, fe.smap) for d in fe.diagnostics])
+        if not fe.ok or fe.checked is None:
+            continue
+        entry = catalogue_entry(handle, index, str(path), fe.checked, fe.smap)
+        if entry is None:
+            reporter.report("E3031", name=handle, path=str(path))
+            continue
+        out.append(entry)
+    return out
 
 
 def front_end_path(path: Path | str, options: Options | None = None) -> FrontEnd:

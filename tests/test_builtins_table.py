@@ -13,6 +13,7 @@ from rsl_bridge.sema.types import (
     FLOAT,
     NORMAL,
     POINT,
+    SHADER,
     STRING,
     VECTOR,
     VOID,
@@ -97,7 +98,7 @@ def test_every_function_is_in_the_table(name: str) -> None:
 def test_statements_and_constants_are_not_functions() -> None:
     for name in STATEMENTS:
         assert not B.is_builtin(name)
-    assert B.CONSTANTS == {"PI": FLOAT}
+    assert B.CONSTANTS == {"PI": FLOAT, "null": SHADER}
     assert abs(B.CONSTANT_VALUES["PI"] - 3.141592653589793) < 1e-15
     assert set(B.CONSTANT_OSL) == set(B.CONSTANTS)
 

@@ -964,8 +964,10 @@ def test_light_volume_displacement_imager_shaders() -> None:
 def test_gather_and_coshader_handles() -> None:
     clean(surface('color hc = 0; gather("illuminance", P, N, PI/2, 16, "surface:Ci", hc)'
                   " { Ci += hc; } else { Ci += 1; }"))
-    clean(surface('shader sh = getshader("x"); shader all[] = getshaders();'
-                  " float n = arraylength(all); float k = sh->Kd; sh->surface(Ci, Oi);"))
+    # no co-shader is present: the handle is null (W4011) and what it reaches gives 0
+    assert codes(surface('shader sh = getshader("x"); shader all[] = getshaders();'
+                         " float n = arraylength(all); float k = sh->Kd; "
+                         "sh->surface(Ci, Oi);")) == ["W4011", "W4012", "W4012"]
 
 
 def test_pairs_need_an_even_count_of_name_value_arguments() -> None:
@@ -1079,3 +1081,46 @@ def test_literals_outside_float32_warn_W3014() -> None:
     assert fe.ok and len(w) == 2
     assert "infinite" in w[0].message and "1e39" in w[0].message
     assert "where it is 0" in w[1].message
+
+
+def test_co_shader_handles_E3030_E3031_E3032(tmp_path: Path) -> None:
+    """Co-shaders are resolved at translation time (sema/coshaders.py): getshader() takes
+    a constant name (E3030), a co-shader is a class (E3031), and the co-shaders present
+    agree on the type of a method they share (E3032)."""
+    from rsl_bridge.pipeline import Options
+
+    stripes = Path(__file__).parent / "shaders" / "coshaders" / "stripes.sl"
+    here = Options(coshaders={"p": stripes})
+    fe = front_end_text('surface s(string n = "p") { shader h = getshader(n); Ci = 0; }',
+                        "s.sl", here)
+    assert [d.code for d in fe.diagnostics] == ["E3030"]
+    assert "constant string" in fe.diagnostics[0].message
+    fe = front_end_text('surface s() { shader h = getshader("p"); Ci = h->tint(Cs); '
+                        'float x = h->phase; Oi = h != null; }', "s.sl", here)
+    assert fe.ok and fe.diagnostics == []
+    (tint,) = [e for e in _arrows(fe) if e.member == "tint"]
+    assert tint.ty == COLOR and [c.handle for c, _ in tint.target] == ["p"]
+    plain = tmp_path / "plain.sl"
+    plain.write_text("surface plain() { Ci = 1; }\n")
+    fe = front_end_text("surface s() { Ci = 1; }", "s.sl", Options(coshaders={"p": plain}))
+    assert [d.code for d in fe.diagnostics] == ["E3031"]
+    grey = tmp_path / "grey.sl"
+    grey.write_text("class grey() { public float tint(color c) { return 0.5; } }\n")
+    fe = front_end_text("surface s() { shader h = getshader(\"p\"); Ci = h->tint(Cs); }",
+                        "s.sl", Options(coshaders={"p": stripes, "q": grey}))
+    assert [d.code for d in fe.diagnostics] == ["E3032"]
+
+
+def _arrows(fe: FrontEnd) -> list[A.Arrow]:
+    from dataclasses import fields
+
+    out, stack = [], [fe.program]
+    while stack:
+        n = stack.pop()
+        if isinstance(n, list):
+            stack.extend(n)
+        elif isinstance(n, A.Node):
+            if isinstance(n, A.Arrow):
+                out.append(n)
+            stack.extend(getattr(n, f.name) for f in fields(n) if f.name not in ("span", "ty"))
+    return out

@@ -119,6 +119,13 @@ _CODES: list[Code] = [
     Code("E3024", "the type of '{name}' cannot be {type}"),
     Code("E3025", "extern '{name}' is declared {declared}, but the variable is {actual}",
          "declare it `extern {actual} {name};`"),
+    Code("E3030", "getshader() needs a constant string: co-shaders are resolved when the "
+         "shader is translated", "name the co-shader's handle as a literal, "
+         "getshader(\"name\")"),
+    Code("E3031", "co-shader '{name}' ('{path}') has no class to run", "a co-shader is an "
+         "RSL 2.0 class: `class {name}(params) {{ members; public methods }}`"),
+    Code("E3032", "the co-shaders present disagree on the type of '{name}': {types}",
+         "give the method or member one type in every co-shader"),
     Code("W3001", "function '{func}' reads the global '{name}' without declaring it extern",
          "add `extern {type} {name};` to the function body"),
     Code("W3003", "the result of '{name}' is not used"),
@@ -159,6 +166,11 @@ _CODES: list[Code] = [
     Code("W4002", "{function}(\"{name}\") into a {type} has no answer in Cycles: it "
          "returns 0 and leaves the output unchanged", "rsl_bridge/messages.py lists the "
          "answered queries"),
+    Code("W4011", "co-shader '{name}' is not present: getshader() gives null",
+         "co-shaders present: {present} (name one with --coshader NAME=FILE.sl or the "
+         "rig's [coshaders])"),
+    Code("W4012", "no co-shader present has a {what} '{name}': this access gives 0 (it "
+         "runs only through a null handle)", "co-shaders present: {present}"),
     Code("E4008", "cannot apply the atmosphere to '{shader}': {reason}"),
     # --- reference evaluator ---------------------------------------------------------------
     Code("E5002", "{construct} is not supported by the reference evaluator"),

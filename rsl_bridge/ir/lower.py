@@ -28,6 +28,7 @@ from ..sema.types import ERROR, FLOAT, STRING, Type
 from ..source import SourceMap
 from ..syntax import ast as A
 from . import nodes as N
+from .coshaders import CoshaderLowering, is_coshader_call
 from .walk import exprs_of, has_return, root_var, walk_expr, walk_stmts
 
 
@@ -45,7 +46,7 @@ UNRUN_METHODS = ("opacity", "prelighting", "lighting", "postlighting", "diffusel
                  "specularlighting")
 
 
-class Lowerer:
+class Lowerer(CoshaderLowering):
     def __init__(self, reporter: Reporter, smap: SourceMap | None,
                  definitions: Definitions | None = None, profile: str | None = None) -> None:
         self.rep = reporter
@@ -107,10 +108,13 @@ class Lowerer:
             var.kind = "param"
             default = self.expr(sym.default, sym.type) if sym.default is not None else None
             sh.params.append(N.Param(var, default, self.where(sym.node)[0] if sym.node else 0))
+        prologue = self.coshader_prologue()  # the co-shaders it fetches (ir/coshaders.py)
         if isinstance(node, A.ShaderDef):
             sh.body = self.block(node.body)
         else:
             sh.body = self.class_body(node, info)
+        if prologue:
+            sh.body = N.Block(sh.body.line, sh.body.file, [*prologue, *sh.body.stmts])
         # variables declared at file scope (outside every shader and function) exist
         # in each shader from its start; its functions reach them as captured variables
         file_scope = [st for decl in self.file_decls for st in self.vardecl(decl)]
@@ -119,6 +123,7 @@ class Lowerer:
         sh.functions = self.ordered_functions()
         sh.globals = dict(self.globals)
         self.close_globals(sh, info)
+        self.note_prologue(sh, prologue)
         return sh
 
     def class_body(self, node: A.ClassDef, info: ShaderInfo) -> N.Block:
@@ -282,6 +287,8 @@ class Lowerer:
         e = s.expr
         if isinstance(e, A.Assign):
             return self.assign(e, line, file)
+        if is_coshader_call(e):
+            return self.coshader_call_statement(e, line, file)
         return [N.Eval(line, file, self.expr(e, None))]
 
     def assign(self, e: A.Assign, line: int, file: str) -> list[N.Stmt]:
@@ -401,7 +408,7 @@ class Lowerer:
     def expr_Name(self, e: A.Name) -> N.Expr:
         sym = e.sym
         if sym is not None and sym.kind == "constant":
-            return N.Const(FLOAT, False, B.CONSTANT_VALUES[sym.name])
+            return N.Const(sym.type, False, B.CONSTANT_VALUES[sym.name])
         var = self.var_for(sym)
         return N.Ref(var.ty, var.varying, var)
 
@@ -477,6 +484,8 @@ class Lowerer:
         return N.Index(e.ty, e.varying, base, self.expr(e.index, FLOAT))
 
     def expr_Arrow(self, e: A.Arrow) -> N.Expr:
+        if e.obj is not None and e.obj.ty is not None and e.obj.ty.base == "shader":
+            return self.coshader_access(e)  # ir/coshaders.py
         self.rep.report("E4001", e.span, construct="co-shader and struct access ('->')",
                         mode="this version's", hint="inline the co-shader's code into the "
                         "shader; structs and co-shaders are not translated yet")
@@ -487,6 +496,8 @@ class Lowerer:
         if isinstance(target, FunctionSym):
             return self.call_user(e, target)
         sig = target
+        if e.name in ("getshader", "getshaders"):
+            return self.coshader_handle(e)  # ir/coshaders.py
         if sig.lowered:
             std = self.std.functions.get(e.name)
             if std is None or len(std.params) != len(sig.params):
@@ -571,6 +582,7 @@ def lower(checked: Checked, reporter: Reporter, smap: SourceMap | None,
     meaning of built-ins (``profiles.py``; None = RISpec)."""
     lw = Lowerer(reporter, smap, definitions, profile)
     lw.file_decls = [item for item in checked.program.items if isinstance(item, A.VarDecl)]
+    lw.coshaders = [c for c in checked.coshaders if c.handle in checked.fetched]
     shaders = []
     for info in checked.shaders:
         lw.funcs = {}

@@ -77,7 +77,8 @@ def unsupported(reason: str) -> Impl:
 
 
 _MESSAGE = "message passing between shaders is not available in Cycles"
-_COSHADER = "co-shaders are not translated yet"
+_HANDLE = "lowering replaces it by the co-shader handle's value (ir/coshaders.py)"
+_COSHADER = "only getshader() and getshaders() and '->' reach co-shaders here"
 _QUERY = "not available in Cycles' OSL"
 
 OSL: dict[str, Impl] = {
@@ -149,7 +150,8 @@ OSL: dict[str, Impl] = {
     "occlusion": emit(T.occlusion, "rsl_occlusion"),
     "resize": emit(ARR.resize), "reserve": emit(ARR.reserve),
     "push": emit(ARR.push), "pop": emit(ARR.pop),
-    "getshader": unsupported(_COSHADER), "getshaders": unsupported(_COSHADER),
+    # lowering replaces these by the handles' values (ir/coshaders.py): never written
+    "getshader": unsupported(_HANDLE), "getshaders": unsupported(_HANDLE),
     "getlights": unsupported(_COSHADER), "getvar": unsupported(_COSHADER),
     "hasvar": unsupported(_COSHADER), "hasmethod": unsupported(_COSHADER),
     "isoutput": unsupported(_QUERY), "isshadingcontext": unsupported(_QUERY),

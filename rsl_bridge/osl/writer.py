@@ -39,7 +39,8 @@ from .messages import query_field, surface_queries
 from .names import comment, safe
 
 OSL_TYPE = {"float": "float", "point": "point", "vector": "vector", "normal": "normal",
-            "color": "color", "matrix": "matrix", "string": "string", "void": "void"}
+            "color": "color", "matrix": "matrix", "string": "string", "void": "void",
+            "shader": "float"}  # a co-shader handle: its index, null = 0 (ir/coshaders.py)
 PREC = {"||": 1, "&&": 2, "==": 3, "!=": 3, "<": 4, ">": 4, "<=": 4, ">=": 4, "+": 5,
         "-": 5, "*": 6, "/": 6}
 SPACE_HELPER = {"point": "rsl_transform_point", "vector": "rsl_transform_vector",

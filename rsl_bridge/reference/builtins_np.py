@@ -679,7 +679,10 @@ kernel("resize")(RA.resize)
 kernel("reserve")(RA.reserve)
 kernel("push")(RA.push)
 kernel("pop")(RA.pop)
-not_here("co-shaders", "getshader", "getshaders", "getlights", "getvar", "hasvar", "hasmethod")
+not_here("co-shaders by getlights(), getvar(), hasvar(), hasmethod()", "getlights", "getvar",
+         "hasvar", "hasmethod")
+not_here("replaced by the handle's value when lowered (ir/coshaders.py)", "getshader",
+         "getshaders")
 not_here("message passing between shaders", "atmosphere", "displacement",
          "incident", "opposite")
 kernel("surface", limit=RM.surface_limit)(RM.surface)

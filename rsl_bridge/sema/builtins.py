@@ -54,7 +54,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Literal
 
-from .types import BY_NAME, COLOR, FLOAT, NORMAL, POINT, VECTOR, Type
+from .types import BY_NAME, COLOR, FLOAT, NORMAL, POINT, SHADER, VECTOR, Type
 
 Varying = Literal["args", "varying", "uniform"]
 Variadic = Literal["repeat", "args", "pairs"] | None
@@ -616,9 +616,11 @@ def all_names() -> list[str]:
 
 
 # --- Constants (RISpec 15.1) ----------------------------------------------------------------
-CONSTANTS: dict[str, Type] = {"PI": FLOAT}  # name -> type (uniform, read-only)
-CONSTANT_VALUES: dict[str, float] = {"PI": math.pi}
-CONSTANT_OSL: dict[str, str] = {"PI": "M_PI"}  # stdosl.h spelling
+# null: the RSL 2.0 co-shader handle of no shader (a handle's value is its co-shader's
+# index, 1-based, sema/coshaders.py)
+CONSTANTS: dict[str, Type] = {"PI": FLOAT, "null": SHADER}  # name -> type (uniform, read-only)
+CONSTANT_VALUES: dict[str, float] = {"PI": math.pi, "null": 0.0}
+CONSTANT_OSL: dict[str, str] = {"PI": "M_PI", "null": "0"}  # stdosl.h spelling
 
 
 # --- Global variables (RISpec 3.2 chapter 12, tables 12.1-12.5; seed table) -----------------

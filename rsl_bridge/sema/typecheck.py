@@ -48,6 +48,7 @@ from ..kinds import CLASS_METHOD_KINDS
 from ..syntax import ast as A
 from . import builtins as B
 from .calls import CallsMixin
+from .coshaders import CoShader, CoshaderChecks
 from .lenient import Leniency, LenientMixin, check_with_leniency
 from .scopes import FunctionSym, Scope, Symbol, suggest
 from .types import (
@@ -94,6 +95,9 @@ class Checked:
     shaders: list[ShaderInfo]
     functions: list[FunctionSym]
     structs: dict[str, A.StructDef]
+    # the co-shaders present (sema/coshaders.py) and the handles the program fetches
+    coshaders: list[CoShader] = field(default_factory=list)
+    fetched: set[str] = field(default_factory=set)
 
 
 @dataclass
@@ -108,10 +112,12 @@ class _Ctx:
     varying_control: int = 0
 
 
-class Checker(LenientMixin, CallsMixin):
-    def __init__(self, reporter: Reporter, lenient: Leniency | None = None) -> None:
+class Checker(LenientMixin, CoshaderChecks, CallsMixin):
+    def __init__(self, reporter: Reporter, lenient: Leniency | None = None,
+                 coshaders: list[CoShader] | None = None) -> None:
         self.rep = reporter
         self.init_leniency(lenient)
+        self.init_coshaders(coshaders)
         self.globals_scope = Scope(kind="global")
         self.structs: dict[str, A.StructDef] = {}
         self.functions: list[FunctionSym] = []
@@ -149,7 +155,8 @@ class Checker(LenientMixin, CallsMixin):
                 self.check_shader(item)
             elif isinstance(item, A.ClassDef):
                 self.check_class(item)
-        return Checked(prog, self.shaders, self.functions, self.structs)
+        return Checked(prog, self.shaders, self.functions, self.structs, self.coshaders,
+                       self.fetched)
 
     def kind_of(self, node: A.ShaderDef | A.ClassDef) -> str:
         if isinstance(node, A.ShaderDef):
@@ -839,13 +846,12 @@ class Checker(LenientMixin, CallsMixin):
 
     def expr_Arrow(self, e: A.Arrow, expected: Type | None) -> Type:
         ot = self.check_expr(e.obj, None)
-        for arg in e.args or ():
-            self.check_expr(arg, None)
+        arg_types = [self.check_expr(arg, None) for arg in e.args or ()]
         e.varying = True
         if ot == ERROR:
             return ERROR
-        if ot.base == "shader":
-            return ERROR  # co-shader members and methods are typed at run time
+        if ot.base == "shader" and not ot.is_array:
+            return self.coshader_access(e, arg_types, expected)  # sema/coshaders.py
         struct = self.structs.get(ot.base)
         if struct is not None and e.args is None and not ot.is_array:
             for group in struct.fields:
@@ -876,7 +882,10 @@ def _describe(e: A.Expr) -> str:
     return type(e).__name__.lower()
 
 
-def check(program: A.Program, reporter: Reporter) -> Checked:
-    return check_with_leniency(program, reporter, Checker)
+def check(program: A.Program, reporter: Reporter,
+          coshaders: list[CoShader] | None = None) -> Checked:
+    """Check ``program``; ``coshaders``: the co-shaders present (sema/coshaders.py)."""
+    return check_with_leniency(
+        program, reporter, lambda rep, lenient: Checker(rep, lenient, coshaders))
 
 

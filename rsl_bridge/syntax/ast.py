@@ -150,6 +150,8 @@ class Arrow(Expr):
     obj: Expr | None = None
     member: str = ""
     args: list[Expr] | None = None  # None: member access; a list: method call
+    # filled by sema on a co-shader handle: [(CoShader, method or member symbol)]
+    target: Any = field(default=None, init=False, compare=False, repr=False)
 
 
 # ------------------------------------------------------------------------ statements

@@ -1,0 +1,151 @@
+"""Co-shaders (RSL 2.0, PRMan 13.5+): the co-shaders a material or a rig names, and the
+checking of ``getshader()``, ``getshaders()``, ``h->method(args)`` and ``h->member``.
+
+Contract
+- A :class:`CoShader` is a class (``class name(params) { members; methods }``) from its
+  own ``.sl`` file, checked on its own (``pipeline.load_coshaders``), known by the handle
+  the material or rig gives it (``--coshader NAME=FILE.sl``, ``Options.coshaders``, a
+  rig's ``[coshaders]`` table). Its ``index`` (1-based, in the order named) is its
+  handle's value at run time; ``null`` is 0. Handles are resolved at translation time:
+  only the co-shaders present are known, and only those the shader fetches are compiled
+  in (``CoshaderChecks.fetched``).
+- ``getshader(NAME)``: NAME must be a constant string (E3030: co-shaders are resolved at
+  translation time); one that is not present gives null with W4011, as a renderer gives
+  null for a handle no ``Shader`` call declared.
+- ``h->m(args)``: typed against every co-shader present that has a public method ``m``
+  taking those arguments (the overload is chosen per co-shader, as for user functions);
+  their return types must agree (E3032). ``h->x``: a member variable or parameter ``x``
+  of the co-shaders present, likewise. Where no co-shader present has ``m`` or ``x``, the
+  access can only run through a null handle or a co-shader without it: it gives 0 of the
+  type the context expects, with W4012. ``Arrow.target`` holds ``[(CoShader, symbol)]``.
+- Lowering (``ir/coshaders.py``) dispatches on the handle's value over those candidates.
+
+Imports only the syntax tree and sema; runs no front end.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from types import SimpleNamespace
+from typing import Any
+
+from ..syntax import ast as A
+from .calls import _match_cost
+from .scopes import FunctionSym, Symbol
+from .types import ERROR, FLOAT, Type
+
+
+@dataclass(eq=False)
+class CoShader:
+    """One co-shader present: its handle, the value of that handle, and its checked class."""
+
+    handle: str
+    index: int
+    path: str
+    node: A.ClassDef
+    params: list[Symbol] = field(default_factory=list)
+    methods: dict[str, list[FunctionSym]] = field(default_factory=dict)
+    fields: dict[str, Symbol] = field(default_factory=dict)  # members, then parameters
+    smap: Any = None  # the SourceMap of its file (lowering locates its statements by it)
+    info: Any = None  # its typecheck.ShaderInfo
+
+
+def describe(catalogue: list[CoShader]) -> str:
+    return ", ".join(f"'{c.handle}'" for c in catalogue) or "none"
+
+
+class CoshaderChecks:
+    """A mixin of ``typecheck.Checker``: ``self.coshaders`` is the catalogue and
+    ``self.fetched`` the handles the program's ``getshader``/``getshaders`` calls reach."""
+
+    coshaders: list[CoShader]
+    fetched: set[str]
+
+    def init_coshaders(self, catalogue: list[CoShader] | None) -> None:
+        self.coshaders = list(catalogue or ())
+        self.fetched = set()
+
+    def expr_Call(self, e: A.Call, expected: Type | None) -> Type:
+        ty = super().expr_Call(e, expected)  # type: ignore[misc]
+        if isinstance(e.target, FunctionSym) or e.target is None:
+            return ty
+        if e.name == "getshader" and e.args:
+            self.note_getshader(e)
+        elif e.name == "getshaders":
+            self.fetched |= {c.handle for c in self.coshaders}
+        return ty
+
+    def note_getshader(self, e: A.Call) -> None:
+        arg = e.args[0]
+        if not isinstance(arg, A.StringLit):
+            self.rep.report("E3030", arg.span)  # type: ignore[attr-defined]
+            return
+        if any(c.handle == arg.value for c in self.coshaders):
+            self.fetched.add(arg.value)
+        else:
+            self.rep.report("W4011", arg.span, name=arg.value,  # type: ignore[attr-defined]
+                            present=describe(self.coshaders))
+
+    def coshader_access(self, e: A.Arrow, arg_types: list[Type],
+                        expected: Type | None) -> Type:
+        """The type of ``h->m(args)`` or ``h->x`` (see the module docstring)."""
+        found: list[tuple[CoShader, Any]] = []
+        for cs in self.coshaders:
+            if e.args is None:
+                sym = cs.fields.get(e.member)
+                if sym is not None:
+                    found.append((cs, sym))
+                continue
+            best = _best_method(cs.methods.get(e.member, ()), arg_types)
+            if best is not None:
+                found.append((cs, best))
+        e.target = found
+        if not found:
+            what = "member" if e.args is None else "method"
+            self.rep.report("W4012", e.span, what=what, name=e.member,  # type: ignore
+                            present=describe(self.coshaders))
+            return expected if expected is not None and expected != ERROR else FLOAT
+        types = {(sym.ret if isinstance(sym, FunctionSym) else sym.type) for _, sym in found}
+        if len(types) > 1:
+            self.rep.report("E3032", e.span, name=e.member,  # type: ignore[attr-defined]
+                            types=", ".join(sorted(str(t) for t in types)))
+            return ERROR
+        for _cs, sym in found:
+            if isinstance(sym, FunctionSym):
+                self.note_user_call(sym)  # type: ignore[attr-defined]
+                for i, (p, arg) in enumerate(zip(sym.params, e.args or (), strict=False)):
+                    if p.output:
+                        self.check_output_arg(SimpleNamespace(name=e.member),  # type: ignore
+                                              arg, i, True)
+        return types.pop()
+
+
+def _best_method(methods: Any, arg_types: list[Type]) -> FunctionSym | None:
+    best, best_cost = None, None
+    for fn in methods:
+        cost = _match_cost([(p.type, p.output) for p in fn.params], False, arg_types, True)
+        if cost is not None and (best_cost is None or cost < best_cost):
+            best, best_cost = fn, cost
+    return best
+
+
+def catalogue_entry(handle: str, index: int, path: str, checked: Any, smap: Any
+                    ) -> CoShader | None:
+    """The co-shader ``handle`` from a checked file: its first class; None without one."""
+    info = next((s for s in checked.shaders if isinstance(s.node, A.ClassDef)), None)
+    if info is None:
+        return None
+    node: A.ClassDef = info.node
+    cs = CoShader(handle, index, path, node, list(info.params), smap=smap, info=info)
+    by_node = {id(fn.node): fn for fn in checked.functions}
+    for m in node.methods:
+        fn = by_node.get(id(m))
+        if fn is not None:
+            cs.methods.setdefault(m.name, []).append(fn)
+    for group in node.members:
+        for d in group.declarators:
+            if d.sym is not None:
+                cs.fields[d.name] = d.sym
+    for p in info.params:
+        cs.fields.setdefault(p.name, p)
+    return cs
