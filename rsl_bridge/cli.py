@@ -3,8 +3,8 @@
 Contract (docs/design.md)::
 
     rsl2osl [-I DIR]... [-T DIR]... [-D NAME[=VAL]]... [-o OUT|-] [--mode exact|physical]
-            [--lights RIG.toml] [--atmosphere VOLUME.sl] [--coshader NAME=FILE.sl]...
-            [--profile NAME] [--check]
+            [--lights RIG.toml] [--atmosphere VOLUME.sl] [--displacement DISP.sl]
+            [--coshader NAME=FILE.sl]... [--profile NAME] [--check]
             [--compile] [--diagnostics text|json] [--max-errors N]
             [--max-input-size BYTES] FILE.sl
     exit 0 success (warnings allowed) | 1 errors in the input | 2 usage or I/O error
@@ -79,6 +79,9 @@ def _rsl2osl_parser() -> argparse.ArgumentParser:
                         "docs/compat.md)")
     p.add_argument("--atmosphere", metavar="VOLUME.sl",
                    help="apply this volume shader to the surface's colour (exact mode)")
+    p.add_argument("--displacement", metavar="DISPLACEMENT.sl",
+                   help="the material's displacement shader: run before the surface "
+                        "(exact mode); the surface's displacement() reads it")
     p.add_argument("--coshader", action="append", default=[], metavar="NAME=FILE.sl",
                    help="a co-shader present under handle NAME (getshader(\"NAME\")); "
                         "repeatable")
@@ -217,7 +220,8 @@ def run_rsl2osl(argv: list[str]) -> int:
     options = api.Options(include_dirs=[Path(d) for d in args.include], defines=defines,
                           mode=args.mode, profile=args.profile,
                           texture_dirs=[Path(d) for d in args.texture_dirs],
-                          atmosphere=args.atmosphere, coshaders=coshaders)
+                          atmosphere=args.atmosphere, displacement=args.displacement,
+                          coshaders=coshaders)
 
     def emit(diags: list[Diagnostic], smap: SourceMap | None) -> None:
         emit_diagnostics(diags, smap, args.diagnostics, args.max_errors)

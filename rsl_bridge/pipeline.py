@@ -47,6 +47,8 @@ class Options:
     texture_dirs: Sequence[Path] = ()
     # a volume shader file applied as the surface's atmosphere (ir/atmosphere.py)
     atmosphere: str | Path | None = None
+    # a displacement shader file run before the surface (ir/passing.py: displacement())
+    displacement: str | Path | None = None
     # the co-shaders present: handle -> class .sl file (sema/coshaders.py)
     coshaders: Mapping[str, str | Path] = field(default_factory=dict)
 
@@ -177,28 +179,56 @@ def choose_shader(shaders: list[N.Shader], name: str | None = None) -> N.Shader:
 
 
 def with_atmosphere(shader: N.Shader, options: Options, reporter: Reporter) -> N.Shader | None:
-    """``shader`` with ``options.atmosphere`` (a volume .sl file) applied to it
-    (``ir/atmosphere.py``); ``shader`` itself when there is none; None after reporting
-    (the volume file's own diagnostics carry their file positions)."""
-    if options.atmosphere is None:
-        return shader
+    """``shader`` with the material's other shaders attached: ``options.displacement`` (a
+    displacement .sl file) run before it, ``options.atmosphere`` (a volume .sl file)
+    applied to its colour after it (``ir/atmosphere.py``), and the message passing
+    between them answered (``ir/passing.py``); None after reporting (a peer file's own
+    diagnostics carry their file positions)."""
     from .ir.atmosphere import attach_atmosphere
+    from .ir.passing import answer_messages, attach_displacement, params_by_name
 
-    if options.mode != DEFAULT_MODE:
-        reporter.report("E4001", construct="an atmosphere shader", mode=options.mode,
-                        hint="atmospheres apply to the exact mode's colour; use --mode exact")
+    peers = [(options.displacement, "displacement"), (options.atmosphere, "volume")]
+    if any(path is not None for path, _ in peers) and options.mode != DEFAULT_MODE:
+        what = "an atmosphere shader" if options.atmosphere else "a displacement shader"
+        reporter.report("E4001", construct=what, mode=options.mode,
+                        hint="the material's other shaders run in exact mode; use --mode "
+                        "exact")
         return None
-    rep = Reporter()
-    fe = front_end_path(options.atmosphere, Options(options.include_dirs, options.defines))
-    shaders = lower_front(fe, rep) if fe.ok and fe.checked is not None else []
-    reporter.extend([_in_own_file(d, fe.smap) for d in fe.diagnostics + rep.items])
-    if fe.ok and not rep.has_errors and not any(s.kind == "volume" for s in shaders):
-        reporter.report("E4008", shader=shader.name, reason=f"'{options.atmosphere}' has "
-                        "no volume shader")
+    disp, volume = (_peer(path, kind, shader, options, reporter) if path is not None
+                    else None for path, kind in peers)
     if reporter.has_errors:
         return None
-    volume = next(s for s in shaders if s.kind == "volume")
+    d_params, v_params = params_by_name(disp), params_by_name(volume)
+    answers = {"displacement": (disp.name, d_params) if disp else None,
+               "atmosphere": (volume.name, v_params) if volume else None,
+               "incident": (volume.name, v_params) if volume else None}
+    answer_messages(shader, answers if shader.kind == "surface" else
+                    {"displacement": answers["displacement"]}, reporter)
+    if volume is not None:
+        answer_messages(volume, {"displacement": answers["displacement"]}, reporter)
+    if disp is not None:
+        answer_messages(disp, {}, reporter)
+        shader = attach_displacement(shader, disp, reporter)
+        if shader is None:
+            return None
+    if volume is None:
+        return shader
     return attach_atmosphere(shader, volume, reporter)
+
+
+def _peer(path: str | Path, kind: str, shader: N.Shader, options: Options,
+          reporter: Reporter) -> N.Shader | None:
+    """The first ``kind`` shader of the file ``path``, freshly lowered; E4008/E4017 when
+    the file has none."""
+    rep = Reporter()
+    fe = front_end_path(path, Options(options.include_dirs, options.defines))
+    shaders = lower_front(fe, rep) if fe.ok and fe.checked is not None else []
+    reporter.extend([_in_own_file(d, fe.smap) for d in fe.diagnostics + rep.items])
+    found = next((s for s in shaders if s.kind == kind), None)
+    if fe.ok and not rep.has_errors and found is None:
+        code = "E4008" if kind == "volume" else "E4017"
+        reporter.report(code, shader=shader.name, reason=f"'{path}' has no {kind} shader")
+    return found
 
 
 # ------------------------------------------------------------------ lights

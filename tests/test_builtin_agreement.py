@@ -653,6 +653,14 @@ PROBES["misc"] = Probe((
     # surface() outside a light asks no surface: 0, the output unchanged (a light's
     # surface() is compared in tests/test_messages.py)
     R('float v = 0.5;\nfloat r = surface("Kd", v);\nc = color(r, v, x);'),
+    # displacement(), atmosphere(), incident(), opposite() with no other shader named, and
+    # co-shaders with none present: 0 and the output unchanged, a null handle, no handles
+    # (ir/passing.py, ir/coshaders.py; with the other shaders present: tests/test_passing.py,
+    # tests/test_coshaders.py)
+    R('float v = 0.25, w = 0.5;\nshader h = getshader("other");\nshader hs[] = getshaders();\n'
+      'float r = displacement("Kd", v) + atmosphere("Kd", v) + incident("Kd", w)\n'
+      '    + opposite("Kd", w);\n'
+      'c = color(r + v, w + (h == null) * 0.25, arraylength(hs) * 0.1 + x);'),
     R(f"c = color(random(), {_P_BITS});", check=_random_check(1, None)),
     R("float a = random();\n"
       f"color b = random();\nc = color(comp(b, 1) + 0 * a, {_P_BITS});",
@@ -724,14 +732,8 @@ NOT_COMPARED: dict[str, str] = {
               "in a light: tests/test_textures_render.py",
     "bump": "bump maps (RISpec 3.1): writer E4001, reference E5002",
     "trace": "ray-traced colour: writer E4001, reference E5002",
-    "atmosphere": "message passing: writer E4001, reference E5002",
-    "displacement": "message passing: writer E4001, reference E5002",
-    "incident": "message passing: writer E4001, reference E5002",
-    "opposite": "message passing: writer E4001, reference E5002",
     "isshadingcontext": "shading contexts: writer E4001, reference E5002",
     "isoutput": "output queries: writer E4001, reference E5002",
-    "getshader": "co-shaders: writer E4001, reference E5002",
-    "getshaders": "co-shaders: writer E4001, reference E5002",
     "getlights": "co-shaders: writer E4001, reference E5002",
     "getvar": "co-shaders: writer E4001, reference E5002",
     "hasvar": "co-shaders: writer E4001, reference E5002",
@@ -752,14 +754,8 @@ REJECTION_CALLS: dict[str, str] = {
     "shadow": 'float r = shadow("key.shad", P);',
     "bump": 'point r = bump("bump.tx", N, dPdu, dPdv);',
     "trace": "color r = trace(P, N);",
-    "atmosphere": 'float v = 0; float r = atmosphere("Kd", v);',
-    "displacement": 'float v = 0; float r = displacement("Kd", v);',
-    "incident": 'float v = 0; float r = incident("Kd", v);',
-    "opposite": 'float v = 0; float r = opposite("Kd", v);',
     "isshadingcontext": 'float r = isshadingcontext("surface");',
     "isoutput": "float v = 0; float r = isoutput(v);",
-    "getshader": 'shader h = getshader("other");',
-    "getshaders": "shader h[] = getshaders();",
     "getlights": "shader h[] = getlights();",
     "getvar": 'shader h = getshader("other"); float v = 0; float r = getvar(h, "Kd", v);',
     "hasvar": 'shader h = getshader("other"); float r = hasvar(h, "Kd");',

@@ -166,6 +166,11 @@ _CODES: list[Code] = [
     Code("W4002", "{function}(\"{name}\") into a {type} has no answer in Cycles: it "
          "returns 0 and leaves the output unchanged", "rsl_bridge/messages.py lists the "
          "answered queries"),
+    Code("W4013", "{function}(\"{name}\") has no answer: {reason}; it returns 0 and "
+         "leaves the output unchanged"),
+    Code("E4016", "{function}() needs the parameter's name as a string literal: messages "
+         "between shaders are answered when the shader is translated"),
+    Code("E4017", "cannot run the displacement shader before '{shader}': {reason}"),
     Code("W4011", "co-shader '{name}' is not present: getshader() gives null",
          "co-shaders present: {present} (name one with --coshader NAME=FILE.sl or the "
          "rig's [coshaders])"),

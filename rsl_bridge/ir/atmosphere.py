@@ -46,10 +46,10 @@ def attach_atmosphere(surface: N.Shader, volume: N.Shader,
         reporter.report("E4008", shader=surface.name, reason="its body returns early, "
                         "which would skip the atmosphere")
         return None
-    _rebind_globals(volume, surface.globals)
+    rebind_globals(volume, surface.globals)
     for p in volume.params:
         p.var.name = f"{volume.name}_{p.var.name}"
-    functions = _merge_functions(surface, volume)
+    functions = merge_functions(surface, volume)
     body = N.Block(0, surface.source, list(surface.body.stmts) + [
         N.Block(0, volume.source, list(volume.body.stmts))])
     return N.Shader(
@@ -62,8 +62,8 @@ def attach_atmosphere(surface: N.Shader, volume: N.Shader,
         uses_lights=surface.uses_lights or volume.uses_lights, source=surface.source)
 
 
-def _rebind_globals(volume: N.Shader, shared: dict[str, N.Var]) -> None:
-    """Point the volume's references to globals at the surface's Vars of the same name."""
+def rebind_globals(volume: N.Shader, shared: dict[str, N.Var]) -> None:
+    """Point the (volume or displacement) shader's references to globals at the surface's Vars of the same name."""
     roots = [p.default for p in volume.params if p.default is not None]
     bodies = [volume.body] + [fn.body for fn in volume.functions]
     for body in bodies:
@@ -78,7 +78,9 @@ def _rebind_globals(volume: N.Shader, shared: dict[str, N.Var]) -> None:
             volume.globals[name] = shared[name]
 
 
-def _merge_functions(surface: N.Shader, volume: N.Shader) -> list[N.Function]:
+def merge_functions(surface: N.Shader, volume: N.Shader) -> list[N.Function]:
+    """The surface's functions, then the other shader's (renamed ``<shader>_<name>`` where
+    a surface function has the name; a shared RISpec definition is kept once)."""
     taken = {fn.name: fn for fn in surface.functions}
     out = list(surface.functions)
     for fn in volume.functions:

@@ -8,14 +8,15 @@ added here once (docs/design.md).
 - :func:`exprs_of`: the root expressions a statement holds (not those of nested ones).
 - :func:`children`, :func:`walk_expr`: sub-expressions, and an expression with all of
   its sub-expressions.
-- :func:`calls_in`: every built-in ``Call`` of a block (not of the functions it calls).
+- :func:`calls_in`: every built-in ``Call`` of a block (not of the functions it calls);
+  :func:`replace_calls` replaces some of them in place.
 - :func:`assigned_vars`, :func:`captured_vars`, :func:`root_var`,
   :func:`has_return`: facts the writer and the evaluator need.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 
 from . import nodes as N
 
@@ -148,3 +149,38 @@ def calls_in(body: N.Block | None) -> Iterator[N.Call]:
 def has_return(body: N.Block) -> bool:
     """Whether ``body`` holds a ``return`` statement (at any depth)."""
     return any(isinstance(s, N.Return) for s in walk_stmts(body))
+
+
+_STMT_EXPRS = ("init", "target", "value", "expr", "cond", "step", "category", "position",
+               "axis", "angle")
+_SUB_EXPRS = ("value", "left", "right", "cond", "then", "other", "space", "base", "index",
+              "channel")
+
+
+def replace_calls(body: N.Block,
+                  new: Callable[[N.Call, N.Stmt], N.Expr | None]) -> None:
+    """Replace, in place, each built-in ``Call`` of ``body`` (its own statements, not its
+    callees') for which ``new(call, statement)`` gives an expression (None keeps it)."""
+    st: N.Stmt = body
+
+    def visit(e: N.Expr) -> N.Expr:
+        if isinstance(e, N.Call):
+            got = new(e, st)
+            if got is not None:
+                return got
+        for name in _SUB_EXPRS:
+            sub = getattr(e, name, None)
+            if isinstance(sub, N.Expr):
+                setattr(e, name, visit(sub))
+        for name in ("items", "args"):
+            subs = getattr(e, name, None)
+            if isinstance(subs, list):
+                subs[:] = [visit(x) if isinstance(x, N.Expr) else x for x in subs]
+        return e
+
+    for st in walk_stmts(body):  # (visit() reads st, the statement being walked)
+        if not isinstance(st, N.Block):
+            for name in _STMT_EXPRS:
+                sub = getattr(st, name, None)
+                if isinstance(sub, N.Expr):
+                    setattr(st, name, visit(sub))

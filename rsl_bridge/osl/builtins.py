@@ -76,7 +76,8 @@ def unsupported(reason: str) -> Impl:
     return Impl("unsupported", reason=reason)
 
 
-_MESSAGE = "message passing between shaders is not available in Cycles"
+_MESSAGE = ("message passing from a light shader to the material's other shaders is not "
+            "translated (a surface's and a volume's are: ir/passing.py)")
 _HANDLE = "lowering replaces it by the co-shader handle's value (ir/coshaders.py)"
 _COSHADER = "only getshader() and getshaders() and '->' reach co-shaders here"
 _QUERY = "not available in Cycles' OSL"
@@ -137,6 +138,8 @@ OSL: dict[str, Impl] = {
     "texture3d": unsupported("point clouds and brick maps do not exist in Cycles"),
     "visibility": unsupported("Pixie's visibility() is not translated yet (a traced ray)"),
     # 15.8 message passing and information
+    # a surface's and a volume's are answered before the back end (ir/passing.py); what
+    # is left is a light shader's, which no other shader answers
     "atmosphere": unsupported(_MESSAGE), "displacement": unsupported(_MESSAGE),
     "surface": emit(MSG.surface_query), "incident": unsupported(_MESSAGE),
     "opposite": unsupported(_MESSAGE),

@@ -683,7 +683,8 @@ not_here("co-shaders by getlights(), getvar(), hasvar(), hasmethod()", "getlight
          "hasvar", "hasmethod")
 not_here("replaced by the handle's value when lowered (ir/coshaders.py)", "getshader",
          "getshaders")
-not_here("message passing between shaders", "atmosphere", "displacement",
+not_here("message passing from a light shader (a surface's and a volume's are answered "
+         "before the evaluator: ir/passing.py)", "atmosphere", "displacement",
          "incident", "opposite")
 kernel("surface", limit=RM.surface_limit)(RM.surface)
 for _name in B.all_names():
