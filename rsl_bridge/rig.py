@@ -586,13 +586,12 @@ _SPOT_IN_BLENDER = ("intensity", "lightcolor", "from", "to", "coneangle", "coned
 
 
 def physical_drops(light: Light) -> list[str]:
-    """What of ``light`` the Blender lamp that stands in for it in physical mode cannot
-    reproduce (``blender_light_settings``): an RSL light shader file altogether (its lamp
-    is a zero-energy carrier of the RSL data), a spot's ``beamdistribution`` (Cycles'
-    spot has no cos^N falloff inside the cone), a shadowspot's shadow map."""
+    """What of a standard ``light`` the Blender lamp that stands in for it in physical
+    mode cannot reproduce (``blender_light_settings``): a spot's ``beamdistribution``
+    (Cycles' spot has no cos^N falloff inside the cone), a shadowspot's shadow map. (An
+    RSL light shader file's lamp runs the RSL code: osl/lamp.py says what it drops.)"""
     if not light.is_standard:
-        return [f"its RSL shader '{light.shader}' (Cycles' lamps run no RSL light code: "
-                "the lamp stands in with zero energy)"]
+        return []
     p = light.resolved_params()
     out: list[str] = []
     beam = p.get("beamdistribution")

@@ -1,5 +1,6 @@
 """Light shaders in physical mode: what the Blender lamp standing in for each rig light
-cannot reproduce is named in a warning (W4003), never dropped silently."""
+cannot reproduce is named in a warning (W4003), never dropped silently (an RSL light
+file's lamp runs the RSL code: tests/test_lamps.py)."""
 
 from __future__ import annotations
 
@@ -33,9 +34,10 @@ def test_physical_mode_names_what_each_lamp_drops(tmp_path: Path) -> None:
     tr = translate_file(PLASTIC, Options(mode="physical"), lights=_rig(tmp_path))
     assert tr.ok
     got = {d.args["light"]: d.args["dropped"] for d in tr.diagnostics if d.code == "W4003"}
-    assert set(got) == {"cone", "mine"}  # the point and ambient lights map exactly
+    # the point and ambient lights map exactly, and the RSL light file's lamp runs its
+    # code (rsl_bridge/osl/lamp.py; what a lamp cannot express: tests/test_lamps.py)
+    assert set(got) == {"cone"}
     assert got["cone"].startswith("beamdistribution 3 (the cos^3 falloff")
-    assert got["mine"].startswith("its RSL shader '") and "lamp.sl' (" in got["mine"]
 
 
 def test_exact_mode_runs_the_rsl_lights_and_warns_of_nothing(tmp_path: Path) -> None:

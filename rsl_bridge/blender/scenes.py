@@ -16,7 +16,10 @@ exactly (the older int16 encoding is off by ~4e-5).
 Lights (inverse of the conversions in rsl_bridge.rig): pointlight -> POINT (power =
 4 pi^2 intensity, radius 0), distantlight -> SUN (strength = pi intensity, angle 0),
 spotlight / shadowspot -> SPOT, ambientlight -> the world colour (summed), a light shader
-file -> a POINT light of power 0 that only carries the RSL data. Every light object keeps
+file -> a POINT lamp at the light's position whose node tree runs the RSL light as its
+emission (osl/lamp.py: physical-mode closures see it; exact-mode shaders, emission only,
+do not), or, where that cannot be expressed, a POINT light of power 0 that only carries
+the RSL data. Every light object keeps
 custom properties ``rsl_shader``, ``rsl_category``, ``rsl_shadows`` and ``rsl_extra`` (JSON of
 the RSL parameters Blender cannot hold: a spot's beamdistribution, shadowspot's shadow
 settings, all parameters of a shader file); the object's transform and light settings stay
@@ -203,12 +206,10 @@ def add_rig(scene: bpy.types.Scene, rig: Rig, ambient_world: bool = False
 
 def _add_light(scene: bpy.types.Scene, light: Light) -> bpy.types.Object:
     settings = blender_light_settings(light)
-    if settings is None:  # an RSL light shader file: a carrier of the RSL data only
-        lamp = bpy.data.lights.new(light.name, "POINT")
-        lamp.energy = 0.0
-        origin = light.params.get("from")
+    if settings is None:  # an RSL light shader file: a lamp running it, or a carrier
+        lamp, origin = _rsl_lamp(light)
         extra = dict(light.params)
-        matrix = Matrix.Translation(Vector(origin if isinstance(origin, tuple) else (0, 0, 0)))
+        matrix = Matrix.Translation(Vector(origin))
     else:
         lamp = bpy.data.lights.new(light.name, settings.kind)
         lamp.energy = settings.energy
@@ -232,6 +233,41 @@ def _add_light(scene: bpy.types.Scene, light: Light) -> bpy.types.Object:
     obj["rsl_shadows"] = light.shadows
     obj["rsl_extra"] = json.dumps(extra)
     return obj
+
+
+def _rsl_lamp(light: Light) -> tuple[bpy.types.Light, tuple[float, float, float]]:
+    """The lamp of an RSL light shader file (osl/lamp.py), and where it stands: a POINT
+    lamp of power LAMP_POWER whose Script node, linked to the Light Output, evaluates the
+    RSL light; a zero-power carrier where the light is not expressible or fails."""
+    from ..diagnostics import Reporter
+    from ..osl.lamp import LAMP_POWER, lamp_for
+    from ..pipeline import light_shaders
+    from .render import compile_script_node, new_script_node
+
+    lamp = bpy.data.lights.new(light.name, "POINT")
+    lamp.energy = 0.0
+    lamp.shadow_soft_size = 0.0
+    origin = light.params.get("from")
+    fallback = tuple(origin) if isinstance(origin, tuple | list) else (0.0, 0.0, 0.0)
+    rep = Reporter()
+    bound = light_shaders(Rig([light]), rep)
+    plan = lamp_for(bound[0], rep) if bound and not rep.has_errors else None
+    if plan is None or plan.osl is None or plan.position is None:
+        why = "; ".join([d.message for d in rep.errors] + (plan.drops if plan else []))
+        print(f"rsl_bridge: light '{light.name}' stands in with zero energy: {why}",
+              file=sys.stderr)
+        return lamp, fallback  # type: ignore[return-value]
+    text = bpy.data.texts.new(f"{light.name}_lamp.osl")
+    text.from_string(plan.osl)
+    lamp.use_nodes = True
+    tree = lamp.node_tree
+    out = next(n for n in tree.nodes if n.type == "OUTPUT_LIGHT")
+    node = new_script_node(tree, text, f"RSL {light.name}")
+    compile_script_node(node)
+    tree.links.new(node.outputs[0], out.inputs["Surface"])
+    lamp.energy = LAMP_POWER
+    lamp.use_shadow = plan.shadows
+    return lamp, plan.position
 
 
 # --- rendering and passes ------------------------------------------------------------------

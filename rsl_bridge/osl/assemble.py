@@ -29,6 +29,7 @@ from ..sema.builtins import global_var
 from ..sema.types import STRING, Type
 from . import physical, prelude
 from .generic import make_generic
+from .lamp import lamp_drops
 from .messages import query_field, surface_queries
 from .names import comment, safe
 from .writer import SPACE_HELPER, WriteError, Writer, const_text, zero
@@ -93,11 +94,13 @@ Fixup = tuple[N.Var, "str | N.Expr"]
 
 def write_osl(sh: N.Shader, lights: list[LightShader], mode: str, reporter: Reporter,
               source_name: str, generic: bool = False,
-              overrides: dict[str, object] | None = None) -> str | None:
+              overrides: dict[str, object] | None = None, lamp: bool = False
+              ) -> str | None:
     """The OSL text of one shader, or None after reporting why it cannot be written.
 
     ``generic`` writes the baseline that models nothing (all prelude helpers, every light
-    type, the rig as arrays looped over at run time): only the benchmarks use it."""
+    type, the rig as arrays looped over at run time): only the benchmarks use it.
+    ``lamp``: a light shader as a Blender lamp's emission (osl/lamp.py)."""
     if sh.kind not in TRANSLATED_KINDS:
         hint = {ShaderKind.IMAGER: "an imager runs on a rendered image: rsl-bridge imager "
                 "SHADER.sl IN.exr -o OUT.exr", ShaderKind.VOLUME: "a volume shader applies "
@@ -109,6 +112,7 @@ def write_osl(sh: N.Shader, lights: list[LightShader], mode: str, reporter: Repo
         return None
     plan, reach = plan_lighting(sh, lights, mode, reporter, source_name)
     w = Writer(sh, [] if generic else reach, mode, reporter, source_name, plan)
+    w.lamp = lamp and sh.kind == ShaderKind.LIGHT
     if generic:
         from ..pipeline import standard_lights
 
@@ -132,8 +136,9 @@ def plan_lighting(sh: N.Shader, lights: list[LightShader], mode: str, rep: Repor
     if mode == "physical" and sh.kind == ShaderKind.SURFACE:
         plan = physical.plan(sh)
         if plan.statements:  # closures that Cycles' own lamps light
-            for u in lights:
-                for dropped in physical_drops(u.light):
+            for u in lights:  # an RSL light file's lamp runs its code (osl/lamp.py)
+                drops = physical_drops(u.light) if u.light.is_standard else lamp_drops(u)
+                for dropped in drops:
                     rep.report("W4003", light=u.light.name, dropped=dropped)
         for construct, file, line in dict.fromkeys(plan.fallbacks):
             diag = rep.report("W4001", construct=construct, hint="it is computed over the "
@@ -332,6 +337,8 @@ def parameter_line(w: Writer, p: N.Param, overrides: dict[str, object],
             if isinstance(p.default, N.ColorFrom):
                 w.use("rsl_ctransform")
                 fixups.append((var, f'rsl_ctransform("{space}", "rgb", {{}})'))
+            elif w.lamp:  # as the rig's lights in a surface: the folded point, in current
+                space = None  # space (a lamp's own "shader" space is the lamp's)
             else:
                 w.use(SPACE_HELPER[var.ty.base])
                 fixups.append((var, f'{SPACE_HELPER[var.ty.base]}("{space}", "current", {{}})'))

@@ -107,11 +107,30 @@ class LightLoopMixin:
         sh = self.sh
         asks = [x for _name, ty in surface_queries(sh) for x in (zero_of(ty), "0")]
         args = ", ".join(["P", *[self.var_name(p.var) for p in sh.params], *asks, "L", "Cl"])
+        if getattr(self, "lamp", False):  # osl/lamp.py: the lamp's own emission
+            self.lamp_body(args.replace("P, ", "rsl_Ps, ", 1))
+            return
         self.line("// a light shader on its own: show the light it casts on this surface")
         self.line("vector L = 0;")
         self.line("color Cl = 0;")
         self.line(f"{light_function_name(sh)}({args});")
         self.line("g.Ci = Cl;")
+        self.line("g.Oi = color(1);")
+
+    def lamp_body(self, args: str) -> None:
+        """The light shader as a Blender lamp's emission (docs/cycles.md): in a lamp's
+        node tree Cycles gives P = the lamp's position, I = the unit direction toward
+        the point lit and path:ray_length its distance; the lamp divides by the
+        distance squared itself, so Cl is multiplied by it."""
+        self.line("// the RSL light as this lamp's emission: Cl at the point lit, times the")
+        self.line("// squared distance that Cycles' point lamp divides by")
+        self.line("float rsl_t = 0;")
+        self.line('getattribute("path:ray_length", rsl_t);')
+        self.line("point rsl_Ps = P + I * rsl_t;")
+        self.line("vector L = 0;")
+        self.line("color Cl = 0;")
+        self.line(f"{light_function_name(self.sh)}({args});")
+        self.line("g.Ci = Cl * (rsl_t * rsl_t);")
         self.line("g.Oi = color(1);")
 
     # ----------------------------------------------------------------- statements

@@ -119,6 +119,8 @@ def shadow(w: Any, e: N.Call) -> Out:
     if len(e.sig.params) != 2:
         w.reject("shadow() over four points", "call shadow(name, P)")
         return "0", 9
+    if getattr(w, "lamp", False):  # a lamp's emission: Cycles traces the lamp's shadow
+        return ("color(0)" if e.ty.base == "color" else "0"), 9
     w.use("rsl_shadow")
     text = (f"rsl_shadow({w.expr(e.args[1])}, {w.glob('Ps')}, {w.glob('L')}, "
             f"{int(emitting == 'solar')})")

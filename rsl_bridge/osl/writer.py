@@ -88,6 +88,7 @@ class Writer(LightLoopMixin):
         self.closure_of: dict[int, list[str]] = {}  # var id -> its closure locals
         self.at = _Section()
         self.renames = shadowing_renames(shader)
+        self.lamp = False  # a light shader written as a lamp's emission (osl/lamp.py)
         self.init_light_loops()
 
     # ----------------------------------------------------------------- for emitters
