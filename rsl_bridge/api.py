@@ -20,6 +20,8 @@ from pathlib import Path
 
 from .diagnostics import Diagnostic, Reporter
 from .ir import nodes as N
+from .ir.fogmap import VolumeMap, homogeneous_fog
+from .kinds import DEFAULT_MODE
 from .osl.assemble import write_osl
 from .pipeline import (
     FrontEnd,
@@ -48,6 +50,8 @@ class Translation:
     shader: N.Shader | None = None
     shaders: list[N.Shader] = field(default_factory=list)
     rig: Rig | None = None
+    # physical mode's Cycles volume for the atmosphere (ir/fogmap.py), else None
+    volume: VolumeMap | None = None
 
     @property
     def diagnostics(self) -> list[Diagnostic]:
@@ -86,9 +90,18 @@ def translate_front(fe: FrontEnd, options: Options, lights=None,
     if not shaders:
         rep.report("E0004")
         return tr
-    chosen = with_atmosphere(choose_shader(shaders, shader), options, rep)
+    peers: dict[str, N.Shader] = {}
+    surface = choose_shader(shaders, shader)
+    chosen = with_atmosphere(surface, options, rep, peers)
     if chosen is None:
         return tr
+    written = chosen
+    if "volume" in peers and options.mode != DEFAULT_MODE:  # a Cycles volume instead
+        fog = homogeneous_fog(peers["volume"], dict(options.params))
+        if isinstance(fog, str):
+            rep.report("E4018", shader=peers["volume"].name, reason=fog)
+            return tr
+        tr.volume, written = fog, surface
     tr.shader = chosen
     rig = load_rig(lights, rep)
     if rig is None:
@@ -104,7 +117,7 @@ def translate_front(fe: FrontEnd, options: Options, lights=None,
         rep.report("E0003", message=f"shader '{chosen.name}' has no parameter "
                    f"{', '.join(repr(u) for u in unknown)}")
         return tr
-    osl = write_osl(chosen, used, options.mode, rep, os.path.basename(source_name), generic,
+    osl = write_osl(written, used, options.mode, rep, os.path.basename(source_name), generic,
                     dict(options.params))
     if not rep.has_errors:
         tr.osl = osl

@@ -141,7 +141,7 @@ def render_one(path: str, args, target: Path) -> int:
         try:
             result = render_subprocess(tr.osl, args.scene, tr.rig, resolution=args.size,
                                        samples=spp, out_dir=tmp, passes=False,
-                                       timeout=args.timeout)
+                                       timeout=args.timeout, volume=tr.volume)
         except RenderError as exc:
             _err(f"the render of {path} failed: {exc}")
             return 1

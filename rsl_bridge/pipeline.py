@@ -178,24 +178,27 @@ def choose_shader(shaders: list[N.Shader], name: str | None = None) -> N.Shader:
     return shaders[0]
 
 
-def with_atmosphere(shader: N.Shader, options: Options, reporter: Reporter) -> N.Shader | None:
+def with_atmosphere(shader: N.Shader, options: Options, reporter: Reporter,
+                    peers: dict[str, N.Shader] | None = None) -> N.Shader | None:
     """``shader`` with the material's other shaders attached: ``options.displacement`` (a
     displacement .sl file) run before it, ``options.atmosphere`` (a volume .sl file)
     applied to its colour after it (``ir/atmosphere.py``), and the message passing
     between them answered (``ir/passing.py``); None after reporting (a peer file's own
-    diagnostics carry their file positions)."""
+    diagnostics carry their file positions). ``peers`` receives the shaders attached
+    (``"displacement"``, ``"volume"``): physical mode maps the volume to a Cycles volume
+    (``ir/fogmap.py``) while the reference evaluates the attached shader."""
     from .ir.atmosphere import attach_atmosphere
     from .ir.passing import answer_messages, attach_displacement, params_by_name
 
-    peers = [(options.displacement, "displacement"), (options.atmosphere, "volume")]
-    if any(path is not None for path, _ in peers) and options.mode != DEFAULT_MODE:
-        what = "an atmosphere shader" if options.atmosphere else "a displacement shader"
-        reporter.report("E4001", construct=what, mode=options.mode,
-                        hint="the material's other shaders run in exact mode; use --mode "
-                        "exact")
+    files = [(options.displacement, "displacement"), (options.atmosphere, "volume")]
+    if options.displacement is not None and options.mode != DEFAULT_MODE:
+        reporter.report("E4001", construct="a displacement shader", mode=options.mode,
+                        hint="the displacement shader runs in exact mode; use --mode exact")
         return None
     disp, volume = (_peer(path, kind, shader, options, reporter) if path is not None
-                    else None for path, kind in peers)
+                    else None for path, kind in files)
+    if peers is not None:
+        peers.update({k: v for k, v in (("displacement", disp), ("volume", volume)) if v})
     if reporter.has_errors:
         return None
     d_params, v_params = params_by_name(disp), params_by_name(volume)

@@ -68,9 +68,11 @@ def test_atmosphere_errors(tmp_path: Path, capsys) -> None:
     assert rsl2osl([str(MATTE), "--atmosphere", str(MATTE), "-o", str(out)]) == 1
     err = capsys.readouterr().err
     assert "error[E4008]" in err and "has no volume shader" in err
-    assert rsl2osl([str(MATTE), "--atmosphere", str(FOG), "--mode", "physical",
+    # physical mode maps the exponential fog to a Cycles volume (tests/test_volume_physical.py),
+    # not a depth cue
+    assert rsl2osl([str(MATTE), "--atmosphere", str(DEPTHCUE), "--mode", "physical",
                     "-o", str(out)]) == 1
-    assert "error[E4001]" in capsys.readouterr().err
+    assert "error[E4018]" in capsys.readouterr().err
     broken = tmp_path / "badfog.sl"
     broken.write_text("volume badfog()\n{\n    Ci = mix(Ci, N, 0.5);\n}\n")
     assert rsl2osl([str(MATTE), "--atmosphere", str(broken), "-o", str(out)]) == 1

@@ -230,11 +230,13 @@ def render_subprocess(
     python: str | None = None,
     timeout: float = 300.0,
     filter_width: float | None = None,
+    volume: Any = None,
 ) -> dict[str, Any]:
     """Render ``osl_text`` on ``scene`` (a built-in scene name or a .blend) in a child
     process; files go to ``out_dir`` (shader.osl, job.json, render.exr, result.json and,
     with ``png``, render.png). ``filter_width``: Cycles' pixel filter width in pixels
-    (Blackman-Harris; None keeps the exact-comparison 0.01). Returns {"combined", "Position", "Normal", "UV", "Depth",
+    (Blackman-Harris; None keeps the exact-comparison 0.01). ``volume``: a Cycles
+    volume for the atmosphere (``api.Translation.volume``, ir/fogmap.py). Returns {"combined", "Position", "Normal", "UV", "Depth",
     "seconds", "compile_seconds", "setup_seconds", "total_seconds", "wall_seconds",
     "exr", "png"}. Raises :class:`RenderError`."""
     start = time.perf_counter()
@@ -254,6 +256,8 @@ def render_subprocess(
         "passes": passes,
         "kind": shader_kind,
         "filter_width": filter_width,
+        "volume": ({"sigma": volume.sigma, "background": list(volume.background)}
+                   if volume is not None else None),
     }
     result = run_worker(job, out, python, timeout)
     layers = read_exr(result["exr"])

@@ -339,6 +339,7 @@ def render_osl(
     material_name: str = "RSL shader",
     prepare: Callable[[bpy.types.Scene, bpy.types.Object], None] | None = None,
     filter_width: float | None = None,
+    volume: dict[str, Any] | None = None,
 ) -> dict[str, Any]:
     """Render ``osl_text`` on a scene (see the module docstring).
 
@@ -346,7 +347,9 @@ def render_osl(
     (when ``passes``), "seconds": the render's wall time, "compile_seconds",
     "setup_seconds", "path": the EXR}``. ``out_path`` defaults to a temporary file that
     is kept. ``prepare(scene, obj)`` runs just before rendering (tests move lights).
-    ``filter_width``: the pixel filter's width in pixels (None: the exact 0.01)."""
+    ``filter_width``: the pixel filter's width in pixels (None: the exact 0.01).
+    ``volume``: ``{"sigma", "background"}``, the atmosphere's Cycles volume
+    (scenes.add_volume)."""
     from . import scenes
 
     start = time.perf_counter()
@@ -357,6 +360,8 @@ def render_osl(
         scene.cycles.filter_width = float(filter_width)
     set_passes(scene, passes)
     obj = shaded_object(scene)
+    if volume is not None:  # (after choosing the object: the box is a mesh too)
+        scenes.add_volume(scene, float(volume["sigma"]), tuple(volume["background"]))
     compiled = time.perf_counter()
     material, node = make_script_material(material_name, osl_text, shader_kind)
     compile_seconds = time.perf_counter() - compiled

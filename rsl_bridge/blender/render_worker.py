@@ -84,6 +84,7 @@ def run_job(job: dict[str, Any]) -> dict[str, Any]:
         passes=bool(job.get("passes", True)),
         shader_kind=job.get("kind"),
         filter_width=job.get("filter_width"),
+        volume=job.get("volume"),
     )
     png = job.get("png")
     if png:

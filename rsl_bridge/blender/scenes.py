@@ -235,6 +235,43 @@ def _add_light(scene: bpy.types.Scene, light: Light) -> bpy.types.Object:
     return obj
 
 
+#: the half-size of the box holding an atmosphere's medium (the scenes fit well inside)
+VOLUME_EXTENT = 500.0
+
+
+def add_volume(scene: bpy.types.Scene, sigma: float,
+               background: tuple[float, float, float]) -> bpy.types.Object:
+    """An atmosphere's homogeneous medium (ir/fogmap.py): a box round the scene whose
+    volume is Volume Absorption (density ``sigma``, black: every channel absorbed) plus
+    Emission (``background``, strength ``sigma``), seen by camera rays only, so the light
+    reaching surfaces passes unattenuated as RSL's atmosphere has it."""
+    mesh = bpy.data.meshes.new("rsl_atmosphere")
+    e = VOLUME_EXTENT
+    verts = [(x, y, z) for x in (-e, e) for y in (-e, e) for z in (-e, e)]
+    faces = [(0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3)]
+    mesh.from_pydata(verts, [], faces)
+    obj = bpy.data.objects.new("rsl_atmosphere", mesh)
+    scene.collection.objects.link(obj)
+    material = bpy.data.materials.new("rsl_atmosphere")
+    tree = material.node_tree
+    tree.nodes.clear()
+    out = tree.nodes.new("ShaderNodeOutputMaterial")
+    absorb = tree.nodes.new("ShaderNodeVolumeAbsorption")
+    absorb.inputs["Color"].default_value = (0.0, 0.0, 0.0, 1.0)
+    absorb.inputs["Density"].default_value = sigma
+    emit = tree.nodes.new("ShaderNodeEmission")
+    emit.inputs["Color"].default_value = (*background, 1.0)
+    emit.inputs["Strength"].default_value = sigma
+    both = tree.nodes.new("ShaderNodeAddShader")
+    tree.links.new(absorb.outputs[0], both.inputs[0])
+    tree.links.new(emit.outputs[0], both.inputs[1])
+    tree.links.new(both.outputs[0], out.inputs["Volume"])
+    mesh.materials.append(material)
+    for ray in ("shadow", "diffuse", "glossy", "transmission", "volume_scatter"):
+        setattr(obj, f"visible_{ray}", False)
+    return obj
+
+
 def _rsl_lamp(light: Light) -> tuple[bpy.types.Light, tuple[float, float, float]]:
     """The lamp of an RSL light shader file (osl/lamp.py), and where it stands: a POINT
     lamp of power LAMP_POWER whose Script node, linked to the Light Output, evaluates the

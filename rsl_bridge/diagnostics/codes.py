@@ -171,6 +171,9 @@ _CODES: list[Code] = [
     Code("E4016", "{function}() needs the parameter's name as a string literal: messages "
          "between shaders are answered when the shader is translated"),
     Code("E4017", "cannot run the displacement shader before '{shader}': {reason}"),
+    Code("E4018", "the atmosphere '{shader}' has no Cycles volume in physical mode: "
+         "{reason}", "physical mode maps the exponential fog (ir/fogmap.py); use --mode "
+         "exact for any other volume shader"),
     Code("W4011", "co-shader '{name}' is not present: getshader() gives null",
          "co-shaders present: {present} (name one with --coshader NAME=FILE.sl or the "
          "rig's [coshaders])"),
