@@ -101,3 +101,70 @@ def test_the_lamp_casts_the_shadow_the_light_traces(tmp_path: Path) -> None:
     assert np.quantile(diff, 0.999) < 1e-4
     shadow = (cmp.reference.max(axis=-1) < 1e-6) & (cmp.reference.max(axis=(0, 1)) > 0).all()
     assert shadow.sum() > 100
+
+
+SESSION = r'''
+import json, math, sys
+ROOT, LIGHTS, MATTE, TMP = sys.argv[1:5]
+sys.path.insert(0, ROOT)
+import bpy
+import numpy as np
+import rsl_bridge
+rsl_bridge.register()
+from rsl_bridge.blender import scenes as S
+
+out = {}
+bpy.ops.wm.open_mainfile(filepath=ROOT + "/sample_blends/plane.blend")
+scene = bpy.context.scene
+scene.render.resolution_x = scene.render.resolution_y = 32
+plane = scene.objects["plane"]
+for o in scene.objects:
+    o.select_set(o == plane)
+bpy.context.view_layer.objects.active = plane
+bpy.ops.rsl_bridge.import_shader(filepath=MATTE, mode="physical")
+for obj in [o for o in scene.objects if o.type == "LIGHT"]:
+    obj.hide_render = True
+bpy.ops.object.light_add(type="POINT", location=(0.0, -3.0, 4.0))
+barn = bpy.context.active_object
+barn.name = "barn"
+barn.rsl_light.shader = LIGHTS + "/barnlight.sl"
+out["drive"] = sorted(bpy.ops.rsl_bridge.drive_lamp())
+tree = barn.data.node_tree
+out["nodes"] = sorted(n.name for n in tree.nodes)
+out["energy"] = barn.data.energy
+out["linked"] = any(l.to_node.type == "OUTPUT_LIGHT" and l.from_node.name == "RSL barn"
+                    for l in tree.links)
+img = S.render_passes(TMP + "/barn.exr")["Combined"]
+out["lit"] = float(np.asarray(img)[..., :3].max())
+bpy.ops.object.light_add(type="SPOT", location=(0.0, 0.0, 4.0))
+spot = bpy.context.active_object
+spot.rsl_light.shader = LIGHTS + "/barnlight.sl"
+out["spot"] = sorted(bpy.ops.rsl_bridge.drive_lamp())
+from rsl_bridge.blender.lamps import apply_to_object
+out["spot_says"] = apply_to_object(spot, [])
+print("RESULT" + json.dumps(out))
+'''
+
+
+@pytest.mark.bpy
+def test_the_add_on_drives_a_point_lights_emission_by_its_rsl_shader(tmp_path: Path) -> None:
+    import importlib.util
+    import json
+    import subprocess
+    import sys
+
+    if importlib.util.find_spec("bpy") is None:
+        pytest.skip("bpy is not installed in this Python")
+    root = TESTS.parent
+    proc = subprocess.run([sys.executable, "-c", SESSION, str(root), str(LIGHTS),
+                           str(MATTE), str(tmp_path)], capture_output=True,
+                          text=True, timeout=300, cwd=tmp_path)
+    lines = [ln for ln in proc.stdout.splitlines() if ln.startswith("RESULT")]
+    assert proc.returncode == 0 and lines, proc.stdout[-3000:] + proc.stderr[-3000:]
+    out = json.loads(lines[-1][len("RESULT"):])
+    assert out["drive"] == ["FINISHED"] and "RSL barn" in out["nodes"] and out["linked"]
+    assert abs(out["energy"] - LAMP_POWER) < 1e-3
+    assert out["lit"] > 0.05  # the physical-mode matte sees the barn doors' light
+    assert out["spot"] == ["CANCELLED"]  # a spot lamp would shape the light twice: W4014
+    done, (says,) = out["spot_says"]
+    assert not done and "a Spot lamp would shape the RSL light a second time" in says

@@ -10,6 +10,7 @@ rsl_bridge.sync_lights         regenerate every RSL shader for the scene's curre
 rsl_bridge.setup_scene         Cycles + CPU + Open Shading Language
 rsl_bridge.edit_source         open the node's .sl in a text block; Reload then translates it
 rsl_bridge.load_light_params   fill a light's RSL panel from its light shader's parameters
+rsl_bridge.drive_lamp          let a Point light's RSL light shader drive its emission (lamps.py)
 rsl_bridge.reset_parameter     put a node's RSL parameter (or all changed ones) back to its default
 rsl_bridge.library_scan        list the library folder's shaders, render their thumbnails
 rsl_bridge.library_import      import a library entry (the Import button beside it)
@@ -266,6 +267,27 @@ class RSL_OT_load_light_params(bpy.types.Operator):
         return {"FINISHED"}
 
 
+class RSL_OT_drive_lamp(bpy.types.Operator):
+    """Run the light's RSL light shader in its node tree, so physical-mode renders see it"""
+
+    bl_idname = "rsl_bridge.drive_lamp"
+    bl_label = "Drive Lamp (physical mode)"
+    bl_options = {"REGISTER", "UNDO"}
+
+    @classmethod
+    def poll(cls, context: bpy.types.Context) -> bool:
+        obj = context.active_object
+        return obj is not None and obj.type == "LIGHT"
+
+    def execute(self, context: bpy.types.Context) -> set[str]:
+        from .lamps import apply_to_object
+
+        done, messages = apply_to_object(context.active_object, _search(context).shaders)
+        for message in messages:
+            self.report({"WARNING"}, message)
+        return {"FINISHED"} if done else {"CANCELLED"}
+
+
 class RSL_OT_reset_parameter(bpy.types.Operator):
     """Put the RSL parameter back to the shader's default (empty: every changed parameter)"""
 
@@ -354,6 +376,7 @@ CLASSES = (
     RSL_OT_setup_scene,
     RSL_OT_edit_source,
     RSL_OT_load_light_params,
+    RSL_OT_drive_lamp,
     RSL_OT_reset_parameter,
     RSL_OT_library_scan,
     RSL_OT_library_import,

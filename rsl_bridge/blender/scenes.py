@@ -273,37 +273,22 @@ def add_volume(scene: bpy.types.Scene, sigma: float,
 
 
 def _rsl_lamp(light: Light) -> tuple[bpy.types.Light, tuple[float, float, float]]:
-    """The lamp of an RSL light shader file (osl/lamp.py), and where it stands: a POINT
-    lamp of power LAMP_POWER whose Script node, linked to the Light Output, evaluates the
-    RSL light; a zero-power carrier where the light is not expressible or fails."""
-    from ..diagnostics import Reporter
-    from ..osl.lamp import LAMP_POWER, lamp_for
-    from ..pipeline import light_shaders
-    from .render import compile_script_node, new_script_node
+    """The lamp of an RSL light shader file (blender/lamps.py), and where it stands; a
+    zero-power carrier where the light is not expressible or does not translate."""
+    from .lamps import install, lamp_plan
 
     lamp = bpy.data.lights.new(light.name, "POINT")
     lamp.energy = 0.0
     lamp.shadow_soft_size = 0.0
     origin = light.params.get("from")
     fallback = tuple(origin) if isinstance(origin, tuple | list) else (0.0, 0.0, 0.0)
-    rep = Reporter()
-    bound = light_shaders(Rig([light]), rep)
-    plan = lamp_for(bound[0], rep) if bound and not rep.has_errors else None
+    plan, errors = lamp_plan(light)
     if plan is None or plan.osl is None or plan.position is None:
-        why = "; ".join([d.message for d in rep.errors] + (plan.drops if plan else []))
+        why = "; ".join(errors + (plan.drops if plan else []))
         print(f"rsl_bridge: light '{light.name}' stands in with zero energy: {why}",
               file=sys.stderr)
         return lamp, fallback  # type: ignore[return-value]
-    text = bpy.data.texts.new(f"{light.name}_lamp.osl")
-    text.from_string(plan.osl)
-    lamp.use_nodes = True
-    tree = lamp.node_tree
-    out = next(n for n in tree.nodes if n.type == "OUTPUT_LIGHT")
-    node = new_script_node(tree, text, f"RSL {light.name}")
-    compile_script_node(node)
-    tree.links.new(node.outputs[0], out.inputs["Surface"])
-    lamp.energy = LAMP_POWER
-    lamp.use_shadow = plan.shadows
+    install(lamp, plan)
     return lamp, plan.position
 
 

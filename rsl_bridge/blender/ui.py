@@ -252,6 +252,7 @@ class RSL_PT_light(bpy.types.Panel):
         layout.prop(pg, "category")
         layout.prop(pg, "shadows")
         layout.operator("rsl_bridge.load_light_params", icon="IMPORT")
+        layout.operator("rsl_bridge.drive_lamp", icon="LIGHT_POINT")
         if len(pg.params):
             layout.template_list("RSL_UL_light_params", "", pg, "params", pg, "active_param",
                                  rows=3)

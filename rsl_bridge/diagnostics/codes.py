@@ -174,6 +174,9 @@ _CODES: list[Code] = [
     Code("E4018", "the atmosphere '{shader}' has no Cycles volume in physical mode: "
          "{reason}", "physical mode maps the exponential fog (ir/fogmap.py); use --mode "
          "exact for any other volume shader"),
+    Code("W4014", "light '{light}': a {kind} lamp would shape the RSL light a second time; "
+         "its RSL shader drives the emission of a Point light only",
+         "make it a Point light: the RSL code has its own cone and falloff"),
     Code("W4011", "co-shader '{name}' is not present: getshader() gives null",
          "co-shaders present: {present} (name one with --coshader NAME=FILE.sl or the "
          "rig's [coshaders])"),
