@@ -34,6 +34,7 @@ from .pipeline import (
     lower_front,
     read_source,
     with_atmosphere,
+    with_rig_coshaders,
 )
 from .rig import Rig
 from .source import SourceFile, SourceMap
@@ -126,7 +127,7 @@ def translate_front(fe: FrontEnd, options: Options, lights=None,
 
 def translate_file(path: str | Path, options: Options | None = None, lights=None,
                    shader: str | None = None, generic: bool = False) -> Translation:
-    options = options or Options()
+    options = with_rig_coshaders(options or Options(), lights)
     rep = Reporter()
     src = read_source(path, rep)
     if src is None:
@@ -136,7 +137,7 @@ def translate_file(path: str | Path, options: Options | None = None, lights=None
 
 def translate_text(text: str, name: str = "<string>", options: Options | None = None,
                    lights=None, shader: str | None = None) -> Translation:
-    options = options or Options()
+    options = with_rig_coshaders(options or Options(), lights)
     fe = front_end(SourceFile(name, text.replace("\r\n", "\n")), options)
     return translate_front(fe, options, lights, shader)
 

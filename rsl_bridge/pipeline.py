@@ -107,6 +107,23 @@ def front_end(source: SourceFile, options: Options | None = None,
     return fe
 
 
+def with_rig_coshaders(options: Options, lights: object) -> Options:
+    """``options`` with the co-shaders a rig names (its ``[coshaders]``) added; those of
+    ``options`` win. A rig file that does not read adds none (``load_rig`` reports it
+    when the rig is loaded)."""
+    rig = lights if isinstance(lights, Rig) else None
+    if isinstance(lights, str | Path):
+        try:
+            rig = Rig.from_toml(lights)
+        except (OSError, RigError):
+            rig = None
+    if rig is None or not rig.coshaders:
+        return options
+    from dataclasses import replace
+
+    return replace(options, coshaders={**rig.coshaders, **dict(options.coshaders)})
+
+
 def load_coshaders(options: Options, reporter: Reporter) -> list[CoShader]:
     """The co-shaders ``options.coshaders`` names, each checked in its own file (its
     diagnostics located there); E0001 unreadable, E3031 without a class."""

@@ -19,6 +19,9 @@ shadowed by traced rays; a ``shadowspot`` also is when its ``shadowname`` is not
 
 TOML form (``Rig.to_toml`` writes it, ``Rig.from_toml`` reads it)::
 
+    [coshaders]               # optional: co-shaders present (handle = class file)
+    pattern = "stripes.sl"    # relative to the rig file
+
     [[light]]
     name = "key"              # optional: "<shader>_<n>" when left out; unique
     shader = "pointlight"     # or "spotlight", ..., or "lights/mylight.sl"
@@ -173,6 +176,8 @@ class Rig:
     """An ordered list of lights; the order is the order of the unrolled illuminance loop."""
 
     lights: list[Light] = field(default_factory=list)
+    # the co-shaders the scene names: handle -> class .sl file (sema/coshaders.py)
+    coshaders: dict[str, str] = field(default_factory=dict)
 
     @classmethod
     def from_toml(cls, path: str | Path) -> Rig:
@@ -189,6 +194,8 @@ class Rig:
         for light in rig.lights:
             if is_shader_file(light.shader) and not Path(light.shader).is_absolute():
                 light.shader = str(path.parent / light.shader)
+        rig.coshaders = {k: v if Path(v).is_absolute() else str(path.parent / v)
+                         for k, v in rig.coshaders.items()}
         return rig
 
     @classmethod
@@ -209,6 +216,9 @@ class Rig:
             if light.params:
                 out.append("[light.params]")
                 out += [f"{_toml_key(k)} = {_toml_value(v)}" for k, v in light.params.items()]
+        if self.coshaders:
+            out += ["", "[coshaders]"]
+            out += [f"{_toml_key(k)} = {_toml_value(v)}" for k, v in self.coshaders.items()]
         return "\n".join(out) + "\n"
 
     def by_name(self, name: str) -> Light:
@@ -294,9 +304,10 @@ class _Reader:
                 f"malformed TOML: {message}", int(found.group(1)) if found else None, self.source
             ) from exc
         for key in data:
-            if key != "light":
+            if key not in ("light", "coshaders"):
                 raise RigError(
-                    f"unknown top-level key '{key}': a rig holds only [[light]] tables",
+                    f"unknown top-level key '{key}': a rig holds only [[light]] tables "
+                    "and a [coshaders] table",
                     self._top_line(key),
                     self.source,
                 )
@@ -305,7 +316,12 @@ class _Reader:
             raise RigError("'light' must be an array of tables ([[light]])", None, self.source)
         lights = [self.light(i, entry) for i, entry in enumerate(entries)]
         self.check_names(lights)
-        return Rig(lights)
+        coshaders = data.get("coshaders", {})
+        if not isinstance(coshaders, dict) or not all(
+                isinstance(v, str) and v for v in coshaders.values()):
+            raise RigError("[coshaders] maps handle names to .sl files: name = \"file.sl\"",
+                           self._top_line("coshaders"), self.source)
+        return Rig(lights, dict(coshaders))
 
     def check_names(self, lights: list[Light]) -> None:
         """Names are unique, and so are their OSL spellings (``osl_name``)."""

@@ -166,3 +166,27 @@ def test_the_surface_calling_a_co_shader_renders_as_the_reference(coshaders, tmp
     r = cmp.report
     assert r["hit_pixels"] > 200 and r["passes"], r
     assert np.ptp(cmp.reference) > 0.2
+
+
+def test_a_rig_names_the_co_shaders_of_its_scene(tmp_path: Path) -> None:
+    from rsl_bridge.rig import Rig
+
+    (tmp_path / "stripes.sl").write_text(STRIPES.read_text())
+    rig = tmp_path / "rig.toml"
+    rig.write_text('[coshaders]\npattern = "stripes.sl"\n\n[[light]]\nname = "key"\n'
+                   'shader = "pointlight"\n')
+    loaded = Rig.from_toml(rig)
+    assert loaded.coshaders == {"pattern": str(tmp_path / "stripes.sl")}
+    assert Rig.from_toml_text(loaded.to_toml()) == loaded
+    tr = translate_file(PATTERNED, lights=rig)
+    assert tr.ok and codes(tr) == [] and "pattern_tint(" in tr.osl
+    # the material's own --coshader wins over the rig's
+    tr = translate_file(PATTERNED, Options(coshaders={"pattern": RINGS}), lights=rig)
+    assert tr.ok and "pattern_scale" in tr.osl
+    got = evaluate_scene(PATTERNED, "plane", 12, lights=rig)
+    want = evaluate_scene(translate_file(PATTERNED, WITH_STRIPES, lights=rig), "plane", 12)
+    assert np.allclose(got["Ci"], want["Ci"], atol=1e-12)
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[coshaders]\npattern = 3\n")
+    tr = translate_file(PATTERNED, lights=bad)
+    assert "E4005" in codes(tr) and "[coshaders]" in tr.diagnostics[-1].message

@@ -186,7 +186,8 @@ def rig_error(text: str) -> RigError:
         (
             '[rig]\nname = "x"\n',
             1,
-            "unknown top-level key 'rig': a rig holds only [[light]] tables",
+            "unknown top-level key 'rig': a rig holds only [[light]] tables "
+            "and a [coshaders] table",
         ),
     ],
 )

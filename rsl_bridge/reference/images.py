@@ -42,6 +42,7 @@ from ..pipeline import (
     lower_front,
     read_source,
     with_atmosphere,
+    with_rig_coshaders,
 )
 from ..rig import Rig
 from ..scenes import Camera, Scene, get_scene, shade_scene
@@ -126,6 +127,8 @@ def evaluate_scene(translation_or_path: Any, scene_name: str, width: int = 64,
     scene = get_scene(scene_name)
     height = width if height is None else height
     rep = reporter if reporter is not None else Reporter()
+    if lights is not None and not hasattr(translation_or_path, "front"):
+        options = with_rig_coshaders(options or PipelineOptions(), lights)
     sh, rig = load_shader(translation_or_path, rep, options, shader)
     if lights is not None:
         rig = load_rig(lights, rep)
