@@ -1,8 +1,10 @@
-"""An atmosphere in both modes: RISpec's fog over the matte plane (64 px), its error
-against the reference (the RSL fog, exact semantics) over the plane's pixels, and the
-render time. Exact mode runs the fog inside the surface's OSL; physical mode renders the
-homogeneous Cycles medium that rsl_bridge/ir/fogmap.py maps it to (absorption
-1/distance, emission background/distance, camera rays only) at 1 and 16 samples. "x
+"""An atmosphere in both modes: RISpec's fog and a marched noise volume
+(tests/shaders/volume/smoke.sl) over the matte plane (64 px), the error against the
+reference (the RSL volume, exact semantics) over the plane's pixels, and the render
+time. Exact mode runs the volume inside the surface's OSL; physical mode renders the
+Cycles medium that rsl_bridge/ir/fogmap.py maps it to: for the fog a homogeneous one
+(absorption 1/distance, emission background/distance, camera rays only), for the smoke
+the OSL volume shader of its extinction function (osl/medium.py), ray-marched. "x
 exact" is the render time over exact mode's at 1 sample, measured in the same run.
 Errors are over the plane's interior pixels (2 px from its edge): above 1 sample the
 pixel filter is Cycles' own 1.5 px, and at the edge it blends the plane with the
@@ -29,9 +31,12 @@ from rsl_bridge.scenes import get_scene, shade_scene  # noqa: E402
 
 MATTE = ROOT / "tests" / "shaders" / "matte.sl"
 FOG = ROOT / "tests" / "shaders" / "volume" / "fog.sl"
+SMOKE = ROOT / "tests" / "shaders" / "volume" / "smoke.sl"
 SIZE = 64
-RUNS = [("exact", 1), ("physical", 1), ("physical", 16)]
-DISTANCES = [6.0, 2.0]
+RUNS = [("exact", 1), ("physical", 1), ("physical", 16), ("physical", 64)]
+CASES = [("fog D=6", FOG, {"fog_distance": 6.0, "fog_background": (0.3, 0.4, 0.5)}),
+         ("fog D=2", FOG, {"fog_distance": 2.0, "fog_background": (0.3, 0.4, 0.5)}),
+         ("smoke", SMOKE, {"smoke_density": 0.15})]
 OUT = ROOT / "bench" / "results"
 
 
@@ -48,22 +53,22 @@ def main() -> None:
     hit = interior(shade_scene(get_scene("plane"), SIZE, SIZE)["hit"], 2)
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
-        for distance in DISTANCES:
-            params = {"fog_distance": distance, "fog_background": (0.3, 0.4, 0.5)}
+        for case, volume, params in CASES:
             base = None
             for mode, spp in RUNS:
                 cmp = compare(MATTE, "plane", mode, spp, SIZE, out_dir=Path(tmp) / f"{mode}{spp}",
-                              options=Options(atmosphere=FOG, params=params))
-                diff = np.abs(cmp.cycles - cmp.reference)[hit]
+                              options=Options(atmosphere=volume, params=params))
+                diff = (cmp.cycles - cmp.reference)[hit]
                 seconds = float(cmp.report["render_seconds"])
                 base = seconds if base is None else base
-                rows.append({"fog_distance": distance, "mode": mode, "spp": spp,
-                             "max_abs_error": float(diff.max()),
+                rows.append({"case": case, "mode": mode, "spp": spp,
+                             "max_abs_error": float(np.abs(diff).max()),
                              "rms_error": float(np.sqrt((diff ** 2).mean())),
+                             "mean_error": float(diff.mean()),
                              "render_seconds": seconds, "x_exact": seconds / base})
     OUT.mkdir(parents=True, exist_ok=True)
     (OUT / "volume_physical.json").write_text(json.dumps(rows, indent=1) + "\n")
-    print(json.dumps({f"{r['mode']}@{r['spp']} d={r['fog_distance']:g}": round(r["max_abs_error"], 6)
+    print(json.dumps({f"{r['case']} {r['mode']}@{r['spp']}": round(r["rms_error"], 6)
                       for r in rows}))
 
 

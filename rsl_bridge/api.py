@@ -20,9 +20,10 @@ from pathlib import Path
 
 from .diagnostics import Diagnostic, Reporter
 from .ir import nodes as N
-from .ir.fogmap import VolumeMap, homogeneous_fog
+from .ir.fogmap import VolumeMap, homogeneous_fog, marched_medium
 from .kinds import DEFAULT_MODE
 from .osl.assemble import write_osl
+from .osl.medium import write_medium_osl
 from .pipeline import (
     FrontEnd,
     Options,
@@ -98,9 +99,8 @@ def translate_front(fe: FrontEnd, options: Options, lights=None,
         return tr
     written = chosen
     if "volume" in peers and options.mode != DEFAULT_MODE:  # a Cycles volume instead
-        fog = homogeneous_fog(peers["volume"], dict(options.params))
-        if isinstance(fog, str):
-            rep.report("E4018", shader=peers["volume"].name, reason=fog)
+        fog = physical_volume(peers["volume"], dict(options.params), rep)
+        if fog is None:
             return tr
         tr.volume, written = fog, surface
     tr.shader = chosen
@@ -123,6 +123,25 @@ def translate_front(fe: FrontEnd, options: Options, lights=None,
     if not rep.has_errors:
         tr.osl = osl
     return tr
+
+
+def physical_volume(volume: N.Shader, values: dict[str, object],
+                    rep: Reporter) -> VolumeMap | None:
+    """The Cycles volume for an atmosphere in physical mode: the exponential fog's
+    homogeneous medium, else a marched noise volume's OSL medium (ir/fogmap.py,
+    osl/medium.py); None after E4018 naming why neither fits."""
+    fog = homogeneous_fog(volume, values)
+    if not isinstance(fog, str):
+        return fog
+    marched = marched_medium(volume, values)
+    if isinstance(marched, str):
+        rep.report("E4018", shader=volume.name, reason=f"as a fog, {fog}; as a marched "
+                   f"noise volume, {marched}")
+        return None
+    osl = write_medium_osl(volume, marched, rep, values)
+    if osl is None:
+        return None
+    return VolumeMap(volume.name, 0.0, marched.background, osl)
 
 
 def translate_file(path: str | Path, options: Options | None = None, lights=None,

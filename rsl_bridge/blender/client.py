@@ -256,8 +256,8 @@ def render_subprocess(
         "passes": passes,
         "kind": shader_kind,
         "filter_width": filter_width,
-        "volume": ({"sigma": volume.sigma, "background": list(volume.background)}
-                   if volume is not None else None),
+        "volume": ({"sigma": volume.sigma, "background": list(volume.background),
+                    "osl": volume.osl} if volume is not None else None),
     }
     result = run_worker(job, out, python, timeout)
     layers = read_exr(result["exr"])

@@ -361,7 +361,8 @@ def render_osl(
     set_passes(scene, passes)
     obj = shaded_object(scene)
     if volume is not None:  # (after choosing the object: the box is a mesh too)
-        scenes.add_volume(scene, float(volume["sigma"]), tuple(volume["background"]))
+        scenes.add_volume(scene, float(volume["sigma"]), tuple(volume["background"]),
+                          volume.get("osl"))
     compiled = time.perf_counter()
     material, node = make_script_material(material_name, osl_text, shader_kind)
     compile_seconds = time.perf_counter() - compiled

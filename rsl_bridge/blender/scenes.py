@@ -235,18 +235,23 @@ def _add_light(scene: bpy.types.Scene, light: Light) -> bpy.types.Object:
     return obj
 
 
-#: the half-size of the box holding an atmosphere's medium (the scenes fit well inside)
+#: the half-size of the box holding an atmosphere's medium (the scenes fit well inside):
+#: far for a homogeneous one (free to integrate), near for a marched one (Cycles steps
+#: through all of it)
 VOLUME_EXTENT = 500.0
+MARCHED_EXTENT = 20.0
 
 
 def add_volume(scene: bpy.types.Scene, sigma: float,
-               background: tuple[float, float, float]) -> bpy.types.Object:
-    """An atmosphere's homogeneous medium (ir/fogmap.py): a box round the scene whose
-    volume is Volume Absorption (density ``sigma``, black: every channel absorbed) plus
-    Emission (``background``, strength ``sigma``), seen by camera rays only, so the light
-    reaching surfaces passes unattenuated as RSL's atmosphere has it."""
+               background: tuple[float, float, float],
+               osl: str | None = None) -> bpy.types.Object:
+    """An atmosphere's medium (ir/fogmap.py): a box round the scene whose volume is
+    Volume Absorption (density ``sigma``, black: every channel absorbed) plus Emission
+    (``background``, strength ``sigma``), or, with ``osl``, that OSL volume shader's
+    Script node (a marched noise volume, osl/medium.py); seen by camera rays only, so the
+    light reaching surfaces passes unattenuated as RSL's atmosphere has it."""
     mesh = bpy.data.meshes.new("rsl_atmosphere")
-    e = VOLUME_EXTENT
+    e = VOLUME_EXTENT if osl is None else MARCHED_EXTENT
     verts = [(x, y, z) for x in (-e, e) for y in (-e, e) for z in (-e, e)]
     faces = [(0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3)]
     mesh.from_pydata(verts, [], faces)
@@ -256,6 +261,19 @@ def add_volume(scene: bpy.types.Scene, sigma: float,
     tree = material.node_tree
     tree.nodes.clear()
     out = tree.nodes.new("ShaderNodeOutputMaterial")
+    mesh.materials.append(material)
+    for ray in ("shadow", "diffuse", "glossy", "transmission", "volume_scatter"):
+        setattr(obj, f"visible_{ray}", False)
+    if osl is not None:
+        from .render import compile_script_node, new_script_node
+
+        text = bpy.data.texts.new("rsl_atmosphere.osl")
+        text.from_string(osl)
+        node = new_script_node(tree, text, "RSL atmosphere")
+        compile_script_node(node)
+        tree.links.new(node.outputs[0], out.inputs["Volume"])
+        scene.cycles.volume_biased = True  # ray marching (the RSL shader marches too)
+        return obj
     absorb = tree.nodes.new("ShaderNodeVolumeAbsorption")
     absorb.inputs["Color"].default_value = (0.0, 0.0, 0.0, 1.0)
     absorb.inputs["Density"].default_value = sigma
@@ -266,9 +284,6 @@ def add_volume(scene: bpy.types.Scene, sigma: float,
     tree.links.new(absorb.outputs[0], both.inputs[0])
     tree.links.new(emit.outputs[0], both.inputs[1])
     tree.links.new(both.outputs[0], out.inputs["Volume"])
-    mesh.materials.append(material)
-    for ray in ("shadow", "diffuse", "glossy", "transmission", "volume_scatter"):
-        setattr(obj, f"visible_{ray}", False)
     return obj
 
 

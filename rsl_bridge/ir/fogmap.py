@@ -15,7 +15,15 @@ Contract
   the scene whose volume shader is Volume Absorption (density sigma, black) + Emission
   (colour B, strength sigma), seen by camera rays only (shadow, diffuse, glossy,
   transmission and scatter rays pass through: RSL's atmosphere acts on the eye ray, not
-  on the light reaching the surface). Measured error: tests/test_atmosphere_physical.py.
+  on the light reaching the surface). Measured error: tests/test_volume_physical.py.
+- :func:`marched_medium` recognises a noise (heterogeneous) volume marched in RSL: the
+  shader's one function ``float f(point p)`` (its extinction at a point) is called in
+  a loop of the body, which ends ``d = 1 - exp(-tau)`` (``tau`` a local: the optical
+  depth the loop summed) and the same ``Ci``/``Oi`` mixes. The contract is that the
+  loop sums ``f`` along the eye ray; the medium is then extinction ``f(P)`` and
+  emission ``f(P) B`` at each point, an OSL volume Script node
+  (``osl/medium.py``) that Cycles integrates with its own steps. The error of both the
+  contract and the stepping is measured against the reference, which runs the RSL loop.
 
 Imports only IR nodes and light folding; runs no front end.
 """
@@ -36,6 +44,8 @@ class VolumeMap:
     shader: str
     sigma: float
     background: tuple[float, float, float]
+    # a heterogeneous medium instead: the OSL volume shader (osl/medium.py); sigma unused
+    osl: str | None = None
 
     @property
     def emission(self) -> tuple[float, float, float]:
@@ -65,6 +75,67 @@ def homogeneous_fog(volume: N.Shader, values: dict[str, Any] | None = None
         if oi is None or _constant(oi, volume, values) != (1.0, 1.0, 1.0):
             return "its third statement is not Oi = mix(Oi, color(1), d)"
     return VolumeMap(volume.name, sigma, tuple(float(c) for c in background))  # type: ignore
+
+
+@dataclass(frozen=True)
+class MarchedMedium:
+    """A heterogeneous medium: the extinction function and the emitted colour."""
+
+    shader: str
+    function: N.Function
+    background: tuple[float, float, float]
+
+
+def marched_medium(volume: N.Shader, values: dict[str, Any] | None = None
+                   ) -> MarchedMedium | str:
+    """The medium of a marched noise volume (see the module docstring), or why not."""
+    values = values or {}
+    stmts = list(volume.body.stmts)
+    own = [fn for fn in volume.functions if not fn.stdlib]
+    if len(own) != 1 or own[0].ret.base != "float" or len(own[0].params) != 1 \
+            or not own[0].params[0].ty.is_pointlike:
+        return "it has no single extinction function float f(point p)"
+    fn = own[0]
+    tail = [i for i, st in enumerate(stmts) if isinstance(st, N.Declare)
+            and _is_one_minus_exp_of_local(st.init)]
+    if not tail:
+        return "it does not end with d = 1 - exp(-tau)"
+    i = tail[-1]
+    rest = stmts[i + 1:]
+    if len(rest) not in (1, 2):
+        return "d = 1 - exp(-tau) is not followed by the Ci (and Oi) mixes"
+    ci = _mix_of(rest[0], "Ci", stmts[i].var)
+    background = _constant(ci, volume, values) if ci is not None else None
+    if not (isinstance(background, tuple) and len(background) == 3):
+        return "its Ci is not mixed toward a constant colour by d"
+    if len(rest) == 2:
+        oi = _mix_of(rest[1], "Oi", stmts[i].var)
+        if oi is None or _constant(oi, volume, values) != (1.0, 1.0, 1.0):
+            return "its last statement is not Oi = mix(Oi, color(1), d)"
+    from .walk import walk_expr, walk_stmts
+
+    loops = [st for st in walk_stmts(volume.body) if isinstance(st, N.Loop)]
+    called = any(isinstance(x, N.CallUser) and x.func is fn for loop in loops
+                 for s in walk_stmts(loop.body) for e in _exprs(s) for x in walk_expr(e))
+    if not called:
+        return f"{fn.name}() is not called in a loop of the body (the march)"
+    return MarchedMedium(volume.name, fn, tuple(float(c) for c in background))  # type: ignore
+
+
+def _exprs(st: N.Stmt) -> list[N.Expr]:
+    from .walk import exprs_of
+
+    return exprs_of(st)
+
+
+def _is_one_minus_exp_of_local(e: N.Expr | None) -> bool:
+    if not (isinstance(e, N.Binary) and e.op == "-" and isinstance(e.left, N.Const)
+            and e.left.value == 1.0 and isinstance(e.right, N.Call)
+            and e.right.name == "exp"):
+        return False
+    arg = e.right.args[0]
+    return (isinstance(arg, N.Unary) and arg.op == "-" and isinstance(arg.value, N.Ref)
+            and arg.value.var.kind == "local")
 
 
 def _extinction(e: N.Expr | None, sh: N.Shader, values: dict[str, Any]) -> float | str:

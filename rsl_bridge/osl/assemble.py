@@ -94,13 +94,14 @@ Fixup = tuple[N.Var, "str | N.Expr"]
 
 def write_osl(sh: N.Shader, lights: list[LightShader], mode: str, reporter: Reporter,
               source_name: str, generic: bool = False,
-              overrides: dict[str, object] | None = None, lamp: bool = False
-              ) -> str | None:
+              overrides: dict[str, object] | None = None, lamp: bool = False,
+              medium: bool = False) -> str | None:
     """The OSL text of one shader, or None after reporting why it cannot be written.
 
     ``generic`` writes the baseline that models nothing (all prelude helpers, every light
     type, the rig as arrays looped over at run time): only the benchmarks use it.
-    ``lamp``: a light shader as a Blender lamp's emission (osl/lamp.py)."""
+    ``lamp``: a light shader as a Blender lamp's emission (osl/lamp.py); ``medium``: a
+    volume's extinction as a Cycles volume shader (osl/medium.py)."""
     if sh.kind not in TRANSLATED_KINDS:
         hint = {ShaderKind.IMAGER: "an imager runs on a rendered image: rsl-bridge imager "
                 "SHADER.sl IN.exr -o OUT.exr", ShaderKind.VOLUME: "a volume shader applies "
@@ -113,6 +114,7 @@ def write_osl(sh: N.Shader, lights: list[LightShader], mode: str, reporter: Repo
     plan, reach = plan_lighting(sh, lights, mode, reporter, source_name)
     w = Writer(sh, [] if generic else reach, mode, reporter, source_name, plan)
     w.lamp = lamp and sh.kind == ShaderKind.LIGHT
+    w.medium = medium
     if generic:
         from ..pipeline import standard_lights
 

@@ -89,6 +89,7 @@ class Writer(LightLoopMixin):
         self.at = _Section()
         self.renames = shadowing_renames(shader)
         self.lamp = False  # a light shader written as a lamp's emission (osl/lamp.py)
+        self.medium = False  # a volume's extinction as a Cycles volume (osl/medium.py)
         self.init_light_loops()
 
     # ----------------------------------------------------------------- for emitters
@@ -237,6 +238,9 @@ class Writer(LightLoopMixin):
         if kind == "displacement":
             self.line("Dout = g.P - P;")
             self.line("Nout = g.N;")
+            return
+        if self.medium:  # Oi holds the extinction, Ci the emission (osl/medium.py)
+            self.line("Cout = g.Oi[0] * absorption() + g.Ci * emission();")
             return
         ci = next((v for v in self.sh.globals.values() if v.name == "Ci"), None)
         terms = "".join(f" + {c}" for c in self.closure_of.get(id(ci), [])) if ci else ""
