@@ -11,8 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rsl_bridge.api import Options, translate_file, translate_text
-from rsl_bridge.api import compile_osl
+from rsl_bridge.api import Options, compile_osl, translate_file, translate_text
 from rsl_bridge.ir.fogmap import homogeneous_fog, marched_medium
 from rsl_bridge.pipeline import front_end_path, front_end_text, lower_front
 
