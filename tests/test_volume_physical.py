@@ -2,7 +2,9 @@
 becomes a homogeneous Cycles medium (absorption 1/distance, emission background /
 distance, seen by camera rays only) and the surface's own shader lights through it;
 the error against the reference (the RSL fog, exact) is measured here and in
-bench/volume_physical.py. Other volume shaders are E4018 in physical mode."""
+bench/volume_physical.py. A noise volume that marches its extinction function becomes
+an OSL volume shader (rsl_bridge/osl/medium.py); other volume shaders are E4018 in
+physical mode."""
 
 from __future__ import annotations
 
