@@ -39,7 +39,7 @@ from .pipeline import (
 )
 from .rig import Rig
 from .source import SourceFile, SourceMap
-from .texfiles import resolve_textures
+from .texfiles import TextureUse, resolve_textures
 
 __all__ = ["Options", "Translation", "check_file", "translate_file", "translate_text",
            "compile_osl", "load_rig"]
@@ -54,6 +54,8 @@ class Translation:
     rig: Rig | None = None
     # physical mode's Cycles volume for the atmosphere (ir/fogmap.py), else None
     volume: VolumeMap | None = None
+    #: the texture files the shader names (texfiles.TextureUse)
+    textures: list[TextureUse] = field(default_factory=list)
 
     @property
     def diagnostics(self) -> list[Diagnostic]:
@@ -83,8 +85,8 @@ def translate_front(fe: FrontEnd, options: Options, lights=None,
         return tr
     rep = fe.reporter
     if fe.program is not None:
-        resolve_textures(fe.program, fe.source.name if fe.source else None,
-                         options.texture_dirs, rep)
+        tr.textures = resolve_textures(fe.program, fe.source.name if fe.source else None,
+                                       options.texture_dirs, rep, options.texture_map)
     shaders = lower_front(fe, rep)
     if rep.has_errors:
         return tr

@@ -13,6 +13,8 @@ the light rig of the current scene (lights.py), then:
    this file there, or adds one beside the other nodes (shader_node.py);
 3. drives the light sockets from the lights (light_map.py; in physical mode the world's
    ambient light is 0: light_map.AMBIENT_RULE) and an ``rsl_time_in`` input from the frame,
+   makes a Blender image for each texture file the shader reads and warns about each one
+   that is missing (texture_files.py; a node's relinks and packed textures are used),
    assigns the material to the selected objects (a later file of a multi-file import in a
    new slot), warns about area lights in exact mode, and switches the scene to Cycles +
    CPU + OSL, logging each change; the source and include paths are stored ``//``-relative
@@ -28,7 +30,7 @@ Messages go to a :class:`Log` that the operators drain into ``self.report``.
 from __future__ import annotations
 
 import traceback
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import bpy
@@ -38,7 +40,7 @@ from ..diagnostics import Reporter
 from ..diagnostics.render import render_all_text, render_text
 from ..pipeline import Options
 from ..rig import Rig
-from . import lights
+from . import lights, texture_files
 from .render import OSLCompileError, link_uv_maps, material_output, output_socket_name
 from .settings import (
     ImportSettings,
@@ -94,7 +96,8 @@ def translate(settings: ImportSettings, rig: Rig, search: SearchPaths) -> Transl
     if Path(path).parent.is_dir():
         includes.append(str(Path(path).parent))
     options = Options(include_dirs=[Path(p) for p in includes], defines=dict(settings.defines),
-                      mode=settings.mode, profile=settings.profile)
+                      mode=settings.mode, profile=settings.profile,
+                      texture_map=dict(settings.texture_map))
     text = bpy.data.texts.get(settings.source_text) if settings.source_text else None
     if text is not None:
         return translate_text(text.as_string(), path, options, lights=rig,
@@ -301,6 +304,9 @@ def _apply(context: bpy.types.Context, settings: ImportSettings, search: SearchP
     rig, bindings = lights.rig_from_scene(scene, search.shaders, settings.mode, rep)
     for d in rep.items:
         log.warning(d.message)
+    if node is not None:  # the node's relinks and packed textures (texture_files.py)
+        settings = replace(settings, texture_map={**texture_files.texture_map(node),
+                                                  **settings.texture_map})
     try:
         tr = translate(settings, rig, search)
     except Exception:  # a translator bug must not leave a half-made material
@@ -334,6 +340,8 @@ def _apply(context: bpy.types.Context, settings: ImportSettings, search: SearchP
     source = resolve_source(settings, search)
     _store_param_types(node, tr, _source_text(settings, source))
     _store_settings(node, settings, source)
+    texture_files.record(node, tr.textures)
+    texture_files.load_images(node, log)
     _wire_and_report(context, settings, tr, material, node, (sockets, bindings, light_map),
                      log)
     return node
