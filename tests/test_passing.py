@@ -107,3 +107,16 @@ def test_the_surface_reading_its_peers_renders_as_the_reference(tmp_path: Path) 
     r = cmp.report
     assert r["hit_pixels"] > 200 and r["passes"], r
     assert np.ptp(cmp.reference) > 0.2
+
+
+def test_a_light_shaders_messages_to_other_shaders_are_e4001(tmp_path: Path) -> None:
+    light = tmp_path / "asks.sl"
+    light.write_text("light asks(point from = point (0, 0, 5))\n{\n"
+                     "    illuminate(from) { float h = 0; displacement(\"height\", h);\n"
+                     "        Cl = (1 + h) / (L . L); }\n}\n")
+    rig = tmp_path / "rig.toml"
+    rig.write_text(f'[[light]]\nname = "asks"\nshader = "{light}"\n')
+    tr = translate_file(TESTS / "shaders" / "matte.sl", Options(displacement=RIDGES),
+                        lights=rig)
+    (e,) = [d for d in tr.diagnostics if d.is_error]
+    assert e.code == "E4001" and "displacement() in a light shader" in e.message
