@@ -21,7 +21,10 @@ from pathlib import Path
 from .diagnostics import Diagnostic, Reporter
 from .ir import nodes as N
 from .ir.coordsys import named_spaces
+from .ir.fogmap import VolumeMap, homogeneous_fog, marched_medium
+from .kinds import DEFAULT_MODE
 from .osl.assemble import write_osl
+from .osl.medium import write_medium_osl
 from .pipeline import (
     FrontEnd,
     Options,
@@ -33,6 +36,7 @@ from .pipeline import (
     lower_front,
     read_source,
     with_atmosphere,
+    with_rig_coshaders,
 )
 from .rig import Rig
 from .source import SourceFile, SourceMap
@@ -49,6 +53,8 @@ class Translation:
     shader: N.Shader | None = None
     shaders: list[N.Shader] = field(default_factory=list)
     rig: Rig | None = None
+    # physical mode's Cycles volume for the atmosphere (ir/fogmap.py), else None
+    volume: VolumeMap | None = None
     #: the texture files the shader names (texfiles.TextureUse)
     textures: list[TextureUse] = field(default_factory=list)
 
@@ -94,9 +100,17 @@ def translate_front(fe: FrontEnd, options: Options, lights=None,
     if not shaders:
         rep.report("E0004")
         return tr
-    chosen = with_atmosphere(choose_shader(shaders, shader), options, rep)
+    peers: dict[str, N.Shader] = {}
+    surface = choose_shader(shaders, shader)
+    chosen = with_atmosphere(surface, options, rep, peers)
     if chosen is None:
         return tr
+    written = chosen
+    if "volume" in peers and options.mode != DEFAULT_MODE:  # a Cycles volume instead
+        fog = physical_volume(peers["volume"], dict(options.params), rep)
+        if fog is None:
+            return tr
+        tr.volume, written = fog, surface
     tr.shader = chosen
     rig = load_rig(lights, rep)
     if rig is None:
@@ -115,16 +129,35 @@ def translate_front(fe: FrontEnd, options: Options, lights=None,
     for name in named_spaces(chosen):  # ir/coordsys.py: resolved when rendering
         if name not in rig.coordsys:
             rep.report("W3015", fe.checked.named_spaces.get(name), space=name)
-    osl = write_osl(chosen, used, options.mode, rep, os.path.basename(source_name), generic,
+    osl = write_osl(written, used, options.mode, rep, os.path.basename(source_name), generic,
                     dict(options.params), rig.coordsys)
     if not rep.has_errors:
         tr.osl = osl
     return tr
 
 
+def physical_volume(volume: N.Shader, values: dict[str, object],
+                    rep: Reporter) -> VolumeMap | None:
+    """The Cycles volume for an atmosphere in physical mode: the exponential fog's
+    homogeneous medium, else a marched noise volume's OSL medium (ir/fogmap.py,
+    osl/medium.py); None after E4018 naming why neither fits."""
+    fog = homogeneous_fog(volume, values)
+    if not isinstance(fog, str):
+        return fog
+    marched = marched_medium(volume, values)
+    if isinstance(marched, str):
+        rep.report("E4018", shader=volume.name, reason=f"as a fog, {fog}; as a marched "
+                   f"noise volume, {marched}")
+        return None
+    osl = write_medium_osl(volume, marched, rep, values)
+    if osl is None:
+        return None
+    return VolumeMap(volume.name, 0.0, marched.background, osl)
+
+
 def translate_file(path: str | Path, options: Options | None = None, lights=None,
                    shader: str | None = None, generic: bool = False) -> Translation:
-    options = options or Options()
+    options = with_rig_coshaders(options or Options(), lights)
     rep = Reporter()
     src = read_source(path, rep)
     if src is None:
@@ -134,7 +167,7 @@ def translate_file(path: str | Path, options: Options | None = None, lights=None
 
 def translate_text(text: str, name: str = "<string>", options: Options | None = None,
                    lights=None, shader: str | None = None) -> Translation:
-    options = options or Options()
+    options = with_rig_coshaders(options or Options(), lights)
     fe = front_end(SourceFile(name, text.replace("\r\n", "\n")), options)
     return translate_front(fe, options, lights, shader)
 

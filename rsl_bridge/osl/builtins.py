@@ -77,8 +77,7 @@ def unsupported(reason: str) -> Impl:
     return Impl("unsupported", reason=reason)
 
 
-_MESSAGE = "message passing between shaders is not available in Cycles"
-_COSHADER = "co-shaders are not translated yet"
+_COSHADER = "only getshader() and getshaders() and '->' reach co-shaders here"
 _QUERY = "not available in Cycles' OSL"
 
 OSL: dict[str, Impl] = {
@@ -159,9 +158,11 @@ OSL: dict[str, Impl] = {
     "clearlighting": unsupported("Pixie's lighting cache does not exist in Cycles (nothing "
                                  "to clear)"),
     # 15.8 message passing and information
-    "atmosphere": unsupported(_MESSAGE), "displacement": unsupported(_MESSAGE),
-    "surface": emit(MSG.surface_query), "incident": unsupported(_MESSAGE),
-    "opposite": unsupported(_MESSAGE),
+    # a surface's and a volume's are answered before the back end (ir/passing.py); what
+    # is left is a light shader's, which no other shader answers
+    "atmosphere": emit(MSG.peer_message), "displacement": emit(MSG.peer_message),
+    "surface": emit(MSG.surface_query), "incident": emit(MSG.peer_message),
+    "opposite": emit(MSG.peer_message),
     "lightsource": emit(C.lightsource, statement=C.lightsource_statement),
     "attribute": emit(MSG.query, *MSG.HELPERS),
     "option": emit(MSG.query, *MSG.HELPERS),
@@ -172,7 +173,8 @@ OSL: dict[str, Impl] = {
     "occlusion": emit(T.occlusion, "rsl_occlusion"),
     "resize": emit(ARR.resize), "reserve": emit(ARR.reserve),
     "push": emit(ARR.push), "pop": emit(ARR.pop),
-    "getshader": unsupported(_COSHADER), "getshaders": unsupported(_COSHADER),
+    # lowering replaces these by the handles' values (ir/coshaders.py): never written
+    "getshader": emit(MSG.coshader_handle), "getshaders": emit(MSG.coshader_handle),
     "getlights": unsupported(_COSHADER), "getvar": unsupported(_COSHADER),
     "hasvar": unsupported(_COSHADER), "hasmethod": unsupported(_COSHADER),
     "isoutput": unsupported(_QUERY), "isshadingcontext": unsupported(_QUERY),

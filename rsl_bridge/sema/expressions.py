@@ -284,13 +284,12 @@ class ExpressionsMixin:
 
     def expr_Arrow(self, e: A.Arrow, expected: Type | None) -> Type:
         ot = self.check_expr(e.obj, None)
-        for arg in e.args or ():
-            self.check_expr(arg, None)
+        arg_types = [self.check_expr(arg, None) for arg in e.args or ()]
         e.varying = True
         if ot == ERROR:
             return ERROR
-        if ot.base == "shader":
-            return ERROR  # co-shader members and methods are typed at run time
+        if ot.base == "shader" and not ot.is_array:
+            return self.coshader_access(e, arg_types, expected)  # sema/coshaders.py
         struct = self.structs.get(ot.base)
         if struct is not None and e.args is None and not ot.is_array:
             for group in struct.fields:

@@ -1,0 +1,76 @@
+"""An atmosphere in both modes: RISpec's fog and a marched noise volume
+(tests/shaders/volume/smoke.sl) over the matte plane (64 px), the error against the
+reference (the RSL volume, exact semantics) over the plane's pixels, and the render
+time. Exact mode runs the volume inside the surface's OSL; physical mode renders the
+Cycles medium that rsl_bridge/ir/fogmap.py maps it to: for the fog a homogeneous one
+(absorption 1/distance, emission background/distance, camera rays only), for the smoke
+the OSL volume shader of its extinction function (osl/medium.py), ray-marched. "x
+exact" is the render time over exact mode's at 1 sample, measured in the same run.
+Errors are over the plane's interior pixels (2 px from its edge): above 1 sample the
+pixel filter is Cycles' own 1.5 px, and at the edge it blends the plane with the
+background, which the Cycles medium fogs and the RSL atmosphere (surfaces only) does not.
+
+    python bench/volume_physical.py   # writes bench/results/volume_physical.json
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from rsl_bridge.api import Options  # noqa: E402
+from rsl_bridge.compare import compare  # noqa: E402
+from rsl_bridge.scenes import get_scene, shade_scene  # noqa: E402
+
+MATTE = ROOT / "tests" / "shaders" / "matte.sl"
+FOG = ROOT / "tests" / "shaders" / "volume" / "fog.sl"
+SMOKE = ROOT / "tests" / "shaders" / "volume" / "smoke.sl"
+SIZE = 64
+RUNS = [("exact", 1), ("physical", 1), ("physical", 16), ("physical", 64)]
+CASES = [("fog D=6", FOG, {"fog_distance": 6.0, "fog_background": (0.3, 0.4, 0.5)}),
+         ("fog D=2", FOG, {"fog_distance": 2.0, "fog_background": (0.3, 0.4, 0.5)}),
+         ("smoke", SMOKE, {"smoke_density": 0.15})]
+OUT = ROOT / "bench" / "results"
+
+
+def interior(hit: np.ndarray, k: int) -> np.ndarray:
+    """The pixels of ``hit`` at least ``k`` pixels from a pixel outside it."""
+    out = hit.copy()
+    for dy in range(-k, k + 1):
+        for dx in range(-k, k + 1):
+            out &= np.roll(np.roll(hit, dy, 0), dx, 1)
+    return out
+
+
+def main() -> None:
+    hit = interior(shade_scene(get_scene("plane"), SIZE, SIZE)["hit"], 2)
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for case, volume, params in CASES:
+            base = None
+            for mode, spp in RUNS:
+                cmp = compare(MATTE, "plane", mode, spp, SIZE, out_dir=Path(tmp) / f"{mode}{spp}",
+                              options=Options(atmosphere=volume, params=params))
+                diff = (cmp.cycles - cmp.reference)[hit]
+                seconds = float(cmp.report["render_seconds"])
+                base = seconds if base is None else base
+                rows.append({"case": case, "mode": mode, "spp": spp,
+                             "max_abs_error": float(np.abs(diff).max()),
+                             "rms_error": float(np.sqrt((diff ** 2).mean())),
+                             "mean_error": float(diff.mean()),
+                             "render_seconds": seconds, "x_exact": seconds / base})
+    OUT.mkdir(parents=True, exist_ok=True)
+    (OUT / "volume_physical.json").write_text(json.dumps(rows, indent=1) + "\n")
+    print(json.dumps({f"{r['case']} {r['mode']}@{r['spp']}": round(r["rms_error"], 6)
+                      for r in rows}))
+
+
+if __name__ == "__main__":
+    main()
