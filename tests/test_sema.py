@@ -495,12 +495,9 @@ def test_condition_must_be_float_E3015() -> None:
 
 
 def test_spaces_E3020_lists_the_known_ones() -> None:
-    fe = check(surface('point p = point "wrld" (0, 0, 0);'))
-    (d,) = fe.diagnostics
-    assert d.code == "E3020" and d.message == "unknown space 'wrld' for point"
-    assert d.help_text == ("known spaces: current, object, shader, world, camera, screen, "
-                           "raster, NDC")
     fe = check(surface('color c = color "hsx" (0, 0, 0);'))
+    (d,) = fe.diagnostics
+    assert d.code == "E3020" and d.message == "unknown space 'hsx' for color"
     assert fe.diagnostics[0].help_text == "known spaces: rgb, hsv, hsl, YIQ, xyz, XYZ, xyY"
     assert codes(surface('float f = float "world" 1;')) == ["E3020"]
     clean(surface('point p = point "shader" (s, t, 0); vector v2 = vector "world" (0, 0, 1);'
@@ -964,8 +961,10 @@ def test_light_volume_displacement_imager_shaders() -> None:
 def test_gather_and_coshader_handles() -> None:
     clean(surface('color hc = 0; gather("illuminance", P, N, PI/2, 16, "surface:Ci", hc)'
                   " { Ci += hc; } else { Ci += 1; }"))
-    clean(surface('shader sh = getshader("x"); shader all[] = getshaders();'
-                  " float n = arraylength(all); float k = sh->Kd; sh->surface(Ci, Oi);"))
+    # no co-shader is present: the handle is null (W4011) and what it reaches gives 0
+    assert codes(surface('shader sh = getshader("x"); shader all[] = getshaders();'
+                         " float n = arraylength(all); float k = sh->Kd; "
+                         "sh->surface(Ci, Oi);")) == ["W4011", "W4012", "W4012"]
 
 
 def test_pairs_need_an_even_count_of_name_value_arguments() -> None:
@@ -1065,7 +1064,22 @@ def test_eye_is_camera_space_W3011() -> None:
                        ' matrix m = matrix "eye" 1; Ci = comp(m, 0, 0) * xcomp(a + b);'))
     assert [d.code for d in fe.diagnostics] == ["W3011"] * 3
     assert codes(surface('color c = color "eye" (1, 0, 0);')) == ["E3020"]
-    assert codes(surface('point p = point "eyes" (1, 0, 0);')) == ["E3020"]
+    assert codes(surface('point p = point "eyes" (1, 0, 0);')) == []  # a named space
+
+
+def test_named_coordinate_systems_are_accepted_W3016_near_a_standard_name() -> None:
+    clean(surface('point a = transform("projector", P); vector b = vtransform("shadowcamera",'
+                  ' "world", I); normal c = ntransform("lightsource", N);'
+                  ' point d = point "projector" (0, 0, 0); matrix m = matrix "projector" 1;'
+                  ' Ci = xcomp(a + b + c + d) * comp(m, 0, 0);'))
+    fe = check(surface('point p = point "wrld" (0, 0, 0); point q = transform("objetc", P);'
+                       ' Ci = color(p + q);'))
+    w = [d for d in fe.diagnostics if d.code == "W3016"]
+    assert [d.message for d in w] == [
+        "'wrld' is not a standard space: it is taken as a named coordinate system",
+        "'objetc' is not a standard space: it is taken as a named coordinate system"]
+    assert w[0].help_text.startswith("did you mean 'world'?")
+    assert w[1].help_text.startswith("did you mean 'object'?")
 
 
 def test_literals_outside_float32_warn_W3014() -> None:
@@ -1079,3 +1093,61 @@ def test_literals_outside_float32_warn_W3014() -> None:
     assert fe.ok and len(w) == 2
     assert "infinite" in w[0].message and "1e39" in w[0].message
     assert "where it is 0" in w[1].message
+
+
+def test_a_named_space_missing_from_the_rig_W3015_at_its_first_use() -> None:
+    """The checker records where a named space is first used; the translation warns there
+    when the rig has no [coordsys] entry for it (it must come from the scene)."""
+    from rsl_bridge.api import translate_text
+    from rsl_bridge.rig import Rig
+
+    src = surface('point a = transform("projector", P); point b = point "projector" (0, 0, 1);'
+                  ' Ci = xcomp(a + b);')
+    tr = translate_text(src, "t.sl")
+    (d,) = tr.diagnostics
+    assert d.code == "W3015" and tr.smap.locate(d.span.start).line_col == (3, 25)
+    rig = Rig.from_toml_text('[coordsys.projector]\nfrom = [0, 0, 5]\nto = [0, 0, 0]\n')
+    assert translate_text(src, "t.sl", lights=rig).diagnostics == []
+
+
+def test_co_shader_handles_E3030_E3031_E3032(tmp_path: Path) -> None:
+    """Co-shaders are resolved at translation time (sema/coshaders.py): getshader() takes
+    a constant name (E3030), a co-shader is a class (E3031), and the co-shaders present
+    agree on the type of a method they share (E3032)."""
+    from rsl_bridge.pipeline import Options
+
+    stripes = Path(__file__).parent / "shaders" / "coshaders" / "stripes.sl"
+    here = Options(coshaders={"p": stripes})
+    fe = front_end_text('surface s(string n = "p") { shader h = getshader(n); Ci = 0; }',
+                        "s.sl", here)
+    assert [d.code for d in fe.diagnostics] == ["E3030"]
+    assert "constant string" in fe.diagnostics[0].message
+    fe = front_end_text('surface s() { shader h = getshader("p"); Ci = h->tint(Cs); '
+                        'float x = h->phase; Oi = h != null; }', "s.sl", here)
+    assert fe.ok and fe.diagnostics == []
+    (tint,) = [e for e in _arrows(fe) if e.member == "tint"]
+    assert tint.ty == COLOR and [c.handle for c, _ in tint.target] == ["p"]
+    plain = tmp_path / "plain.sl"
+    plain.write_text("surface plain() { Ci = 1; }\n")
+    fe = front_end_text("surface s() { Ci = 1; }", "s.sl", Options(coshaders={"p": plain}))
+    assert [d.code for d in fe.diagnostics] == ["E3031"]
+    grey = tmp_path / "grey.sl"
+    grey.write_text("class grey() { public float tint(color c) { return 0.5; } }\n")
+    fe = front_end_text("surface s() { shader h = getshader(\"p\"); Ci = h->tint(Cs); }",
+                        "s.sl", Options(coshaders={"p": stripes, "q": grey}))
+    assert [d.code for d in fe.diagnostics] == ["E3032"]
+
+
+def _arrows(fe: FrontEnd) -> list[A.Arrow]:
+    from dataclasses import fields
+
+    out, stack = [], [fe.program]
+    while stack:
+        n = stack.pop()
+        if isinstance(n, list):
+            stack.extend(n)
+        elif isinstance(n, A.Node):
+            if isinstance(n, A.Arrow):
+                out.append(n)
+            stack.extend(getattr(n, f.name) for f in fields(n) if f.name not in ("span", "ty"))
+    return out

@@ -30,7 +30,13 @@ Compiled materials are kept by OSL text (OSL compiled once per shader) for the l
 orphan data purged. A task that raises drops the scene, so the next one starts clean.
 Frames: ``frame`` sets ``scene.frame_set(frame)`` (a .blend's animated objects follow)
 and, when the OSL has the inputs of :mod:`rsl_bridge.batch.frametime`, RSL time and
-dtime. ``turntable_degrees`` turns the shaded object about world Z from its own rotation
+dtime. With ``scene_rig`` (the TOML of the .blend's lights the OSL was translated with,
+``rig`` null, ``mode``), the light sockets are then set from the .blend's lights at that
+frame (rsl_bridge.blender.lights.apply_scene_lights; lights that differ in layout are a
+``"kind": "lights"`` failure) and the record gets ``frame_rig``, the rig of the frame.
+Named coordinate systems are set from their objects at each frame
+(rsl_bridge.blender.coordsys; a missing one is a ``"kind": "coordsys"`` failure, E0010)
+and the record gets ``coordsys`` (name -> the 16 numbers of the matrix used). ``turntable_degrees`` turns the shaded object about world Z from its own rotation
 (which every task puts back first).
 """
 
@@ -155,6 +161,7 @@ def _set_frame(scene: Any, node: Any, frame: int | None) -> None:
 
 
 def _prepare(session: Session, req: dict[str, Any]) -> dict[str, Any]:
+    from .coordsys import apply_coordsys
     from .render import assign_material, link_uv_maps, set_passes
 
     reused_scene = session.open(str(req["scene"]), req.get("rig"))
@@ -173,12 +180,33 @@ def _prepare(session: Session, req: dict[str, Any]) -> dict[str, Any]:
     if not reused_material:
         link_uv_maps(material, node, [obj])
     _set_frame(scene, node, req.get("frame"))
+    frame_rig = _scene_lights(scene, node, req)
+    spaces = apply_coordsys(node, scene)  # named spaces follow their objects per frame
     obj.rotation_mode = "XYZ"
     obj.rotation_euler = session.rotation  # a turntable turns it again below
     if req.get("turntable_degrees"):
         obj.rotation_euler[2] = session.rotation[2] + math.radians(req["turntable_degrees"])
-    return {"reused_scene": reused_scene, "reused_material": reused_material,
+    info = {"reused_scene": reused_scene, "reused_material": reused_material,
             "compile_seconds": compile_seconds}
+    if frame_rig is not None:
+        info["frame_rig"] = frame_rig
+    if spaces:
+        info["coordsys"] = spaces
+    return info
+
+
+def _scene_lights(scene: Any, node: Any, req: dict[str, Any]) -> str | None:
+    """With ``scene_rig`` (the .blend's lights the OSL was translated with), set the light
+    sockets from the lights at this frame (lights.apply_scene_lights); the frame's rig as
+    TOML, else None."""
+    if not req.get("scene_rig"):
+        return None
+    from ..rig import Rig
+    from .lights import apply_scene_lights
+
+    rig = apply_scene_lights(scene, node, str(req.get("mode") or "exact"),
+                             Rig.from_toml_text(req["scene_rig"]))
+    return rig.to_toml()
 
 
 def render_task(session: Session, req: dict[str, Any]) -> dict[str, Any]:
@@ -213,6 +241,9 @@ def render_task(session: Session, req: dict[str, Any]) -> dict[str, Any]:
         from ..batch.store import commit
 
         record = dict(req.get("record") or {}, status="done", **_render_fields(result))
+        for key in ("frame_rig", "coordsys"):
+            if key in result:
+                record[key] = result[key]
         commit(record, req["record_path"], files, req.get("events"))
     result["rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     return result
@@ -227,6 +258,8 @@ def _render_fields(result: dict[str, Any]) -> dict[str, Any]:
 
 def handle(session: Session, req: dict[str, Any]) -> dict[str, Any]:
     """One request to one reply; an exception becomes ``{"ok": false}``."""
+    from .coordsys import CoordSysError
+    from .lights import SceneLightsError
     from .render import OSLCompileError
 
     try:
@@ -236,6 +269,12 @@ def handle(session: Session, req: dict[str, Any]) -> dict[str, Any]:
     except OSLCompileError as exc:
         session.drop()
         return {"ok": False, "kind": "compile", "error": str(exc)}
+    except SceneLightsError as exc:
+        session.drop()
+        return {"ok": False, "kind": "lights", "error": str(exc)}
+    except CoordSysError as exc:
+        session.drop()
+        return {"ok": False, "kind": "coordsys", "error": str(exc)}
     except Exception as exc:  # the next task starts from a clean scene
         traceback.print_exc()
         session.drop()

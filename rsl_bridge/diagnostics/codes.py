@@ -46,6 +46,10 @@ _CODES: list[Code] = [
     Code("W0001", "{count} more warning(s) not shown",
          "--max-errors N shows up to N errors and N warnings (0: all)"),
     Code("E0009", "'{shader}' is a shader of type {kind}; {command} needs {expected}"),
+    Code("E0010", "the shader needs the coordinate system '{space}', but scene '{scene}' "
+         "has no object named '{space}' and the light rig no [coordsys.{space}]",
+         "add an object (an Empty) named '{space}' to the scene, or the rig entry "
+         "(docs/compat.md, \"Named coordinate systems\")"),
     # --- preprocessor ----------------------------------------------------------------------
     Code("E1001", "include file '{name}' not found", "searched: {searched}"),
     Code("E1002", "#include cycle: '{name}' includes itself through {chain}"),
@@ -119,6 +123,13 @@ _CODES: list[Code] = [
     Code("E3024", "the type of '{name}' cannot be {type}"),
     Code("E3025", "extern '{name}' is declared {declared}, but the variable is {actual}",
          "declare it `extern {actual} {name};`"),
+    Code("E3030", "getshader() needs a constant string: co-shaders are resolved when the "
+         "shader is translated", "name the co-shader's handle as a literal, "
+         "getshader(\"name\")"),
+    Code("E3031", "co-shader '{name}' ('{path}') has no class to run", "a co-shader is an "
+         "RSL 2.0 class: `class {name}(params) {{ members; public methods }}`"),
+    Code("E3032", "the co-shaders present disagree on the type of '{name}': {types}",
+         "give the method or member one type in every co-shader"),
     Code("W3001", "function '{func}' reads the global '{name}' without declaring it extern",
          "add `extern {type} {name};` to the function body"),
     Code("W3003", "the result of '{name}' is not used"),
@@ -132,6 +143,12 @@ _CODES: list[Code] = [
          "direction there): the value is evaluated and dropped"),
     Code("W3009", "'L' assigned inside {where}: the assigned direction is what surfaces see"),
     Code("W3011", "space 'eye' is taken as 'camera' (the same space in PRMan and BMRT)"),
+    Code("W3015", "the named coordinate system '{space}' is not in the light rig: it must "
+         "be an object of that name in the Blender scene when rendering",
+         "or add [coordsys.{space}] to the rig (--lights): docs/compat.md"),
+    Code("W3016", "'{space}' is not a standard space: it is taken as a named coordinate "
+         "system", "did you mean '{suggestion}'? (a named space is a Blender object or a "
+         "rig [coordsys.{space}] entry when rendering: docs/compat.md)"),
     Code("W3012", "local '{name}' hides the shader parameter of the same name from here on"),
     Code("W3013", "array '{name}' initialiser has {got} values; the {extra} past its size "
          "{expected} are dropped"),
@@ -159,7 +176,32 @@ _CODES: list[Code] = [
     Code("W4002", "{function}(\"{name}\") into a {type} has no answer in Cycles: it "
          "returns 0 and leaves the output unchanged", "rsl_bridge/messages.py lists the "
          "answered queries"),
+    Code("W4013", "{function}(\"{name}\") has no answer: {reason}; it returns 0 and "
+         "leaves the output unchanged"),
+    Code("E4016", "{function}() needs the parameter's name as a string literal: messages "
+         "between shaders are answered when the shader is translated"),
+    Code("E4017", "cannot run the displacement shader before '{shader}': {reason}"),
+    Code("E4018", "the atmosphere '{shader}' has no Cycles volume in physical mode: "
+         "{reason}", "physical mode maps the exponential fog (ir/fogmap.py); use --mode "
+         "exact for any other volume shader"),
+    Code("W4014", "light '{light}': a {kind} lamp would shape the RSL light a second time; "
+         "its RSL shader drives the emission of a Point light only",
+         "make it a Point light: the RSL code has its own cone and falloff"),
+    Code("W4011", "co-shader '{name}' is not present: getshader() gives null",
+         "co-shaders present: {present} (name one with --coshader NAME=FILE.sl or the "
+         "rig's [coshaders])"),
+    Code("W4012", "no co-shader present has a {what} '{name}': this access gives 0 (it "
+         "runs only through a null handle)", "co-shaders present: {present}"),
     Code("E4008", "cannot apply the atmosphere to '{shader}': {reason}"),
+    Code("E4009", "gather() category {category} is not supported",
+         "\"illuminance\" (rays against the scene) is the category translated"),
+    Code("E4010", "gather() output '{name}' needs a {expected} variable, not {type}"),
+    Code("W4006", "physical mode keeps {construct} as in exact mode: {reason}"),
+    Code("W4007", "{function}() option '{option}' is ignored in Cycles",
+         "the ray count is the samples argument and the self-intersection distance is "
+         "fixed (docs/design.md, \"Ray tracing\")"),
+    Code("W4008", "gather() output '{name}' has no answer in Cycles: the variable is left "
+         "unchanged", "answered: {answered}"),
     Code("E4013", "texture '{name}' is a cube-face environment map ({path}): Cycles' "
          "OSL environment() reads lat-long maps only",
          "make a lat-long map of its six faces: rsl-bridge maketx --envcube PX NX PY NY PZ "

@@ -33,6 +33,7 @@ from . import arrays as ARR
 from . import calls as C
 from . import messages as MSG
 from . import texcalls as T
+from . import tracecalls as TR
 
 How = Literal["native", "helper", "emit", "lowered", "unsupported"]
 Emitter = Callable[[Any, Any], tuple[str, int]]
@@ -76,8 +77,7 @@ def unsupported(reason: str) -> Impl:
     return Impl("unsupported", reason=reason)
 
 
-_MESSAGE = "message passing between shaders is not available in Cycles"
-_COSHADER = "co-shaders are not translated yet"
+_COSHADER = "only getshader() and getshaders() and '->' reach co-shaders here"
 _QUERY = "not available in Cycles' OSL"
 
 OSL: dict[str, Impl] = {
@@ -116,7 +116,7 @@ OSL: dict[str, Impl] = {
     # 15.3 colours, 15.4 matrices
     "comp": helper("rsl_comp"), "setcomp": helper("rsl_setcomp"),
     "ctransform": helper("rsl_ctransform"), "determinant": native("determinant"),
-    "translate": helper("rsl_translate"), "scale": helper("rsl_scale"),
+    "translate": helper("rsl_translate"), "mtransform": emit(C.mtransform, "rsl_space_matrix"), "scale": helper("rsl_scale"),
     # 15.5 strings
     "printf": emit(C.printf), "format": emit(C.format_), "concat": native("concat"),
     "match": emit(C.match),
@@ -124,8 +124,7 @@ OSL: dict[str, Impl] = {
     "ambient": emit(C.ambient),
     "diffuse": lowered("diffuse"), "specular": lowered("specular"), "phong": lowered("phong"),
     "specularbrdf": helper("rsl_specularbrdf"),
-    "trace": unsupported("RSL trace() returns the colour seen along a ray; Cycles' OSL can "
-                         "only test hits (use the physical mode for reflections)"),
+    "trace": emit(TR.trace, "rsl_hit_color"),
     # 15.7 textures
     "texture": emit(T.texture, "rsl_texture_check", "rsl_texture_check_channel"),
     "environment": emit(T.environment, "rsl_texture_check", "rsl_texture_check_channel"),
@@ -134,11 +133,36 @@ OSL: dict[str, Impl] = {
     "textureinfo": emit(T.textureinfo, *(h for _, h in T.TEXTUREINFO.values())),
     "bake3d": unsupported("point clouds do not exist in Cycles"),
     "texture3d": unsupported("point clouds and brick maps do not exist in Cycles"),
-    "visibility": unsupported("Pixie's visibility() is not translated yet (a traced ray)"),
+    "visibility": helper("rsl_visibility"),
+    # ray tracing (osl/tracecalls.py), and what is known but not translated
+    "transmission": emit(TR.transmission, "rsl_transmission"),
+    "indirectdiffuse": emit(TR.indirectdiffuse, "rsl_indirectdiffuse"),
+    "rayinfo": emit(TR.rayinfo, "rsl_rayinfo_set", *(h for _, h in TR.RAYINFO.values())),
+    "raydepth": helper("rsl_rayinfo_depth"), "raylevel": helper("rsl_rayinfo_depth"),
+    "photonmap": unsupported("photon maps do not exist in Cycles (physical mode's path "
+                             "tracing computes the light they cache)"),
+    "caustic": unsupported("photon maps do not exist in Cycles (physical mode's path "
+                           "tracing renders caustics)"),
+    "irradiancecache": unsupported("irradiance caches do not exist in Cycles"),
+    "bake": unsupported("writing bake files from a shader is not available in Cycles' OSL"),
+    "subsurface": unsupported("point-cloud subsurface scattering does not exist in Cycles "
+                              "(its closure is bssrdf, not mapped yet)"),
+    "areashadow": unsupported("area-light shadows are not a shader call in Cycles (its "
+                              "lights cast them in physical mode)"),
+    "fulltrace": unsupported("BMRT's fulltrace() is not translated; trace() is"),
+    "rayhittest": unsupported("BMRT's rayhittest() is not translated; gather() reads hits"),
+    "isshadowray": unsupported("BMRT's isshadowray() is not translated; rayinfo(\"type\", "
+                               "s) is"),
+    "raylabel": unsupported("ray labels do not exist in Cycles"),
+    "colormap": unsupported("Pixie's colormap() is not translated; use texture()"),
+    "clearlighting": unsupported("Pixie's lighting cache does not exist in Cycles (nothing "
+                                 "to clear)"),
     # 15.8 message passing and information
-    "atmosphere": unsupported(_MESSAGE), "displacement": unsupported(_MESSAGE),
-    "surface": emit(MSG.surface_query), "incident": unsupported(_MESSAGE),
-    "opposite": unsupported(_MESSAGE),
+    # a surface's and a volume's are answered before the back end (ir/passing.py); what
+    # is left is a light shader's, which no other shader answers
+    "atmosphere": emit(MSG.peer_message), "displacement": emit(MSG.peer_message),
+    "surface": emit(MSG.surface_query), "incident": emit(MSG.peer_message),
+    "opposite": emit(MSG.peer_message),
     "lightsource": emit(C.lightsource, statement=C.lightsource_statement),
     "attribute": emit(MSG.query, *MSG.HELPERS),
     "option": emit(MSG.query, *MSG.HELPERS),
@@ -149,7 +173,8 @@ OSL: dict[str, Impl] = {
     "occlusion": emit(T.occlusion, "rsl_occlusion"),
     "resize": emit(ARR.resize), "reserve": emit(ARR.reserve),
     "push": emit(ARR.push), "pop": emit(ARR.pop),
-    "getshader": unsupported(_COSHADER), "getshaders": unsupported(_COSHADER),
+    # lowering replaces these by the handles' values (ir/coshaders.py): never written
+    "getshader": emit(MSG.coshader_handle), "getshaders": emit(MSG.coshader_handle),
     "getlights": unsupported(_COSHADER), "getvar": unsupported(_COSHADER),
     "hasvar": unsupported(_COSHADER), "hasmethod": unsupported(_COSHADER),
     "isoutput": unsupported(_QUERY), "isshadingcontext": unsupported(_QUERY),
