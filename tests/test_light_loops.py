@@ -48,6 +48,19 @@ def test_loops_without_jumps_are_unrolled_and_lights_run_once() -> None:
     assert osl.count("lights.spot_rsl_lit = rsl_light_spotlight(g.P") == 1
     assert osl.count("rsl_lit = lights.key_rsl_lit;") == 3
     assert "(rsl_Ps" not in osl  # no light runs inside a loop
+    assert "@rsl-light-cache" not in osl  # the writer's mark is always replaced
+
+
+def test_a_light_no_written_loop_takes_is_not_run() -> None:
+    """Physical mode maps ward's lighting function to a closure: the function and its
+    loop are not written, so neither is the light's run at P."""
+    from rsl_bridge.api import Options, translate_file
+
+    seed = Path(__file__).parent / "seed"
+    tr = translate_file(seed / "ward.sl", Options(mode="physical"))
+    assert tr.ok and "_rsl_lit" not in (tr.osl or "")
+    assert "@rsl-light-cache" not in (tr.osl or "")
+    assert "lights.key_rsl_lit = " in (translate_file(seed / "ward.sl").osl or "")
 
 
 def test_no_light_is_cached_where_P_moves_or_the_light_calls_random(tmp_path: Path) -> None:

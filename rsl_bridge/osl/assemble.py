@@ -175,6 +175,7 @@ def _assemble(w: Writer, overrides: dict[str, object]) -> str:
     body = w.body_section(prologue(w, fixups), sh.kind)
     lights = light_sections(w)  # first: writing them marks the functions they call used
     functions = function_sections(w)
+    body = w.expand_light_cache(body)  # now that every loop is written
     # functions a light shader calls go before the light functions, the others after
     # (they may hold illuminance loops, which call the light functions)
     of_lights = {id(fn) for sh in lit_shaders(w) for fn in sh.functions}
@@ -266,7 +267,7 @@ def lights_struct(w: Writer) -> list[str]:
     for name, ty in surface_messages(w):  # surface() in a light (osl/messages.py)
         value, has = query_field(name, ty)
         out += [f"    {w.decl(ty, value)};", f"    int {has};"]
-    for u in w.cached_lights():  # a light's result at P (osl/lightloop.py)
+    for u in w.used_cached_lights():  # a light's result at P (osl/lightloop.py)
         out += [f"    vector {u.prefix}rsl_L;", f"    color {u.prefix}rsl_Cl;",
                 f"    int {u.prefix}rsl_lit;"]
     return [*out, "};", ""]

@@ -37,6 +37,9 @@ def zero_of(ty: Any) -> str:
     return '""' if ty.base == "string" else ("matrix(0)" if ty.base == "matrix" else "0")
 
 
+CACHE_MARK = "// @rsl-light-cache"  # replaced by the cached lights' runs (never output)
+
+
 @dataclass
 class Loop:
     """The illuminance loop being written: its index variable and the lights it visits."""
@@ -52,6 +55,7 @@ class LightLoopMixin:
         self.loop: Loop | None = None
         self.loop_count = 0
         self._cached: list[LightShader] | None = None
+        self.cache_used: list[LightShader] = []  # cached lights a written loop took
 
     # ----------------------------------------------------------------- body set-up
     def light_setup(self) -> None:
@@ -123,17 +127,38 @@ class LightLoopMixin:
                 if id(u) in seen and not u.ambient and not calls_random(u.shader)]
 
     def light_cache_setup(self) -> None:
-        cached = self.cached_lights()
-        if cached:
-            self.line("// the rig's lights at P, run once: the illuminance loops at P take these")
-        for u in cached:
+        """A mark where the cached lights run: :meth:`expand_light_cache` replaces it once
+        every loop is written (only the lights some written loop took are run)."""
+        if self.cached_lights():
+            self.line(CACHE_MARK)
+
+    def used_cached_lights(self) -> list[LightShader]:
+        """The cached lights that a written loop took, in rig order."""
+        return [u for u in self.cached_lights() if any(c is u for c in self.cache_used)]
+
+    def expand_light_cache(self, lines: list[str]) -> list[str]:
+        """``lines`` (the body) with the mark replaced by the runs of the used lights."""
+        setup = []
+        if self.used_cached_lights():
+            setup.append("// the rig's lights at P, run once: the illuminance loops at P take these")
+        for u in self.used_cached_lights():
             call = self.light_call(u, "g.P", f"lights.{u.prefix}rsl_L",
                                    f"lights.{u.prefix}rsl_Cl")
-            self.line(f"lights.{u.prefix}rsl_lit = {call};")
+            setup.append(f"lights.{u.prefix}rsl_lit = {call};")
+        out = []
+        for line in lines:
+            if line.strip() != CACHE_MARK:
+                out.append(line)
+                continue
+            indent = line[:len(line) - len(line.lstrip())]
+            out += [indent + text for text in setup]
+        return out
 
     def lit_line(self, u: LightShader, s: N.Illuminance) -> str:
         """Run light ``u`` at the loop's ``rsl_Ps`` (or take its cached result)."""
         if at_P(s) and any(c is u for c in self.cached_lights()):
+            if not any(c is u for c in self.cache_used):
+                self.cache_used.append(u)
             c = f"lights.{u.prefix}rsl_"
             return f"rsl_lit = {c}lit; L = {c}L; Cl = {c}Cl;"
         return f"rsl_lit = {self.light_call(u, 'rsl_Ps')};"
