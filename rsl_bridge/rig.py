@@ -47,8 +47,12 @@ Blender unit conversions (measured, see docs/cycles.md "Light units")
   beamdistribution = 0. Approximate: Blender blends the cone edge with a smoothstep in
   cosine space over (1 - cos(spot_size/2)) * spot_blend, RSL in angle space over
   conedeltaangle, and Blender has no cos^beamdistribution falloff inside the cone (hence 0).
-- Area light of power P: ``pointlight`` at its centre with intensity P / (4 pi^2). A rough
-  approximation: it ignores the size, the one-sidedness and the cosine lobe of the area.
+- Area light (SQUARE, RECTANGLE) of power P: ``arealight`` with intensity = P / pi^2,
+  width = size, height = size_y (size for a square), ``from`` its centre, ``to`` along
+  its -Z axis (where it emits), ``xaxis`` its X axis. Measured: an area light of power P
+  lights Cycles' diffuse closure 4 times as much as a point light of power P would from
+  its centre (times the cosine of its own lobe), hence P / pi^2 = 4 P / (4 pi^2).
+  A DISK or ELLIPSE is sampled as the rectangle of the same area (W4009).
 - World colour C with strength k: ``ambientlight`` intensity = k, lightcolor = C (a uniform
   world of radiance C lights a white diffuse surface to exactly C, as RSL's ``ambient()``
   adds ``Cl``).
@@ -130,6 +134,16 @@ STANDARD_LIGHTS: dict[str, dict[str, ParamSpec]] = {
         "shadowname": ParamSpec("string", ""),
         "samples": ParamSpec("float", 16.0),
         "width": ParamSpec("float", 1.0),
+    },
+    "arealight": {
+        "intensity": ParamSpec("float", 1.0),
+        "lightcolor": ParamSpec("color", (1.0, 1.0, 1.0)),
+        "from": ParamSpec("point", (0.0, 0.0, 0.0)),
+        "to": ParamSpec("point", (0.0, 0.0, -1.0)),
+        "xaxis": ParamSpec("point", (1.0, 0.0, 0.0)),
+        "width": ParamSpec("float", 1.0),
+        "height": ParamSpec("float", 1.0),
+        "samples": ParamSpec("float", 16.0),
     },
 }
 
@@ -551,9 +565,25 @@ def from_blender_spot(
     return Light(name, "spotlight", params)
 
 
-def from_blender_area(power: float, color: Any, location: Any, name: str = "Area") -> Light:
-    """Blender Area light -> pointlight at its centre with its power (an approximation)."""
-    return from_blender_point(power, color, location, name)
+def from_blender_area(power: float, color: Any, location: Any, name: str = "Area",
+                      direction: Any = (0.0, 0.0, -1.0), xaxis: Any = (1.0, 0.0, 0.0),
+                      size: tuple[float, float] = (1.0, 1.0), samples: float = 16.0
+                      ) -> Light:
+    """Blender Area light (a rectangle; a disk as the rectangle of its area) ->
+    arealight, intensity = power / pi^2 (measured: docs/cycles.md "Light units").
+    ``direction``: where it emits (the object's -Z axis); ``xaxis``: its X axis."""
+    origin = _vec(location)
+    params: dict[str, ParamValue] = {
+        "intensity": float(power) / math.pi ** 2,
+        "lightcolor": _vec(color),
+        "from": origin,
+        "to": _add(origin, _vec(direction)),
+        "xaxis": _vec(xaxis),
+        "width": float(size[0]),
+        "height": float(size[1]),
+        "samples": float(samples),
+    }
+    return Light(name, "arealight", params)
 
 
 def from_blender_world(color: Any, strength: float = 1.0, name: str = "world") -> Light:
@@ -572,7 +602,7 @@ class BlenderLightSettings:
     cannot hold (a spot's beamdistribution, shadowspot's shadow settings).
     """
 
-    kind: Literal["POINT", "SUN", "SPOT", "WORLD"]
+    kind: Literal["POINT", "SUN", "SPOT", "AREA", "WORLD"]
     energy: float
     color: Vec3
     location: Vec3 = (0.0, 0.0, 0.0)
@@ -580,6 +610,8 @@ class BlenderLightSettings:
     spot_size: float = 0.0
     spot_blend: float = 0.0
     extra: dict[str, ParamValue] = field(default_factory=dict)
+    size: tuple[float, float] = (0.0, 0.0)  # AREA: a rectangle's width and height
+    xaxis: Vec3 = (1.0, 0.0, 0.0)  # AREA: the light object's X axis (along the width)
 
 
 _SPOT_IN_BLENDER = ("intensity", "lightcolor", "from", "to", "coneangle", "conedeltaangle")
@@ -620,6 +652,11 @@ def blender_light_settings(light: Light) -> BlenderLightSettings | None:
     direction = _sub(_vec(p["to"]), origin)  # type: ignore[arg-type]
     if light.shader == "distantlight":
         return BlenderLightSettings("SUN", intensity * math.pi, color, origin, direction)
+    if light.shader == "arealight":
+        return BlenderLightSettings(
+            "AREA", intensity * math.pi ** 2, color, origin, direction,
+            size=(float(p["width"]), float(p["height"])),  # type: ignore[arg-type]
+            xaxis=_vec(p["xaxis"]), extra={"samples": p["samples"]})
     cone = float(p["coneangle"])  # type: ignore[arg-type]
     delta = float(p["conedeltaangle"])  # type: ignore[arg-type]
     extra = {key: p[key] for key in p if key not in _SPOT_IN_BLENDER}

@@ -5,7 +5,8 @@ bpy session (a child process; this one never imports bpy):
 - the sample .blend files open with their mesh selected and active (an import right
   after opening fills its material, no orphan);
 - the extension and a source checkout registered together: disabling either never raises;
-- area lights in exact mode give a visible warning (import log and the node's panel);
+- a disk area light in exact mode gives a visible warning (import log and the node's panel:
+  it is sampled as the square of its area), and becomes an `arealight`;
 - RSL ``time`` follows the frame (the node's ``rsl_time_in`` input is driven);
 - the world: exact mode takes its colour as RSL's ambient light; physical mode lets the
   world light the closures and the ambient term is 0 (rendered both ways).
@@ -95,10 +96,12 @@ plane = bpy.context.scene.objects["plane"]
 out["multi"] = [[s.material.name if s.material else None for s in plane.material_slots],
                 orphans()]
 
-# area light in exact mode: a warning in the log and in the node's panel
+# a disk area light in exact mode: a warning in the log and in the node's panel (it is
+# sampled as the square of its area); the rig holds an arealight
 bpy.ops.wm.open_mainfile(filepath=ROOT + "/sample_blends/plane.blend")
 bpy.ops.object.light_add(type="AREA", location=(0.0, 0.0, 3.0))
 bpy.context.active_object.name = "softbox"
+bpy.context.active_object.data.shape = "DISK"
 plane = bpy.context.scene.objects["plane"]
 for o in bpy.context.scene.objects:
     o.select_set(o == plane)
@@ -107,6 +110,12 @@ print("MARK area import")
 out["area_import"] = op(bpy.ops.rsl_bridge.import_shader, filepath=SEED + "/plastic.sl")
 out["notes_exact"] = ui.mode_notes(bpy.context.scene, "exact")
 out["notes_physical"] = ui.mode_notes(bpy.context.scene, "physical")
+from rsl_bridge.blender.lights import rig_from_scene
+from rsl_bridge.diagnostics import Reporter
+rep = Reporter()
+out["area_rig"] = [(l.shader, round(l.params.get("width", 0), 4)) for l in
+                   rig_from_scene(bpy.context.scene, reporter=rep)[0].lights]
+out["area_codes"] = [d.code for d in rep.items]
 
 # RSL time follows the frame: a node with the rsl_time_in input, driven
 bpy.ops.wm.open_mainfile(filepath=ROOT + "/sample_blends/plane.blend")
@@ -196,8 +205,11 @@ def test_several_files_onto_a_selection_keep_every_material(session) -> None:
 def test_area_light_warning_in_exact_mode(session) -> None:
     assert session["area_import"] == ["FINISHED"]
     log = session["stdout"].split("MARK area import", 1)[1]
-    assert "Warning: area light 'softbox' lights exact-mode shaders as a point light" in log
+    assert "Warning: area light 'softbox': exact mode samples its disk as the rectangle" in log
     assert any(n.startswith("area light 'softbox'") for n in session["notes_exact"])
+    # Blender's default area size is 1: a disk of diameter 1 as a square of side sqrt(pi)/2
+    assert ["arealight", 0.8862] in session["area_rig"]
+    assert "W4009" in session["area_codes"]
     assert session["notes_physical"] == [
         "The world lights the scene; RSL ambient() is 0 (not counted twice)"]
 

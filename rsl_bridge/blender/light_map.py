@@ -7,16 +7,19 @@ recolouring a light updates the picture without re-translating. Every driver her
 scripts off). The conversions are rsl_bridge.rig's (docs/cycles.md "Light units"):
 
 ==================  =============================================================
-intensity           POINT, SPOT, AREA: energy / (4 pi^2); SUN: energy / pi; world:
-                    the Background node's Strength (1 without one)
+intensity           POINT, SPOT: energy / (4 pi^2); AREA: energy / pi^2; SUN: energy /
+                    pi; world: the Background node's Strength (1 without one)
 lightcolor          the light's colour; world: the Background colour (else world.color)
 from                the object's world location
 to                  from + the object's -Z axis (world rotation, XYZ Euler)
 coneangle           spot_size / 2 (SPOT)
 conedeltaangle      spot_blend * spot_size / 2 (SPOT)
+xaxis               the object's X axis (AREA)
 anything else       not driven: the rig's value; a value in the light's RSL panel
                     (``rsl_light.params[name]``) is pushed into the socket by the
-                    panel's update callback (lights.push_panel_value)
+                    panel's update callback (lights.push_panel_value); an area
+                    light's width and height are the values at import (re-import
+                    after resizing it), its ``samples`` the panel's (16 by default)
 ==================  =============================================================
 
 The world and RSL's ambient light (one rule, AMBIENT_RULE): in exact mode the world
@@ -40,6 +43,9 @@ from ..kinds import TIME_SOCKET as KIND_TIME_SOCKET
 
 FOUR_PI_SQUARED_TEXT = repr(4.0 * math.pi * math.pi)
 PI_TEXT = repr(math.pi)
+PI_SQUARED_TEXT = repr(math.pi * math.pi)
+#: Components of X of R = Rz Ry Rx (an area light's width axis).
+X_AXIS = ("cos(rz)*cos(ry)", "sin(rz)*cos(ry)", "-sin(ry)")
 #: Components of -Z of R = Rz Ry Rx (Blender's XYZ Euler), added to the location.
 MINUS_Z_AXIS = (
     "-(cos(rz)*sin(ry)*cos(rx) + sin(rz)*sin(rx))",
@@ -145,11 +151,15 @@ def _blender_specs(b: Binding, param: str) -> list[DriverSpec] | None:
     """Parameters a standard light takes from the Blender light itself."""
     if param == "from":
         return _from_specs()
-    if param == "to" and b.light_type in ("SUN", "SPOT"):
+    if param == "to" and b.light_type in ("SUN", "SPOT", "AREA"):
         return _to_specs()
+    if param == "xaxis" and b.light_type == "AREA":
+        rot = tuple(Var(f"r{a.lower()}", "ROT", a) for a in AXES)
+        return [DriverSpec(i, X_AXIS[i], rot) for i in range(3)]
     if not b.shader.endswith(".sl"):
         if param == "intensity":
-            scale = PI_TEXT if b.light_type == "SUN" else FOUR_PI_SQUARED_TEXT
+            scale = {"SUN": PI_TEXT, "AREA": PI_SQUARED_TEXT}.get(b.light_type,
+                                                                 FOUR_PI_SQUARED_TEXT)
             return [DriverSpec(-1, f"e / {scale}", (_prop("e", "energy", "LIGHT"),))]
         if param == "lightcolor":
             return [DriverSpec(i, "c", (_prop("c", f"color[{i}]", "LIGHT"),)) for i in range(3)]
@@ -175,10 +185,10 @@ def driver_specs(b: Binding, param: str, ty: str) -> list[DriverSpec] | None:
 
 #: Parameters a standard light takes from the Blender light itself (not from the panel).
 FROM_BLENDER = frozenset(("intensity", "lightcolor", "from", "to", "coneangle",
-                          "conedeltaangle"))
+                          "conedeltaangle", "xaxis", "width", "height"))
 #: The standard light that stands for each Blender light type.
 STANDARD_FOR_TYPE = {"POINT": "pointlight", "SUN": "distantlight", "SPOT": "spotlight",
-                     "AREA": "pointlight"}
+                     "AREA": "arealight"}
 
 
 def light_shader_params(

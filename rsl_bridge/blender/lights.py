@@ -8,7 +8,8 @@ collection that is neither hidden from renders nor excluded from the view layer)
 name order, and the world:
 
 - POINT -> ``pointlight``, SUN -> ``distantlight``, SPOT -> ``spotlight``, AREA ->
-  ``pointlight`` at its centre (rsl_bridge.rig's ``from_blender_*`` conversions);
+  ``arealight`` (a DISK or ELLIPSE as the rectangle of its area, W4009), sampled at the
+  panel's ``samples`` points (rsl_bridge.rig's ``from_blender_*`` conversions);
 - an object whose RSL light panel (``obj.rsl_light``) names a standard light (e.g.
   ``shadowspot``) or an RSL light shader file uses that, with the panel's parameter values
   (a standard light that does not fit the light's type, a ``shadowspot`` on a Point
@@ -39,7 +40,7 @@ from typing import Any
 import bpy
 
 from ..diagnostics import Reporter
-from ..ir.lights import sanitize
+from ..ir.lights import sanitize, socket_params
 from ..pipeline import light_shaders
 from ..rig import (
     STANDARD_LIGHTS,
@@ -57,7 +58,7 @@ from .settings import find_shader
 
 WORLD_LIGHT = "world"
 _COMPATIBLE = {"SPOT": ("spotlight", "shadowspot"), "POINT": ("pointlight",),
-               "AREA": ("pointlight",), "SUN": ("distantlight",)}
+               "AREA": ("arealight", "pointlight"), "SUN": ("distantlight",)}
 
 
 def _unique(name: str, taken: set[str]) -> str:
@@ -75,6 +76,24 @@ def _direction(obj: bpy.types.Object) -> tuple[float, float, float]:
     sx, cx, sy, cy = math.sin(rx), math.cos(rx), math.sin(ry), math.cos(ry)
     sz, cz = math.sin(rz), math.cos(rz)
     return (-(cz * sy * cx + sz * sx), -(sz * sy * cx - cz * sx), -(cy * cx))
+
+
+def _area_light(obj: bpy.types.Object, name: str, reporter: Reporter | None) -> Light:
+    """An AREA light as an ``arealight``: a disk or an ellipse (not sampled as such) as
+    the rectangle of the same area and aspect, W4009."""
+    lamp = obj.data
+    w = lamp.size
+    h = lamp.size_y if lamp.shape in ("RECTANGLE", "ELLIPSE") else lamp.size
+    if lamp.shape in ("DISK", "ELLIPSE"):
+        side = math.sqrt(math.pi) / 2  # a disk of diameter d has the area of a square of d*side
+        w, h = w * side, h * side
+        if reporter is not None:
+            reporter.report("W4009", light=obj.name, shape=lamp.shape.lower())
+    x_axis = tuple(obj.matrix_world.to_3x3().normalized().col[0])
+    samples = _extra(obj).get("samples")
+    return from_blender_area(lamp.energy, lamp.color, tuple(obj.matrix_world.translation),
+                             name, _direction(obj), x_axis, (w, h),
+                             float(samples) if isinstance(samples, int | float) else 16.0)
 
 
 def panel_values(obj: bpy.types.Object) -> dict[str, tuple[str, ParamValue]]:
@@ -130,7 +149,7 @@ def light_from_object(
         light = from_blender_spot(lamp.energy, lamp.color, loc, _direction(obj),
                                   lamp.spot_size, lamp.spot_blend, name)
     elif kind == "AREA":
-        light = from_blender_area(lamp.energy, lamp.color, loc, name)
+        light = _area_light(obj, name, reporter)
     else:
         light = from_blender_point(lamp.energy, lamp.color, loc, name)
     shader = _shader_choice(obj, search, reporter)
@@ -140,6 +159,8 @@ def light_from_object(
         params: dict[str, ParamValue] = {**extra, "from": loc}
         params["to"] = tuple(a + b for a, b in zip(loc, _direction(obj), strict=True))
         light = Light(name, shader, params)
+    elif shader == "pointlight" and kind == "AREA":  # chosen in the panel: the old stand-in
+        light = from_blender_point(lamp.energy, lamp.color, loc, name)
     elif shader is not None:
         light.shader = shader
         light.params.update({k: v for k, v in extra.items() if k in STANDARD_LIGHTS[shader]})
@@ -237,11 +258,11 @@ def rendered_lights(scene: bpy.types.Scene) -> list[bpy.types.Object]:
 
 
 def exact_mode_warnings(scene: bpy.types.Scene) -> list[str]:
-    """What exact mode does not render as Blender would: an AREA light becomes an RSL
-    ``pointlight`` at its centre (no area lights in exact mode yet)."""
-    return [f"area light '{o.name}' lights exact-mode shaders as a point light at its "
-            "centre (no soft shadows or area highlights); physical mode renders it as an "
-            "area light" for o in rendered_lights(scene) if o.data.type == "AREA"]
+    """What exact mode does not render as Blender would: a DISK or ELLIPSE area light is
+    sampled as the rectangle of its area (W4009's text)."""
+    return [f"area light '{o.name}': exact mode samples its {o.data.shape.lower()} as the "
+            "rectangle of the same area" for o in rendered_lights(scene)
+            if o.data.type == "AREA" and o.data.shape in ("DISK", "ELLIPSE")]
 
 
 # --- sockets and drivers ---------------------------------------------------------------------
@@ -254,7 +275,7 @@ def light_sockets(rig: Rig) -> dict[str, tuple[str, str, str]]:
 
     out: dict[str, tuple[str, str, str]] = {}
     for use in light_shaders(rig, Reporter()):
-        for p in use.shader.params:
+        for p in socket_params(use.shader):
             out[use.prefix + safe(p.var.name)] = (use.light.name, p.var.name, p.var.ty.base)
     return out
 

@@ -171,6 +171,17 @@ def _track(direction: tuple[float, float, float]) -> Matrix:
     return Vector(direction).to_track_quat("-Z", "Y").to_matrix().to_4x4()
 
 
+def _area_frame(direction: tuple[float, float, float], xaxis: tuple[float, float, float]
+                ) -> Matrix:
+    """An area light's rotation: -Z along ``direction`` (where it emits), X along
+    ``xaxis`` made perpendicular to it (the rectangle's width), Y = Z x X."""
+    z = -Vector(direction).normalized()
+    x = Vector(xaxis) - Vector(xaxis).dot(z) * z
+    x.normalize()
+    y = z.cross(x)
+    return Matrix((x, y, z)).transposed().to_4x4()
+
+
 def add_rig(scene: bpy.types.Scene, rig: Rig, ambient_world: bool = False
             ) -> list[bpy.types.Object]:
     """Blender lights for ``rig``; returns the light objects.
@@ -224,8 +235,14 @@ def _add_light(scene: bpy.types.Scene, light: Light) -> bpy.types.Object:
         matrix = Matrix.Translation(Vector(settings.location))
         if settings.kind in ("SUN", "SPOT"):
             matrix = matrix @ _track(settings.direction)
+        if settings.kind == "AREA":
+            lamp.shape = "RECTANGLE"
+            lamp.size, lamp.size_y = settings.size
+            matrix = matrix @ _area_frame(settings.direction, settings.xaxis)
     obj = bpy.data.objects.new(light.name, lamp)
     scene.collection.objects.link(obj)
+    if lamp.type == "AREA":
+        obj.visible_camera = False  # exact mode's lights are not seen by the camera
     obj.matrix_world = matrix
     obj["rsl_shader"] = light.shader
     obj["rsl_category"] = light.category

@@ -160,6 +160,8 @@ _CODES: list[Code] = [
          "returns 0 and leaves the output unchanged", "rsl_bridge/messages.py lists the "
          "answered queries"),
     Code("E4008", "cannot apply the atmosphere to '{shader}': {reason}"),
+    Code("W4009", "area light '{light}': exact mode samples its {shape} as the rectangle "
+         "of the same area", "make it a SQUARE or RECTANGLE light to sample its own shape"),
     # --- reference evaluator ---------------------------------------------------------------
     Code("E5002", "{construct} is not supported by the reference evaluator"),
     Code("W5001", "division by zero (the result is 0, as RenderMan renderers give)"),

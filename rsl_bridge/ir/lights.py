@@ -7,6 +7,9 @@ the rig's, else the light shader's default folded to a constant (a light's "shad
 space is the world here, so ``point "shader" (0,0,0)`` is the origin).
 The OSL writer writes one function per light shader, the reference evaluator runs the
 same IR per light; both select lights with :func:`category_ok` / :func:`reaching`.
+A light shader with a ``float __sample`` parameter (``arealight``) is *sampled*: each
+light loop runs it :func:`sample_count` times, ``__sample`` = 0, 1, ..., each run one
+stratified point of the light (docs/design.md, "Area lights"); ``__sample`` is no socket.
 This module never runs the front end.
 """
 
@@ -35,6 +38,36 @@ class LightShader:
     @property
     def prefix(self) -> str:
         return f"{sanitize(self.light.name)}_"
+
+    @property
+    def sampled(self) -> bool:
+        """Whether the light loop runs this light once per stratified sample point."""
+        return any(p.var.name == SAMPLE_PARAM for p in self.shader.params)
+
+
+#: The parameter a sampled light reads its sample index from (set by the light loop).
+SAMPLE_PARAM = "__sample"
+
+
+def socket_params(shader: N.Shader) -> list[N.Param]:
+    """A light shader's parameters that are sockets and rig values (not ``__sample``)."""
+    return [p for p in shader.params if p.var.name != SAMPLE_PARAM]
+
+
+def sample_grid(samples: float) -> tuple[int, int]:
+    """(nu, nv) of a sampled light's grid for its ``samples`` parameter, as
+    ``arealight`` computes it: k = max(samples, 1), nu = ceil(sqrt(k)), nv = ceil(k / nu)."""
+    k = max(float(samples), 1.0)
+    nu = math.ceil(math.sqrt(k))
+    return nu, math.ceil(k / nu)
+
+
+def sample_count(u: LightShader) -> int:
+    """How many points a light loop samples ``u`` at (1 for a light that is not sampled)."""
+    if not u.sampled:
+        return 1
+    nu, nv = sample_grid(float(u.values.get("samples", 1.0)))  # type: ignore[arg-type]
+    return nu * nv
 
 
 def sanitize(name: str) -> str:

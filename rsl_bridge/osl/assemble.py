@@ -21,7 +21,7 @@ from __future__ import annotations
 
 from ..diagnostics import Reporter
 from ..ir import nodes as N
-from ..ir.lights import LightShader, coerce, fold, reaching
+from ..ir.lights import LightShader, coerce, fold, reaching, socket_params
 from ..ir.walk import assigned_vars, captured_vars, walk_stmts
 from ..kinds import DTIME_SOCKET, NORMAL_SOCKET, TIME_SOCKET, ShaderKind
 from ..rig import physical_drops
@@ -233,7 +233,7 @@ def lights_struct(w: Writer) -> list[str]:
         return []
     out = ["// ---- the light rig: each light's parameters ----", "struct RslLights {"]
     for u in w.lights:
-        for p in u.shader.params:
+        for p in socket_params(u.shader):
             out.append(f"    {w.decl(p.var.ty, u.prefix + safe(p.var.name))};")
     for name, ty in surface_messages(w):  # surface() in a light (osl/messages.py)
         value, has = query_field(name, ty)
@@ -308,7 +308,7 @@ def shader_parameters(w: Writer, overrides: dict[str, object],
     if w.generic is not None:
         return out + w.generic.param_lines(w)
     for u in w.lights:
-        for p in u.shader.params:
+        for p in socket_params(u.shader):
             label = const_text(f"{u.light.name} {p.var.name}", STRING)
             page = const_text(f"Light {u.light.name} ({u.light.shader})", STRING)
             meta = f"[[ string label = {label}, string page = {page} ]]"

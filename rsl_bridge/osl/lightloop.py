@@ -10,6 +10,10 @@ A mixin of ``writer.Writer``. What it writes (docs/design.md, "Lighting modes"):
   (``rsl_incone``) and runs the body. ``lightsource()`` reads the current light's
   parameter (``calls.lightsource``, with :attr:`loop`).
 - ``illuminate``/``solar`` inside a light function set ``L`` and mark the point lit.
+- A sampled light (``ir.lights``: ``arealight``) is visited once per stratified point:
+  the loop then runs over (light, point) pairs (:meth:`open_sampled_loop`), the point
+  count read at run time from the light's ``samples`` socket, the point's index passed
+  as the light function's ``__sample``; shadows are traced per point (soft shadows).
 - ``ambient()``: the rig's ambient lights are run once at the start of the body into
   ``g.rsl_ambient`` (:meth:`light_setup`).
 - The generic baseline (``osl/generic.py``) loops over every slot and light type.
@@ -21,7 +25,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from ..ir import nodes as N
-from ..ir.lights import LightShader, reaching
+from ..ir.lights import SAMPLE_PARAM, LightShader, reaching, socket_params
 from .messages import query_field, surface_answer, surface_queries
 from .names import comment, safe
 
@@ -57,7 +61,7 @@ class LightLoopMixin:
             return
         self.line("RslLights lights;")
         for u in self.lights:
-            for p in u.shader.params:
+            for p in socket_params(u.shader):
                 name = u.prefix + safe(p.var.name)
                 self.line(f"lights.{name} = {name};")
         self.surface_message_setup()
@@ -94,11 +98,14 @@ class LightLoopMixin:
                 self.line(f"lights.{value} = {given};")
                 self.line(f"lights.{has} = {int(p is not None)};")
 
-    def light_call(self, u: LightShader, ps: str) -> str:
+    def light_call(self, u: LightShader, ps: str, sample: str = "0") -> str:
+        """The call of ``u``'s light function at ``ps``; ``sample``: the point index of a
+        sampled light."""
         asks = [f"lights.{f}" for name, ty in surface_queries(u.shader)
                 for f in query_field(name, ty)]
-        args = [ps, *[f"lights.{u.prefix}{safe(p.var.name)}" for p in u.shader.params],
-                *asks, "L", "Cl"]
+        params = [f"(float){sample}" if p.var.name == SAMPLE_PARAM
+                  else f"lights.{u.prefix}{safe(p.var.name)}" for p in u.shader.params]
+        args = [ps, *params, *asks, "L", "Cl"]
         return f"{light_function_name(u.shader)}({', '.join(args)})"
 
     def light_preview(self) -> None:
@@ -127,10 +134,11 @@ class LightLoopMixin:
         li = f"rsl_li{self.loop_count}" if self.loop_count > 1 else "rsl_li"
         self.line(f"// illuminance over {len(reach)} light(s): "
                   f"{comment(', '.join(u.light.name for u in reach))}")
-        self.open_light_loop(li, len(reach), s)
+        self.open_light_loop(li, len(reach), s, reach)
         for k, u in enumerate(reach):
             kw = "if" if k == 0 else "else if"
-            self.line(f"{kw} ({li} == {k}) rsl_lit = {self.light_call(u, 'rsl_Ps')};")
+            call = self.light_call(u, "rsl_Ps", f"{li}_s" if u.sampled else "0")
+            self.line(f"{kw} ({li} == {k}) rsl_lit = {call};")
         self.line("if (rsl_lit) {")
         self.at.indent += 1
         self.line("L = -L;  // RSL: inside illuminance, L points from the surface to the light")
@@ -141,15 +149,47 @@ class LightLoopMixin:
                 self.line(f"if ({li} == {k}) Cl *= rsl_unshadowed(rsl_Ps, L, {dist});")
         self.cone_and_body(s, Loop(li, reach))
 
-    def open_light_loop(self, li: str, count: int, s: N.Illuminance) -> None:
-        self.line(f"for (int {li} = 0; {li} < {count}; {li}++) {{")
-        self.at.indent += 1
+    def open_light_loop(self, li: str, count: int, s: N.Illuminance,
+                        reach: list[LightShader] | None = None) -> None:
+        if reach is not None and any(u.sampled for u in reach):
+            self.open_sampled_loop(li, reach)
+        else:
+            self.line(f"for (int {li} = 0; {li} < {count}; {li}++) {{")
+            self.at.indent += 1
         self.line("vector L = 0;")
         self.line("color Cl = 0;")
         if "Ol" in self.sh.globals_read:
             self.line("color Ol = color(1);  // RSL Ol: the light's opacity")
         self.line("int rsl_lit = 0;")
         self.line(f"point rsl_Ps = {self.expr(s.position)};")
+
+    def open_sampled_loop(self, li: str, reach: list[LightShader]) -> None:
+        """A loop over (light, point) pairs: ``{li}_end<k>`` counts the iterations up to
+        light k; inside, ``{li}`` is the light's index and ``{li}_s`` the point's."""
+        ends = []
+        for k, u in enumerate(reach):
+            before = ends[-1] if ends else "0"
+            ends.append(f"{li}_end{k}")
+            self.line(f"int {ends[-1]} = {before} + {self.sample_count(u)};")
+        self.line(f"for (int {li}_f = 0; {li}_f < {ends[-1]}; {li}_f++) {{")
+        self.at.indent += 1
+        pick, start = str(len(reach) - 1), ends[-2] if len(reach) > 1 else "0"
+        for k in range(len(reach) - 2, -1, -1):
+            pick = f"({li}_f < {ends[k]} ? {k} : {pick})"
+            if k > 0:
+                start = f"({li} == {k} ? {ends[k - 1]} : {start})"
+        if len(reach) > 1:
+            start = f"({li} == 0 ? 0 : {start})"
+        self.line(f"int {li} = {pick};")
+        self.line(f"int {li}_s = {li}_f - {start};")
+
+    def sample_count(self, u: LightShader) -> str:
+        """The number of points of light ``u`` (``ir.lights.sample_grid``, from its
+        ``samples`` socket at run time); 1 for a light that is not sampled."""
+        if not u.sampled or not any(p.var.name == "samples" for p in u.shader.params):
+            return "1"
+        k = f"max(lights.{u.prefix}samples, 1.0)"
+        return f"(int)(ceil(sqrt({k})) * ceil({k} / ceil(sqrt({k}))))"
 
     def cone_and_body(self, s: N.Illuminance, loop: Loop | None) -> None:
         """The end of an unrolled light loop: the illuminance cone test, the body, and

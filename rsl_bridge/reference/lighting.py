@@ -15,6 +15,9 @@ Contract (what ``osl/writer.py`` emits in exact mode, step for step)
   skips its own primitive); then the illuminance cone test ``rsl_incone(L, axis,
   angle)`` (the prelude's ``rsl_incone``), then the body, with ``L``, ``Cl`` (and ``Ol`` =
   1) set. ``break``/``continue`` in the body act on this light loop.
+- A sampled light (``ir.lights``: ``arealight``) is visited ``sample_count`` times in
+  turn, its ``__sample`` = 0, 1, ...: each visit is one stratified point of the light,
+  with its own shadow ray (the writer's loop over (light, point) pairs).
 - ``lightsource("name", var)`` sets ``var`` to the current light's parameter when its
   shader has one (and returns 1; else 0 and ``var`` is unchanged).
 - ``ambient()`` = the sum of ``Cl`` of the rig's ambient lights, run once with ``Ps`` =
@@ -32,7 +35,7 @@ from typing import Any
 import numpy as np
 
 from ..ir import nodes as N
-from ..ir.lights import LightShader, reaching
+from ..ir.lights import SAMPLE_PARAM, LightShader, reaching, sample_count
 from ..sema.types import Type
 from . import analysis
 from .builtins_np import dot, length, normalize
@@ -81,9 +84,9 @@ class LightingMixin:
         self._ambient: Value = None
         self.triangles: np.ndarray | None = None
         self.eye: Value = np.asarray(self.spaces.eye, self.dtype)
-        self._light_cache: dict[tuple[int, int], tuple] = {}
+        self._light_cache: dict[tuple[int, int, int], tuple] = {}
         self._light_static: dict[int, set[int]] = {}
-        self._light_caches: dict[int, dict[int, Value]] = {}
+        self._light_caches: dict[tuple[int, int], dict[int, Value]] = {}
         self._light_pure: dict[int, bool] = {}
         self._light_values: dict[int, dict[str, Value]] = {}
         self._shadow_warned: set[int] = set()
@@ -99,14 +102,16 @@ class LightingMixin:
             self._light_values[u.index] = got
         return got
 
-    def run_light(self, u: LightShader, ps: Value, mask: Mask) -> tuple[Mask, Value, Value]:
-        """(lit lanes, L from the light to Ps, Cl) of light ``u`` at ``ps``."""
+    def run_light(self, u: LightShader, ps: Value, mask: Mask, sample: int = 0
+                  ) -> tuple[Mask, Value, Value]:
+        """(lit lanes, L from the light to Ps, Cl) of light ``u`` (its point ``sample``
+        when it is sampled) at ``ps``."""
         sid = id(u.shader)
         if sid not in self._light_static:
             self._light_static[sid] = analysis.static_exprs(u.shader)
             self._light_pure[sid] = not analysis.calls_random(u.shader)
         cacheable = self.options.cache_lights and self._light_pure[sid]
-        key = (u.index, id(ps))
+        key = (u.index, sample, id(ps))
         if cacheable:
             hit = self._light_cache.get(key)
             if hit is not None and hit[0] is ps:
@@ -120,10 +125,11 @@ class LightingMixin:
         frame = Frame()
         values = self.light_values(u)
         for p in u.shader.params:
-            frame.locals[id(p.var)] = values[p.var.name]
+            frame.locals[id(p.var)] = (float(sample) if p.var.name == SAMPLE_PARAM
+                                       else values[p.var.name])
         self.frame = self.top = frame
         self.static = self._light_static[sid]
-        self.cache = self._light_caches.setdefault(u.index, {})
+        self.cache = self._light_caches.setdefault((u.index, sample), {})
         self.lit = np.zeros(self.n, bool)
         self.in_light, self.current_light = True, None
         try:
@@ -191,11 +197,11 @@ class LightingMixin:
         f.version += 1
         saved = (self.g.get("L"), self.g.get("Cl"), self.current_light)
         try:
-            for u in reach:
+            for u, j in [(u, j) for u in reach for j in range(sample_count(u))]:
                 cur = self.restrict(act)
                 if _none(cur):
                     break
-                lit, L, Cl = self.run_light(u, pos, cur)
+                lit, L, Cl = self.run_light(u, pos, cur, j)
                 self.mask, self.stmt = cur, s
                 m = _and(cur, lit, self.n)
                 if _none(m):
