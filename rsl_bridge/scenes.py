@@ -346,6 +346,17 @@ def lights_rig() -> Rig:
     return Rig(lights)
 
 
+def area_rig(samples: float = 16.0, shadows: bool = False) -> Rig:
+    """One 1.6 x 0.8 ``arealight`` above and behind the origin, facing it, sampled at
+    ``samples`` points: on the ``plane`` scene a broad highlight and a soft falloff, on the
+    ``occluder`` scene (with ``shadows``) a soft shadow of the square beside the camera's
+    view of it. Used by the area-light tests and bench/trade.py."""
+    return Rig([Light("area", "arealight", {
+        "intensity": 2.5, "from": (-0.6, 0.9, 2.0), "to": (0.0, 0.0, 0.0),
+        "xaxis": (1.0, 0.0, 0.0), "width": 1.6, "height": 0.8, "samples": float(samples)},
+        shadows=shadows)])
+
+
 @functools.cache
 def get_scene(name: str) -> Scene:
     """The built-in scene ``name`` (one of :data:`SCENE_NAMES`); raises KeyError."""
