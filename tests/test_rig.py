@@ -133,7 +133,7 @@ def rig_error(text: str) -> RigError:
             '[[light]]\nname = "a"\nshader = "pointlite"\n',
             3,
             "unknown light type 'pointlite': expected one of ambientlight, distantlight,"
-            " pointlight, spotlight, shadowspot, or the path of an RSL light shader (.sl)",
+            " pointlight, spotlight, shadowspot, arealight, or the path of an RSL light shader (.sl)",
         ),
         (
             '[[light]]\nshader = "pointlight"\n\n[[light]]\nname = "b"\nshader = "spotlight"\n'
@@ -223,9 +223,10 @@ def test_blender_units() -> None:
     assert spot.params["conedeltaangle"] == pytest.approx(math.radians(5))
     assert spot.params["beamdistribution"] == 0.0
     area = from_blender_area(50.0, (1, 1, 1), (0, 1, 0))
-    assert (
-        area.shader == "pointlight" and area.params["intensity"] == point.params["intensity"] / 20
-    )
+    # an area light lights 4 times as much as a point light of its power (measured)
+    assert area.shader == "arealight"
+    assert area.params["intensity"] == pytest.approx(4 * point.params["intensity"] / 20)
+    assert area.params["to"] == (0.0, 1.0, -1.0) and area.params["samples"] == 16.0
     world = from_blender_world((0.1, 0.2, 0.3), 2.0)
     assert world.params == {"intensity": 2.0, "lightcolor": (0.1, 0.2, 0.3)}
 

@@ -197,7 +197,7 @@ class LightingMixin:
         f.version += 1
         saved = (self.g.get("L"), self.g.get("Cl"), self.current_light)
         try:
-            for u, j in [(u, j) for u in reach for j in range(sample_count(u))]:
+            for u, j in [(v, j) for v in reach for j in range(sample_count(v))]:
                 cur = self.restrict(act)
                 if _none(cur):
                     break
