@@ -23,7 +23,7 @@ sys.path.insert(0, str(ROOT))
 
 from rsl_bridge.api import compile_osl, translate_file  # noqa: E402
 from rsl_bridge.blender.client import render_subprocess  # noqa: E402
-from rsl_bridge.compare import compare, metrics  # noqa: E402
+from rsl_bridge.compare import compare  # noqa: E402
 
 SHADERS = ["matte", "orennayar", "plastic", "band", "userlines"]
 SPP = [1, 4, 16, 64, 256]
@@ -56,12 +56,14 @@ def run_shader(name: str, work: Path) -> list[dict]:
     assert compile_osl(exact_tr).ok
     compile_s = time.perf_counter() - t0  # includes starting a bpy process
     exact = compare(path, SCENE, "exact", 1, SIZE, out_dir=work / name)
-    reference = exact.reference
     rows.append(dict(exact.report, translate_s=translate_s, compile_s=compile_s))
     for spp in SPP:
+        # each render against the reference filtered as it is (compare's own report):
+        # measuring the filtered renders above 1 spp against the exact run's pixel-centre
+        # reference was the "plateau" recorded before (the silhouette's filter difference,
+        # about 0.026 at any spp)
         phys = compare(path, SCENE, "physical", spp, SIZE, out_dir=work / name)
-        m = metrics(phys.cycles, reference)
-        rows.append(dict(phys.report, **{k: m[k] for k in ("rmse", "max_abs_error", "psnr")}))
+        rows.append(dict(phys.report))
     for r in rows:
         r["shader"] = name
     return rows

@@ -29,6 +29,10 @@ Scenes (:data:`SCENE_NAMES`):
   middle. s, t = u, v.
 - ``lights``: the sphere under :func:`lights_rig` (a point, a sun, a spot, a world).
 - ``displace``: the plane as a 64 x 64 grid (for true displacement), seen obliquely.
+- ``occluder``: the plane and a 0.6 x 0.6 square 0.6 above it, seen obliquely.
+- ``wall``: the plane and a 2 x 2 wall standing on its far edge (y = 1, facing -y),
+  seen obliquely; under :func:`wall_rig` only the wall is lit directly, the floor by
+  light bounced off the wall (physical mode's global illumination).
 
 Mesh conventions: faces are Blender polygons (quads, and triangles at the sphere's poles)
 with counter-clockwise corners seen from the front; quad (c0, c1, c2, c3) is split into the
@@ -100,7 +104,7 @@ Vec3 = tuple[float, float, float]
 
 UV_MAP = "UVMap"
 ST_MAP = "st"
-SCENE_NAMES = ("plane", "patch", "sphere", "lights", "displace", "occluder")
+SCENE_NAMES = ("plane", "patch", "sphere", "lights", "displace", "occluder", "wall")
 DEFAULT_RESOLUTION = 64
 
 #: Blender's default camera lens: 50 mm on a 36 mm sensor (horizontal fit).
@@ -264,6 +268,12 @@ def occluder_mesh() -> Mesh:
     return merged_mesh(plane_mesh(), square)
 
 
+def wall_mesh() -> Mesh:
+    """The 2 x 2 plane and a 2 x 2 wall on its far edge (y = 1, z in [0, 2], facing -y)."""
+    wall = grid_mesh(((-1, 1, 0), (1, 1, 0), (-1, 1, 2), (1, 1, 2)), 1, flip=True)
+    return merged_mesh(plane_mesh(), wall)
+
+
 def patch_mesh(n: int = 32) -> Mesh:
     """The seed's bilinear patch with its st override, facing +z."""
     return grid_mesh(SEED_PATCH_P, n, flip=True, st=SEED_PATCH_ST)
@@ -357,6 +367,14 @@ def area_rig(samples: float = 16.0, shadows: bool = False) -> Rig:
         shadows=shadows)])
 
 
+def wall_rig() -> Rig:
+    """A narrow spotlight (beamdistribution 0, so Blender's spot is the same light) aimed
+    at the middle of the ``wall`` scene's wall: its cone reaches the wall only."""
+    return Rig([Light("spot", "spotlight", {
+        "intensity": 2.5, "from": (0.0, -0.6, 1.2), "to": (0.0, 1.0, 1.2),
+        "coneangle": 0.35, "conedeltaangle": 0.05, "beamdistribution": 0.0})])
+
+
 @functools.cache
 def get_scene(name: str) -> Scene:
     """The built-in scene ``name`` (one of :data:`SCENE_NAMES`); raises KeyError."""
@@ -377,6 +395,10 @@ def get_scene(name: str) -> Scene:
         oblique = Camera((0.0, -4.0, 3.0), (0.0, 4.0, -3.0), (0.0, 0.0, 1.0))
         return Scene(name, oblique, occluder_mesh(),
                      description="plane with a square floating above it, oblique")
+    if name == "wall":
+        oblique = Camera((0.0, -4.0, 3.0), (0.0, 4.0, -3.0), (0.0, 0.0, 1.0))
+        return Scene(name, oblique, wall_mesh(),
+                     description="floor and a wall behind it, oblique")
     raise KeyError(f"unknown scene {name!r}: expected one of {', '.join(SCENE_NAMES)}")
 
 

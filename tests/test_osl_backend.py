@@ -50,7 +50,7 @@ def test_seed_translates_and_matches_snapshot(path: Path, mode: str) -> None:
 def test_physical_mode_maps_plastic_to_closures() -> None:
     tr = translate_file(TESTS / "seed" / "plastic.sl", Options(mode="physical"))
     osl = tr.osl or ""
-    assert "diffuse(Nf)" in osl and 'microfacet("ggx", Nf' in osl
+    assert "diffuse(Nf)" in osl and 'microfacet("beckmann", Nf' in osl
     assert "illuminance" not in osl  # Cycles lights it: no rig loop remains
     assert "key_intensity" not in osl  # only the ambient light is still a parameter
     assert not [d for d in tr.diagnostics if d.code == "W4001"]

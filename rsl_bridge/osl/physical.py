@@ -19,14 +19,20 @@ RSL picture; units: docs/cycles.md, "Light units"):
 | RSL                          | Cycles closure                                 | weight  |
 |------------------------------|------------------------------------------------|---------|
 | diffuse(N)                   | diffuse(N)                                     | 1       |
-| Oren-Nayar function (seed)   | oren_nayar(N, roughness)                       | 1       |
-| specular(N, V, roughness)    | microfacet("ggx", N, a, 0, 0), a = sqrt(2/(n+2)), n = 1/roughness | 4 a^2 |
-| phong(N, V, size)            | the same with n = size                         | 4 a^2   |
+| Oren-Nayar function (seed)   | oren_nayar(N, sigma(roughness)), fitted        | fitted  |
+| specular(N, V, roughness)    | microfacet("beckmann", N, alpha(roughness), 0, 0), fitted | fitted * f_v |
+| phong(N, V, size)            | microfacet("ggx", N, a, 0, 0), a = sqrt(2/(n+2)), n = size | 4 a^2 |
 | Ward function (seed)         | microfacet("ggx", N, xdir, ax, ay, 0, 0)        | 1       |
-The specular weight matches RSL's peak (N.H = 1, normal incidence): a GGX lobe's peak is
-1/(4 pi a^2) and Cycles multiplies by pi cos; the lobe width follows the usual
-Blinn-Phong to Beckmann correspondence a^2 = 2/(n+2). These are model differences the
-comparison harness measures; they are not exact.
+Fitted: the closure parameter and weight per RSL roughness come from ``osl/fits.py``
+(written by scripts/fit_closures.py from real renders against the reference evaluator),
+interpolated linearly in the roughness by a helper written into the shader
+(:func:`fit_helpers`); specular's weight also has the view factor f_v = N.V / G1(V)
+(:data:`VIEW_FACTOR`). Beckmann, not GGX: (N.H)^n and the Beckmann lobe both fall off
+as exp(-n theta^2 / 2) near the peak, GGX has long tails (the fit measured both: GGX
+left about twice the error). phong() keeps the peak-matching guess: a GGX lobe's peak is
+1/(4 pi a^2), Cycles multiplies by pi cos, and a^2 = 2/(n+2) is the usual Blinn-Phong
+to Beckmann correspondence. These are model differences the comparison harness measures
+(README, "Physical mode's model error"); they are not exact.
 """
 
 from __future__ import annotations
@@ -38,6 +44,7 @@ from ..ir import nodes as N
 from ..ir.walk import exprs_of, walk_expr, walk_stmts
 from ..sema.types import COLOR, FLOAT
 from .builtins import OSL
+from .fits import FITS
 
 
 @dataclass
@@ -247,16 +254,72 @@ def _microfacet(kind: str, a: list[str]) -> str:
     return f"(4.0 * (2.0 / ({n} + 2.0))) * microfacet(\"ggx\", {a[0]}, {alpha}, 0.0, 0)"
 
 
+def _fitted(kind: str, closure: str) -> Callable[[list[str]], str]:
+    """A closure whose parameter and weight are the fitted tables' at the roughness a[2]
+    (``{N}``, ``{V}``: the call's normal and view vector, ``{p}``: the parameter)."""
+    return lambda a: (f"rsl_fit_{kind}_weight({a[2]}) * "
+                      + closure.format(N=a[0], V=a[1],
+                                       p=f"rsl_fit_{kind}_parameter({a[2]})"))
+
+
+#: N.V / G1(V) of a Beckmann lobe of roughness a: RSL's (N.H)^n has neither Cycles' 1/N.V
+#: nor its view masking G1(V); a closure weight may depend on the view, so this part of
+#: the difference goes exactly (the fit, scripts/fit_closures.py, renders the closure with
+#: the same factor). Smith's Lambda in Walter et al.'s rational form, b = 1/(a tan).
+VIEW_FACTOR = """// N.V / G1(V) of a Beckmann lobe of roughness a (rsl_bridge/osl/physical.py)
+float rsl_fit_beckmann_view(float a, vector N, vector V)
+{
+    float c = max(dot(normalize(N), normalize(V)), 1e-6);
+    float b = c / (a * sqrt(max(1.0 - c * c, 1e-12)));
+    float lambda = b < 1.6 ? (1.0 - 1.259 * b + 0.396 * b * b) / (3.535 * b + 2.181 * b * b)
+                           : 0.0;
+    return c * (1.0 + lambda);
+}
+"""
+#: The fitted table (osl/fits.py) of each closure kind.
+FIT_TABLE = {"specular": "specular_beckmann", "oren_nayar": "oren_nayar"}
+
+
 CLOSURES: dict[str, Callable[[list[str]], str]] = {
     "diffuse": lambda a: f"diffuse({a[0]})",
-    "oren_nayar": lambda a: f"oren_nayar({a[0]}, {a[2]})",
-    "specular": lambda a: _microfacet("specular", a),
+    "oren_nayar": _fitted("oren_nayar", "oren_nayar({N}, {p})"),
+    "specular": _fitted("specular_beckmann", 'rsl_fit_beckmann_view({p}, {N}, {V}) * '
+                        'microfacet("beckmann", {N}, {p}, 0.0, 0)'),
     "phong": lambda a: _microfacet("phong", a),
     "ward": lambda a: f"microfacet(\"ggx\", {a[0]}, {a[2]}, {a[3]}, {a[4]}, 0.0, 0)",
 }
 
 
-def closure_call(t: Term, args: list[str]) -> str:
+def closure_call(t: Term, args: list[str],
+                 own_helper: Callable[[str, str], None] | None = None) -> str:
     """The OSL closure of a term (unweighted), from its arguments' OSL text (the table
-    in the module docstring)."""
+    in the module docstring); ``own_helper`` receives the fitted tables' helpers."""
+    if own_helper is not None and t.kind in FIT_TABLE:
+        for name, text in fit_helpers(FIT_TABLE[t.kind]):
+            own_helper(name, text)
+        if t.kind == "specular":
+            own_helper("rsl_fit_beckmann_view", VIEW_FACTOR)
     return CLOSURES[t.kind](args)
+
+
+def fit_helpers(kind: str) -> list[tuple[str, str]]:
+    """``rsl_fit_<kind>_parameter(r)`` and ``rsl_fit_<kind>_weight(r)``: the fitted
+    tables of ``osl/fits.py`` interpolated linearly in r, clamped to their ends."""
+    table = FITS[kind]
+    xs = ", ".join(repr(float(x)) for x in table["roughness"])
+    out = []
+    for field_name in ("parameter", "weight"):
+        ys = ", ".join(repr(float(y)) for y in table[field_name])
+        n = len(table["roughness"])
+        name = f"rsl_fit_{kind}_{field_name}"
+        out.append((name, "\n".join([
+            f"// fitted {kind} {field_name} per RSL roughness (rsl_bridge/osl/fits.py)",
+            f"float {name}(float r)", "{",
+            f"    float xs[{n}] = {{{xs}}};", f"    float ys[{n}] = {{{ys}}};",
+            f"    float x = clamp(r, xs[0], xs[{n - 1}]);",
+            f"    for (int i = 0; i < {n - 2}; i++)",
+            "        if (x <= xs[i + 1]) return mix(ys[i], ys[i + 1], "
+            "(x - xs[i]) / (xs[i + 1] - xs[i]));",
+            f"    return mix(ys[{n - 2}], ys[{n - 1}], (x - xs[{n - 2}]) / "
+            f"(xs[{n - 1}] - xs[{n - 2}]));", "}", ""])))
+    return out

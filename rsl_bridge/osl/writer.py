@@ -414,7 +414,7 @@ class Writer(LightLoopMixin):
         if t.kind == "var":
             body = self.closures[t.name]
         else:
-            body = physical.closure_call(t, [self.expr(a) for a in t.args])
+            body = physical.closure_call(t, [self.expr(a) for a in t.args], self.own_helper)
         return body if t.weight is None else f"{self.expr(t.weight, 6)} * {body}"
 
     def s_Block(self, s: N.Block) -> None:
