@@ -4,8 +4,9 @@ Contract
 --------
 A :class:`Rig` is an ordered list of :class:`Light` instances. Each light is one RSL light
 shader with parameter values: a standard light of the RenderMan Interface Specification 3.2,
-appendix A (``pointlight``, ``distantlight``, ``spotlight``, ``ambientlight``) or PRMan's
-``shadowspot``, or the path of an RSL light shader file (a name ending in ``.sl``). The same
+appendix A (``pointlight``, ``distantlight``, ``spotlight``, ``ambientlight``), PRMan's
+``shadowspot``, the rectangular ``arealight`` (Blender's area light, sampled at ``samples``
+stratified points in exact mode: docs/design.md, "Area lights"), or the path of an RSL light shader file (a name ending in ``.sl``). The same
 rig feeds the OSL writer (exact mode unrolls ``illuminance`` over it) and the reference
 evaluator. Points (``from``, ``to``) are in WORLD space (Blender's world: right-handed,
 z up); RSL's ``"shader"`` space of a standard light is the world here.
@@ -111,7 +112,8 @@ def _spot_params() -> dict[str, ParamSpec]:
 
 
 #: The standard light shaders and their parameters with RSL defaults (RISpec 3.2 appendix A;
-#: ``shadowspot`` as in PRMan's shaders/shadowspot.sl). Table order is declaration order.
+#: ``shadowspot`` as in PRMan's shaders/shadowspot.sl; ``arealight`` is this project's,
+#: ir/stdlights.sl). Table order is declaration order.
 STANDARD_LIGHTS: dict[str, dict[str, ParamSpec]] = {
     "ambientlight": {
         "intensity": ParamSpec("float", 1.0),

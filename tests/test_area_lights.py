@@ -126,3 +126,40 @@ def test_soft_shadow_of_an_area_light(tmp_path: Path) -> None:
     # measured: exact K = 64 at 0.0016 from the converged answer, physical 256 spp 4e-4
     assert metrics(soft.cycles, converged.reference)["rmse"] < 0.004
     assert phys.report["rmse"] < 0.0015, phys.report["rmse"]
+
+
+LIGHTS = Path(__file__).parent / "shaders" / "lights"
+
+
+def test_a_light_over_its_own_geometry_is_named() -> None:
+    """RenderMan's area light shaders run over the light's own points P: a rig light has
+    no geometry, so the shader is not sampled, and W4010 says so."""
+    from rsl_bridge.diagnostics import Reporter
+    from rsl_bridge.pipeline import light_shaders
+    from rsl_bridge.rig import Light
+
+    rep = Reporter()
+    used = light_shaders(Rig([Light("geo", str(LIGHTS / "geometrylight.sl"))]), rep)
+    assert [u.sampled for u in used] == [False]
+    assert [d.code for d in rep.items] == ["W4010"]
+    rep = Reporter()
+    used = light_shaders(Rig([Light("strip", str(LIGHTS / "stripelight.sl"))]), rep)
+    assert [u.sampled for u in used] == [True] and not rep.items
+
+
+@pytest.mark.bpy
+def test_a_user_written_sampled_light(tmp_path: Path) -> None:
+    """A light shader file with ``samples`` and ``__sample`` parameters is sampled like
+    arealight: Cycles' exact render is the reference's, and more points change it."""
+    from rsl_bridge.rig import Light
+
+    def rig(k: float) -> Rig:
+        return Rig([Light("strip", str(LIGHTS / "stripelight.sl"), {
+            "intensity": 1.5, "from": (-1.5, -0.5, 1.0), "to": (1.5, 0.5, 1.0),
+            "samples": k})])
+
+    few = _exact(rig(1), "plane", tmp_path / "few")
+    many = _exact(rig(16), "plane", tmp_path / "many")
+    assert few.report["passes"] and many.report["passes"]
+    assert many.reference.max() > 0.2
+    assert np.abs(few.cycles - many.cycles).max() > 0.05  # one point is not sixteen

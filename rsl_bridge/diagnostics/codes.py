@@ -162,6 +162,11 @@ _CODES: list[Code] = [
     Code("E4008", "cannot apply the atmosphere to '{shader}': {reason}"),
     Code("W4009", "area light '{light}': exact mode samples its {shape} as the rectangle "
          "of the same area", "make it a SQUARE or RECTANGLE light to sample its own shape"),
+    Code("W4010", "light '{light}': '{shader}' reads P, the points of an area light's own "
+         "geometry; a rig light has none (P is 0) and it is not sampled",
+         "use the arealight standard light, or give the shader a 'float __sample' and "
+         "'float samples' parameter and place its points from them (docs/design.md, "
+         "\"Area lights\")"),
     # --- reference evaluator ---------------------------------------------------------------
     Code("E5002", "{construct} is not supported by the reference evaluator"),
     Code("W5001", "division by zero (the result is 0, as RenderMan renderers give)"),

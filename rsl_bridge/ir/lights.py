@@ -10,6 +10,8 @@ same IR per light; both select lights with :func:`category_ok` / :func:`reaching
 A light shader with a ``float __sample`` parameter (``arealight``) is *sampled*: each
 light loop runs it :func:`sample_count` times, ``__sample`` = 0, 1, ..., each run one
 stratified point of the light (docs/design.md, "Area lights"); ``__sample`` is no socket.
+A light shader that reads ``P`` (RenderMan's area light, run over the points of its own
+geometry) has no geometry here (``P`` is 0) and is not sampled: W4010 says so.
 This module never runs the front end.
 """
 
@@ -95,6 +97,9 @@ def bind(rig: Rig, reporter: Reporter,
                 folded = zero_value(p.var.ty)
             values[p.var.name] = folded
         stmts = list(walk_stmts(shader.body))
+        if "P" in shader.globals_read and not any(p.var.name == SAMPLE_PARAM
+                                                  for p in shader.params):
+            reporter.report("W4010", light=light.name, shader=shader.name)
         ambient = not any(isinstance(s, N.Illuminate | N.Solar) for s in stmts)
         solar = any(isinstance(s, N.Solar) for s in stmts)
         out.append(LightShader(light, i, shader, values, ambient, solar))
