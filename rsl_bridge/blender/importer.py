@@ -14,9 +14,10 @@ the light rig of the current scene (lights.py), then:
 3. drives the light sockets from the lights (light_map.py; in physical mode the world's
    ambient light is 0: light_map.AMBIENT_RULE) and an ``rsl_time_in`` input from the frame,
    assigns the material to the selected objects (a later file of a multi-file import in a
-   new slot), warns about area lights in exact mode, and switches the scene to Cycles +
-   CPU + OSL, logging each change; the source and include paths are stored ``//``-relative
-   when they lie below the saved .blend's folder.
+   new slot), warns about disk and ellipse area lights in exact mode (sampled as a
+   rectangle), and switches the scene to Cycles + CPU + OSL, logging each change; the
+   source and include paths are stored ``//``-relative when they lie below the saved
+   .blend's folder.
 
 :func:`reload_node` re-translates a node from its stored settings (the file on disk, or
 the text block holding the edited source) keeping the user's socket values and links; a

@@ -4,7 +4,7 @@
   .sl files onto the 3D Viewport or the Shader Editor (:class:`RSL_FH_import`).
 - Sidebar (N) panels, tab "RSL", in the Shader Editor and the 3D Viewport: import, the
   active RSL node's source and settings, how its mode treats the world (and exact mode's
-  area-light warning), its parameters grouped (panel_data.py: the shader's, each light's
+  disk-area-light warning), its parameters grouped (panel_data.py: the shader's, each light's
   under its light, the wired inputs) with reset-to-default, Reload, Edit Source, Sync
   Lights, Set Up Scene, and a warning when the scene cannot render Script nodes.
 - Sidebar "RSL Library" panels: a folder of .sl files with thumbnails, failing ones with
@@ -44,7 +44,7 @@ class RSL_FH_import(bpy.types.FileHandler):
 
 def mode_notes(scene: bpy.types.Scene, mode: str) -> list[str]:
     """The lines the node's panel shows under its mode: how the world counts, and exact
-    mode's warnings (area lights)."""
+    mode's warnings (disk and ellipse area lights)."""
     from .light_map import AMBIENT_RULE
     from .lights import exact_mode_warnings
 
