@@ -14,6 +14,7 @@ import re
 from typing import Any
 
 from ..ir import nodes as N
+from ..ir.lights import SAMPLE_PARAM, socket_params
 from .names import safe
 
 SPACE_HELPERS = ("rsl_transform_point", "rsl_transform_vector", "rsl_transform_normal")
@@ -196,7 +197,7 @@ def lightsource(w: Any, e: N.Call) -> Out:
     name = w.own_helper_name("rsl_lightsource")
     body = [f"int {name}(int li, RslLights lights, output {ty})", "{"]
     for k, u in enumerate(loop.reach):
-        param = next((p for p in u.shader.params if p.var.name == pname), None)
+        param = next((p for p in socket_params(u.shader) if p.var.name == pname), None)
         if param is not None and param.var.ty == out.ty:
             body.append(f"    if (li == {k}) {{ v = lights.{u.prefix}{safe(pname)}; "
                         "return 1; }")
@@ -216,6 +217,6 @@ def lightsource_statement(w: Any, e: N.Call) -> bool:
         return False
     pname = name_arg.value
     for k, u in enumerate(loop.reach):
-        if pname in u.values:
+        if pname in u.values and pname != SAMPLE_PARAM:  # no field: the loop's index
             w.line(f"if ({loop.index} == {k}) {w.expr(out)} = lights.{u.prefix}{safe(pname)};")
     return True
