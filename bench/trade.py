@@ -2,9 +2,10 @@
 (case, shader, mode, K or spp), against a converged reference, with the emission-only
 baseline, and the fastest setting that reaches a given error in each case.
 
-Cases (64x64, Cycles CPU, every sample at the pixel centre, filter 0.01 px, so only the
-lighting's integration and model differ; the pixel filter is the judge's business,
-bench/speed_accuracy.py):
+Cases (96x96, Cycles CPU, every sample within 0.005 px of the pixel centre (filter
+0.01 px), so only the lighting's integration and model differ; the pixel filter is the
+judge's business, bench/speed_accuracy.py). Render times are Cycles' own render seconds
+in one persistent render worker, the fastest of REPEATS renders (the machine is shared):
 - ``point``: the default rig (a point light and an ambient fill) on the sphere: exact mode
   is exact; physical mode shows its closures' model error (osl/fits.py) at every spp;
 - ``area``: an ``arealight`` (scenes.area_rig) on the plane: exact mode at K points,
@@ -17,7 +18,8 @@ bench/speed_accuracy.py):
 - the emission-only shader on each scene at each spp: the cost of the rays alone;
 - bench/results/occlusion.json (bench/occlusion.py), when present, is drawn too.
 
-    python bench/trade.py   # writes bench/results/trade.{json,md,png}
+    python bench/trade.py            # writes bench/results/trade.{json,md,png}
+    python bench/trade.py --replot   # the table and plot again from trade.json
 """
 
 from __future__ import annotations
@@ -34,12 +36,16 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from rsl_bridge.api import Options, translate_file  # noqa: E402
-from rsl_bridge.blender.client import render_subprocess  # noqa: E402
-from rsl_bridge.compare import compare, metrics  # noqa: E402
+from rsl_bridge.blender.client import Worker, read_exr  # noqa: E402
+from rsl_bridge.compare import metrics  # noqa: E402
+from rsl_bridge.diagnostics import Reporter  # noqa: E402
+from rsl_bridge.pipeline import light_shaders  # noqa: E402
+from rsl_bridge.reference.images import evaluate_image, scene_info  # noqa: E402
 from rsl_bridge.rig import Rig, default_rig  # noqa: E402
-from rsl_bridge.scenes import area_rig, wall_rig  # noqa: E402
+from rsl_bridge.scenes import area_rig, get_scene, shade_scene, wall_rig  # noqa: E402  # noqa: E402
 
-SIZE = 64
+SIZE = 96
+REPEATS = 3
 STEPS = [1, 4, 16, 64, 256]  # K (exact, area lights) and spp (physical)
 CONVERGED_K = 1024
 TARGETS = [0.01, 0.002]  # "the fastest setting that reaches this RMSE"
@@ -58,19 +64,49 @@ CASES = [
 ]
 
 
+WORKER = Worker()
+
+
+def render_osl(osl: str, scene: str, rig: Rig | None, spp: int, work: Path) -> tuple:
+    """(Combined RGB, the fastest of REPEATS Cycles render times) in the worker."""
+    work.mkdir(parents=True, exist_ok=True)
+    exr, times = work / "render.exr", []
+    for _ in range(REPEATS):
+        reply = WORKER.request({"op": "render", "osl_text": osl, "scene": scene,
+                                "rig": rig.to_toml() if rig is not None else None,
+                                "resolution": SIZE, "samples": spp,
+                                "png_tmp": str(work / "render.tmp.png"),
+                                "png": str(work / "render.png"), "exr_tmp": str(exr),
+                                "exr": str(exr)})
+        if not reply.get("ok"):
+            raise RuntimeError(f"render failed: {reply}")
+        times.append(reply["seconds"])
+    passes = read_exr(exr)
+    combined = passes.get("Combined", passes.get("combined"))
+    return np.asarray(combined, np.float64)[..., :3], min(times)
+
+
 def render(path: Path, scene: str, mode: str, rig: Rig, spp: int, work: Path) -> tuple:
     tr = translate_file(path, Options(mode=mode), lights=rig)
     assert tr.ok and tr.osl is not None, [d.message for d in tr.diagnostics]
-    got = render_subprocess(tr.osl, scene, rig, resolution=SIZE, samples=spp, out_dir=work,
-                            passes=False, filter_width=0.01)
-    return np.asarray(got["combined"], np.float64)[..., :3], got["seconds"]
+    return render_osl(tr.osl, scene, rig, spp, work)
+
+
+def reference(path: Path, scene: str, rig: Rig) -> np.ndarray:
+    """The reference evaluator's float64 picture at the pixel centres."""
+    tr = translate_file(path, Options(mode="exact"), lights=rig)
+    assert tr.shader is not None and tr.rig is not None
+    rep = Reporter()
+    sc = get_scene(scene)
+    img = evaluate_image(tr.shader, light_shaders(tr.rig, rep), shade_scene(sc, SIZE, SIZE),
+                         scene=scene_info(sc, SIZE, SIZE), reporter=rep)
+    return np.asarray(img["Ci"], np.float64)
 
 
 def run_case(case: str, scene: str, path: Path, rig_for, sampled: bool, work: Path
              ) -> list[dict]:
     t0 = time.perf_counter()
-    ref = compare(path, scene, "exact", 1, SIZE, lights=rig_for(CONVERGED_K),
-                  out_dir=work / "converged", filter_width=0.01)
+    ref = reference(path, scene, rig_for(CONVERGED_K))
     ref_s = time.perf_counter() - t0
     label = "direct-only reference" if case == "indirect" else "converged reference"
     base = dict(case=case, scene=scene, shader=path.stem, reference=label,
@@ -78,13 +114,13 @@ def run_case(case: str, scene: str, path: Path, rig_for, sampled: bool, work: Pa
     rows = []
     for k in STEPS if sampled else [1]:
         img, secs = render(path, scene, "exact", rig_for(k), 1, work / "e")
-        m = metrics(img, ref.reference)
+        m = metrics(img, ref)
         rows.append(dict(base, mode="exact", knob="K" if sampled else "-", value=k,
                          spp=1, render_seconds=secs, rmse=m["rmse"],
                          max_abs_error=m["max_abs_error"]))
     for spp in STEPS:
         img, secs = render(path, scene, "physical", rig_for(CONVERGED_K), spp, work / "p")
-        m = metrics(img, ref.reference)
+        m = metrics(img, ref)
         rows.append(dict(base, mode="physical", knob="spp", value=spp, spp=spp,
                          render_seconds=secs, rmse=m["rmse"],
                          max_abs_error=m["max_abs_error"]))
@@ -92,15 +128,8 @@ def run_case(case: str, scene: str, path: Path, rig_for, sampled: bool, work: Pa
 
 
 def baselines(work: Path) -> dict[str, dict[int, float]]:
-    out: dict[str, dict[int, float]] = {}
-    for scene in sorted({c[1] for c in CASES}):
-        out[scene] = {}
-        for spp in STEPS:
-            got = render_subprocess(EMISSION, scene, None, resolution=SIZE, samples=spp,
-                                    out_dir=work / "emission", passes=False,
-                                    filter_width=0.01)
-            out[scene][spp] = got["seconds"]
-    return out
+    return {scene: {spp: render_osl(EMISSION, scene, None, spp, work / "emission")[1]
+                    for spp in STEPS} for scene in sorted({c[1] for c in CASES})}
 
 
 def fastest(rows: list[dict], target: float) -> dict | None:
@@ -143,7 +172,9 @@ def plot(rows: list[dict], base: dict, occlusion: dict | None, path: Path) -> No
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(9, 6))
+    fig, ax = plt.subplots(figsize=(11, 6))
+    pairs = list(dict.fromkeys((r["case"], r["shader"]) for r in rows))
+    colours = {p: plt.get_cmap("tab10")(i % 10) for i, p in enumerate(pairs)}
     for key in dict.fromkeys((r["case"], r["shader"], r["mode"]) for r in rows):
         group = [r for r in rows if (r["case"], r["shader"], r["mode"]) == key]
         style = "s-" if key[2] == "exact" else "o--"
@@ -152,7 +183,7 @@ def plot(rows: list[dict], base: dict, occlusion: dict | None, path: Path) -> No
             label += " (vs direct-only reference)"
         xs = [r["render_seconds"] for r in group]
         ys = [max(r["rmse"], 1e-7) for r in group]
-        line, = ax.plot(xs, ys, style, ms=4, label=label)
+        line, = ax.plot(xs, ys, style, ms=4, label=label, color=colours[key[:2]])
         for r, x, y in zip(group, xs, ys, strict=True):
             if r["knob"] != "-":
                 ax.annotate(str(r["value"]), (x, y), fontsize=6, xytext=(2, 2),
@@ -170,8 +201,8 @@ def plot(rows: list[dict], base: dict, occlusion: dict | None, path: Path) -> No
     ax.set_xlabel("Cycles render time, s (grey verticals: emission-only baseline)")
     ax.set_ylabel("RMSE against the converged reference")
     ax.set_title(f"Speed against accuracy where it matters ({SIZE}x{SIZE}, CPU; labels: K "
-                 "or spp)")
-    ax.legend(fontsize=6, ncol=2, loc="lower left")
+                 "or spp; squares exact, circles physical)", fontsize=10)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     fig.tight_layout()
     fig.savefig(path, dpi=110)
 
@@ -181,15 +212,19 @@ def main() -> dict:
     rows: list[dict] = []
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
-        base = baselines(work)
-        for case in CASES:
-            got = run_case(*case, work)
-            rows.extend(got)
-            print(json.dumps([(r["mode"], r["value"], round(r["rmse"], 5)) for r in got]),
-                  flush=True)
+        try:
+            base = baselines(work)
+            for case in CASES:
+                got = run_case(*case, work)
+                rows.extend(got)
+                print(json.dumps([(r["mode"], r["value"], round(r["rmse"], 5))
+                                  for r in got]), flush=True)
+        finally:
+            WORKER.kill()
     occ_path = OUT / "occlusion.json"
     occlusion = json.loads(occ_path.read_text()) if occ_path.exists() else None
-    result = {"benchmark": "trade", "size": SIZE, "converged_K": CONVERGED_K,
+    result = {"benchmark": "trade", "size": SIZE, "repeats": REPEATS,
+              "converged_K": CONVERGED_K,
               "emission_baseline_seconds": base, "targets": TARGETS, "rows": rows}
     (OUT / "trade.json").write_text(json.dumps(result, indent=2) + "\n")
     (OUT / "trade.md").write_text(tables(rows, base))
@@ -197,5 +232,19 @@ def main() -> dict:
     return {"benchmark": "trade", "rows": len(rows)}
 
 
+def replot() -> None:
+    """The table and the plot again from trade.json (``--replot``: no rendering)."""
+    result = json.loads((OUT / "trade.json").read_text())
+    base = {scene: {int(k): v for k, v in per.items()}
+            for scene, per in result["emission_baseline_seconds"].items()}
+    occ_path = OUT / "occlusion.json"
+    occlusion = json.loads(occ_path.read_text()) if occ_path.exists() else None
+    (OUT / "trade.md").write_text(tables(result["rows"], base))
+    plot(result["rows"], base, occlusion, OUT / "trade.png")
+
+
 if __name__ == "__main__":
-    print(json.dumps(main()))
+    if "--replot" in sys.argv:
+        replot()
+    else:
+        print(json.dumps(main()))
