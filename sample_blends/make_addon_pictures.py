@@ -13,7 +13,7 @@ renders in labelled rows, one picture per topic:
   the sun made a spot), no Sync Lights pressed;
 - addon_params.png: the sidebar's parameters (defaults | Kd and specularcolor changed |
   Reset All);
-- addon_area.png: an area light (exact: a point at its centre | physical).
+- addon_area.png: an area light (exact: 16 stratified points | physical: Cycles' own).
 
 It also prints the seconds an import and an automatic light sync took (one node).
 Exit status 0 on success, 1 on any error.
@@ -132,7 +132,7 @@ SHEETS = {
                             ("sync_hidden", "key hidden"), ("sync_spot", "sun -> spot")],
     "addon_params.png": [("params_default", "RSL defaults"), ("params_changed", "edited"),
                          ("params_reset", "Reset All")],
-    "addon_area.png": [("area_exact", "exact: point at centre"),
+    "addon_area.png": [("area_exact", "exact: 16 points"),
                        ("area_physical", "physical: area light")],
 }
 

@@ -163,3 +163,19 @@ def test_a_user_written_sampled_light(tmp_path: Path) -> None:
     assert few.report["passes"] and many.report["passes"]
     assert many.reference.max() > 0.2
     assert np.abs(few.cycles - many.cycles).max() > 0.05  # one point is not sixteen
+
+
+@pytest.mark.bpy
+def test_a_sampled_light_between_others_keeps_each_light_its_own(tmp_path: Path) -> None:
+    """The loop over (light, point) pairs picks the right light and point for each
+    iteration: a point light, the area light and another point light, in that order."""
+    from rsl_bridge.rig import Light
+
+    area = area_rig(9).lights[0]
+    rig = Rig([Light("left", "pointlight", {"intensity": 2.0, "from": (-1.5, 0.0, 1.0)}),
+               area,
+               Light("right", "pointlight", {"intensity": 2.0, "from": (1.5, 0.0, 1.0)})])
+    cmp = _exact(rig, "plane", tmp_path)
+    assert cmp.report["passes"], cmp.report["max_abs_error"]
+    alone = _exact(Rig([area]), "plane", tmp_path / "alone")
+    assert cmp.reference.sum() > 1.5 * alone.reference.sum()  # the point lights add
