@@ -188,10 +188,14 @@ def plot(rows: list[dict], base: dict, occlusion: dict | None, path: Path) -> No
             if r["knob"] != "-":
                 ax.annotate(str(r["value"]), (x, y), fontsize=6, xytext=(2, 2),
                             textcoords="offset points", color=line.get_color())
-    if occlusion is not None:
+    if occlusion is not None:  # bench/occlusion.py: one line per function and mode
         o = occlusion["rows"]
-        ax.plot([r["render_s"] for r in o], [r["rmse_vs_converged"] for r in o], "^-",
-                color="k", ms=4, label=f"occlusion() / exact / rays ({occlusion['size']}px)")
+        for key in dict.fromkeys((r["function"], r["mode"]) for r in o):
+            got = [r for r in o if (r["function"], r["mode"]) == key]
+            ax.plot([r["render_seconds"] for r in got], [max(r["rmse"], 1e-7) for r in got],
+                    "^:" if key[1] == "exact" else "v:", ms=4, lw=0.8, color="0.3",
+                    label=f"{key[0]}() / {key[1]} / rays or spp (occluder "
+                          f"{occlusion['size']}px)")
     for t in {t for per in base.values() for t in per.values()}:
         ax.axvline(t, color="0.88", lw=0.7, zorder=0)
     for t in TARGETS:

@@ -28,6 +28,7 @@ from ..sema.types import ERROR, FLOAT, STRING, Type
 from ..source import SourceMap
 from ..syntax import ast as A
 from . import nodes as N
+from .coordsys import map_lightsource
 from .walk import exprs_of, has_return, root_var, walk_expr, walk_stmts
 
 
@@ -376,10 +377,9 @@ class Lowerer:
         return [N.Solar(line, file, axis, angle, self.block(s.body))]
 
     def stmt_Gather(self, s: A.Gather, line: int, file: str) -> list[N.Stmt]:
-        self.rep.report("E4001", s.span, construct="gather()", mode="the IR",
-                        hint="gather needs ray tracing of other shaders; rewrite it with "
-                             "trace() or use an environment map")
-        return []
+        from .gather import lower_gather
+
+        return lower_gather(self, s, line, file)
 
     # ----------------------------------------------------------------- expressions
     def expr(self, e: A.Expr, want: Type | None) -> N.Expr:
@@ -575,4 +575,5 @@ def lower(checked: Checked, reporter: Reporter, smap: SourceMap | None,
     for info in checked.shaders:
         lw.funcs = {}
         shaders.append(lw.lower_shader(info))
+        map_lightsource(shaders[-1])  # "lightsource" in a light: its own space (coordsys.py)
     return shaders

@@ -29,10 +29,11 @@ from dataclasses import dataclass, field
 
 from ..diagnostics import Reporter
 from ..ir import nodes as N
+from ..ir.coordsys import function_uses_named
 from ..ir.lights import LightShader
 from ..ir.walk import assigned_vars, captured_vars, has_return, walk_stmts
 from ..sema.types import Type
-from . import arrays, physical
+from . import arrays, coordsys, physical, tracecalls
 from .builtins import OSL
 from .lightloop import LightLoopMixin, light_function_name
 from .messages import query_field, surface_queries
@@ -49,7 +50,7 @@ LIGHT_LOCALS = ("Ps", "L", "Cl", "Ol")  # a light function's own variables
 #: spaces and colour spaces of constructors, components of expressions, the light
 #: loops' cone test and shadow rays (lightloop.py), dPdu/dPdv (assemble.py).
 WRITER_HELPERS = (*SPACE_HELPER.values(), "rsl_ctransform", "rsl_comp", "rsl_incone",
-                  "rsl_unshadowed", "rsl_dPduv")
+                  "rsl_unshadowed", "rsl_dPduv", *tracecalls.GATHER_HELPERS)
 
 
 class WriteError(Exception):
@@ -81,11 +82,14 @@ class Writer(LightLoopMixin):
         self.helpers: set[str] = set()
         self.own_helpers: dict[str, str] = {}  # helpers written for this shader only
         self.unsupported: list[tuple[str, str]] = []
+        self.unsupported_at: dict[str, tuple[str, int]] = {}  # construct -> first RSL line
         self.used_fns: set[int] = set()
         self.local_params: set[int] = set()  # shader params the body changes: a local copy
         self.closures: dict[str, str] = {}  # physical: captured term key -> closure local
         self.closure_of: dict[int, list[str]] = {}  # var id -> its closure locals
         self.at = _Section()
+        self.spaces: dict[str, tuple[float, ...]] = {}  # the rig's named coordinate systems
+        self.named_spaces: list[str] = []  # those the shader uses (osl/coordsys.py)
         self.renames = shadowing_renames(shader)
         self.init_light_loops()
 
@@ -112,6 +116,7 @@ class Writer(LightLoopMixin):
     def reject(self, construct: str, hint: str) -> None:
         """``construct`` cannot be translated: E4001 with ``hint`` (the text goes on)."""
         self.unsupported.append((construct, hint))
+        self.unsupported_at.setdefault(construct, self.at.last_line)
 
     def glob(self, name: str) -> str:
         """The OSL spelling of RSL global ``name`` where the writer is."""
@@ -318,6 +323,9 @@ class Writer(LightLoopMixin):
         return f"{self.type_name(e.ty)}({', '.join(self.expr(i) for i in e.items)})", 9
 
     def x_SpaceTo(self, e: N.SpaceTo):
+        named = coordsys.space_to(self, e)  # a named coordinate system (osl/coordsys.py)
+        if named is not None:
+            return named
         helper = SPACE_HELPER[e.ty.base]
         self.use(helper)
         if e.ty.base == "matrix":  # the space-to-current matrix times the value
@@ -476,6 +484,10 @@ class Writer(LightLoopMixin):
         self.line("}")
         self.propagate_return(s)
 
+    def s_Gather(self, s: N.Gather) -> None:
+        tracecalls.gather_statement(self, s)
+        self.propagate_return(s)
+
     def propagate_return(self, loop: N.Stmt) -> None:
         """After a loop in the shader body that holds a return: leave the enclosing ones."""
         if self.at.fn is None and not self.in_light and has_return(loop.body):
@@ -559,7 +571,8 @@ def needs_globals(fn: N.Function) -> bool:
     """Whether a function takes ``RslGlobals g``: it (or a callee) reads or writes an RSL
     global other than the light loop's, or calls a built-in that reads one (lowering
     counts those in ``globals_read``)."""
-    return bool((fn.globals_read | fn.globals_written) - {"L", "Cl", "Ol"})
+    return bool((fn.globals_read | fn.globals_written) - {"L", "Cl", "Ol"}) or (
+        function_uses_named(fn))  # the named spaces' matrices are fields of g
 
 
 def function_name(fn: N.Function) -> str:
