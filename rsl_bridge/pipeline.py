@@ -27,6 +27,7 @@ from .kinds import DEFAULT_MODE, KIND_PRIORITY
 from .preprocess import PreprocessResult, preprocess
 from .profiles import DEFAULT_PROFILE
 from .rig import Light, Rig, RigError, default_rig
+from .sema.coshaders import CoShader, catalogue_entry
 from .sema.typecheck import Checked, check
 from .source import SourceFile, SourceMap
 from .syntax import ast as A
@@ -48,6 +49,10 @@ class Options:
     texture_map: Mapping[str, str] = field(default_factory=dict)
     # a volume shader file applied as the surface's atmosphere (ir/atmosphere.py)
     atmosphere: str | Path | None = None
+    # a displacement shader file run before the surface (ir/passing.py: displacement())
+    displacement: str | Path | None = None
+    # the co-shaders present: handle -> class .sl file (sema/coshaders.py)
+    coshaders: Mapping[str, str | Path] = field(default_factory=dict)
 
 
 @dataclass
@@ -97,8 +102,46 @@ def front_end(source: SourceFile, options: Options | None = None,
     fe.program = parse(tokens, fe.pre.text, rep)
     if rep.has_errors:
         return fe
-    fe.checked = check(fe.program, rep)
+    catalogue = load_coshaders(options, rep)
+    if rep.has_errors:
+        return fe
+    fe.checked = check(fe.program, rep, catalogue)
     return fe
+
+
+def with_rig_coshaders(options: Options, lights: object) -> Options:
+    """``options`` with the co-shaders a rig names (its ``[coshaders]``) added; those of
+    ``options`` win. A rig file that does not read adds none (``load_rig`` reports it
+    when the rig is loaded)."""
+    rig = lights if isinstance(lights, Rig) else None
+    if isinstance(lights, str | Path):
+        try:
+            rig = Rig.from_toml(lights)
+        except (OSError, RigError):
+            rig = None
+    if rig is None or not rig.coshaders:
+        return options
+    from dataclasses import replace
+
+    return replace(options, coshaders={**rig.coshaders, **dict(options.coshaders)})
+
+
+def load_coshaders(options: Options, reporter: Reporter) -> list[CoShader]:
+    """The co-shaders ``options.coshaders`` names, each checked in its own file (its
+    diagnostics located there); E0001 unreadable, E3031 without a class."""
+    out: list[CoShader] = []
+    for index, (handle, path) in enumerate(options.coshaders.items(), 1):
+        fe = front_end_path(path, Options(options.include_dirs, options.defines,
+                                          profile=options.profile))
+        reporter.extend([_in_own_file(d, fe.smap) for d in fe.diagnostics])
+        if not fe.ok or fe.checked is None:
+            continue
+        entry = catalogue_entry(handle, index, str(path), fe.checked, fe.smap)
+        if entry is None:
+            reporter.report("E3031", name=handle, path=str(path))
+            continue
+        out.append(entry)
+    return out
 
 
 def front_end_path(path: Path | str, options: Options | None = None) -> FrontEnd:
@@ -154,29 +197,60 @@ def choose_shader(shaders: list[N.Shader], name: str | None = None) -> N.Shader:
     return shaders[0]
 
 
-def with_atmosphere(shader: N.Shader, options: Options, reporter: Reporter) -> N.Shader | None:
-    """``shader`` with ``options.atmosphere`` (a volume .sl file) applied to it
-    (``ir/atmosphere.py``); ``shader`` itself when there is none; None after reporting
-    (the volume file's own diagnostics carry their file positions)."""
-    if options.atmosphere is None:
-        return shader
+def with_atmosphere(shader: N.Shader, options: Options, reporter: Reporter,
+                    peers: dict[str, N.Shader] | None = None) -> N.Shader | None:
+    """``shader`` with the material's other shaders attached: ``options.displacement`` (a
+    displacement .sl file) run before it, ``options.atmosphere`` (a volume .sl file)
+    applied to its colour after it (``ir/atmosphere.py``), and the message passing
+    between them answered (``ir/passing.py``); None after reporting (a peer file's own
+    diagnostics carry their file positions). ``peers`` receives the shaders attached
+    (``"displacement"``, ``"volume"``): physical mode maps the volume to a Cycles volume
+    (``ir/fogmap.py``) while the reference evaluates the attached shader."""
     from .ir.atmosphere import attach_atmosphere
+    from .ir.passing import answer_messages, attach_displacement, params_by_name
 
-    if options.mode != DEFAULT_MODE:
-        reporter.report("E4001", construct="an atmosphere shader", mode=options.mode,
-                        hint="atmospheres apply to the exact mode's colour; use --mode exact")
+    files = [(options.displacement, "displacement"), (options.atmosphere, "volume")]
+    if options.displacement is not None and options.mode != DEFAULT_MODE:
+        reporter.report("E4001", construct="a displacement shader", mode=options.mode,
+                        hint="the displacement shader runs in exact mode; use --mode exact")
         return None
-    rep = Reporter()
-    fe = front_end_path(options.atmosphere, Options(options.include_dirs, options.defines))
-    shaders = lower_front(fe, rep) if fe.ok and fe.checked is not None else []
-    reporter.extend([_in_own_file(d, fe.smap) for d in fe.diagnostics + rep.items])
-    if fe.ok and not rep.has_errors and not any(s.kind == "volume" for s in shaders):
-        reporter.report("E4008", shader=shader.name, reason=f"'{options.atmosphere}' has "
-                        "no volume shader")
+    disp, volume = (_peer(path, kind, shader, options, reporter) if path is not None
+                    else None for path, kind in files)
+    if peers is not None:
+        peers.update({k: v for k, v in (("displacement", disp), ("volume", volume)) if v})
     if reporter.has_errors:
         return None
-    volume = next(s for s in shaders if s.kind == "volume")
+    d_params, v_params = params_by_name(disp), params_by_name(volume)
+    answers = {"displacement": (disp.name, d_params) if disp else None,
+               "atmosphere": (volume.name, v_params) if volume else None,
+               "incident": (volume.name, v_params) if volume else None}
+    answer_messages(shader, answers if shader.kind == "surface" else
+                    {"displacement": answers["displacement"]}, reporter)
+    if volume is not None:
+        answer_messages(volume, {"displacement": answers["displacement"]}, reporter)
+    if disp is not None:
+        answer_messages(disp, {}, reporter)
+        shader = attach_displacement(shader, disp, reporter)
+        if shader is None:
+            return None
+    if volume is None:
+        return shader
     return attach_atmosphere(shader, volume, reporter)
+
+
+def _peer(path: str | Path, kind: str, shader: N.Shader, options: Options,
+          reporter: Reporter) -> N.Shader | None:
+    """The first ``kind`` shader of the file ``path``, freshly lowered; E4008/E4017 when
+    the file has none."""
+    rep = Reporter()
+    fe = front_end_path(path, Options(options.include_dirs, options.defines))
+    shaders = lower_front(fe, rep) if fe.ok and fe.checked is not None else []
+    reporter.extend([_in_own_file(d, fe.smap) for d in fe.diagnostics + rep.items])
+    found = next((s for s in shaders if s.kind == kind), None)
+    if fe.ok and not rep.has_errors and found is None:
+        code = "E4008" if kind == "volume" else "E4017"
+        reporter.report(code, shader=shader.name, reason=f"'{path}' has no {kind} shader")
+    return found
 
 
 # ------------------------------------------------------------------ lights

@@ -482,6 +482,15 @@ PROBES["matrices"] = Probe((
       "matrix m = (k, y, 0, 0, 0, 1, 0, 0, 0, 0, 1 + y, 0, 0, 0, 0, 1);\n"
       "matrix mi = 1 / m;\n"
       "c = color(determinant(m), comp(mi, 0, 0), -comp(mi, 0, 1));", rel=1e-4),
+    # Aqsis' mtransform: the space matrix times m, from current or from a named space
+    R("matrix m = (2 + x, y, 0.1, 0, -y, 1 + x * y, 0.3, 0, 0.2, x, 1.5, 0.1 * y,\n"
+      "            x - 0.5, y, 0.25, 1);\n"
+      "matrix a = mtransform(\"world\", m);\n"
+      "matrix b = mtransform(\"camera\", \"object\", m);\n"
+      "point p = point(0.3, -0.2, 0.7);\n"
+      "c = color(xcomp(transform(a, p)) + ycomp(transform(b, p)),\n"
+      "          ycomp(transform(a, p)) + zcomp(transform(b, p)),\n"
+      "          zcomp(transform(a, p)) + xcomp(transform(b, p))) * 0.1 + 2;", rel=2e-5),
 ))
 
 PROBES["colour"] = Probe((
@@ -653,6 +662,14 @@ PROBES["misc"] = Probe((
     # surface() outside a light asks no surface: 0, the output unchanged (a light's
     # surface() is compared in tests/test_messages.py)
     R('float v = 0.5;\nfloat r = surface("Kd", v);\nc = color(r, v, x);'),
+    # displacement(), atmosphere(), incident(), opposite() with no other shader named, and
+    # co-shaders with none present: 0 and the output unchanged, a null handle, no handles
+    # (ir/passing.py, ir/coshaders.py; with the other shaders present: tests/test_passing.py,
+    # tests/test_coshaders.py)
+    R('float v = 0.25, w = 0.5;\nshader h = getshader("other");\nshader hs[] = getshaders();\n'
+      'float r = displacement("Kd", v) + atmosphere("Kd", v) + incident("Kd", w)\n'
+      '    + opposite("Kd", w);\n'
+      'c = color(r + v, w + (h == null) * 0.25, arraylength(hs) * 0.1 + x);'),
     R(f"c = color(random(), {_P_BITS});", check=_random_check(1, None)),
     R("float a = random();\n"
       f"color b = random();\nc = color(comp(b, 1) + 0 * a, {_P_BITS});",
@@ -738,14 +755,8 @@ NOT_COMPARED: dict[str, str] = {
     "shadow": "shadow() in a surface shader (which light?): writer E4001, reference E5002; "
               "in a light: tests/test_textures_render.py",
     "bump": "bump maps (RISpec 3.1): writer E4001, reference E5002",
-    "atmosphere": "message passing: writer E4001, reference E5002",
-    "displacement": "message passing: writer E4001, reference E5002",
-    "incident": "message passing: writer E4001, reference E5002",
-    "opposite": "message passing: writer E4001, reference E5002",
     "isshadingcontext": "shading contexts: writer E4001, reference E5002",
     "isoutput": "output queries: writer E4001, reference E5002",
-    "getshader": "co-shaders: writer E4001, reference E5002",
-    "getshaders": "co-shaders: writer E4001, reference E5002",
     "getlights": "co-shaders: writer E4001, reference E5002",
     "getvar": "co-shaders: writer E4001, reference E5002",
     "hasvar": "co-shaders: writer E4001, reference E5002",
@@ -776,14 +787,8 @@ NOT_COMPARED_FORMS: dict[str, str] = {
 REJECTION_CALLS: dict[str, str] = {
     "shadow": 'float r = shadow("key.shad", P);',
     "bump": 'point r = bump("bump.tx", N, dPdu, dPdv);',
-    "atmosphere": 'float v = 0; float r = atmosphere("Kd", v);',
-    "displacement": 'float v = 0; float r = displacement("Kd", v);',
-    "incident": 'float v = 0; float r = incident("Kd", v);',
-    "opposite": 'float v = 0; float r = opposite("Kd", v);',
     "isshadingcontext": 'float r = isshadingcontext("surface");',
     "isoutput": "float v = 0; float r = isoutput(v);",
-    "getshader": 'shader h = getshader("other");',
-    "getshaders": "shader h[] = getshaders();",
     "getlights": "shader h[] = getlights();",
     "getvar": 'shader h = getshader("other"); float v = 0; float r = getvar(h, "Kd", v);',
     "hasvar": 'shader h = getshader("other"); float r = hasvar(h, "Kd");',

@@ -16,7 +16,10 @@ exactly (the older int16 encoding is off by ~4e-5).
 Lights (inverse of the conversions in rsl_bridge.rig): pointlight -> POINT (power =
 4 pi^2 intensity, radius 0), distantlight -> SUN (strength = pi intensity, angle 0),
 spotlight / shadowspot -> SPOT, ambientlight -> the world colour (summed), a light shader
-file -> a POINT light of power 0 that only carries the RSL data. Every light object keeps
+file -> a POINT lamp at the light's position whose node tree runs the RSL light as its
+emission (osl/lamp.py: physical-mode closures see it; exact-mode shaders, emission only,
+do not), or, where that cannot be expressed, a POINT light of power 0 that only carries
+the RSL data. Every light object keeps
 custom properties ``rsl_shader``, ``rsl_category``, ``rsl_shadows`` and ``rsl_extra`` (JSON of
 the RSL parameters Blender cannot hold: a spot's beamdistribution, shadowspot's shadow
 settings, all parameters of a shader file); the object's transform and light settings stay
@@ -214,12 +217,10 @@ def add_rig(scene: bpy.types.Scene, rig: Rig, ambient_world: bool = False
 
 def _add_light(scene: bpy.types.Scene, light: Light) -> bpy.types.Object:
     settings = blender_light_settings(light)
-    if settings is None:  # an RSL light shader file: a carrier of the RSL data only
-        lamp = bpy.data.lights.new(light.name, "POINT")
-        lamp.energy = 0.0
-        origin = light.params.get("from")
+    if settings is None:  # an RSL light shader file: a lamp running it, or a carrier
+        lamp, origin = _rsl_lamp(light)
         extra = dict(light.params)
-        matrix = Matrix.Translation(Vector(origin if isinstance(origin, tuple) else (0, 0, 0)))
+        matrix = Matrix.Translation(Vector(origin))
     else:
         lamp = bpy.data.lights.new(light.name, settings.kind)
         lamp.energy = settings.energy
@@ -249,6 +250,78 @@ def _add_light(scene: bpy.types.Scene, light: Light) -> bpy.types.Object:
     obj["rsl_shadows"] = light.shadows
     obj["rsl_extra"] = json.dumps(extra)
     return obj
+
+
+#: the half-size of the box holding an atmosphere's medium (the scenes fit well inside):
+#: far for a homogeneous one (free to integrate), near for a marched one (Cycles steps
+#: through all of it)
+VOLUME_EXTENT = 500.0
+MARCHED_EXTENT = 20.0
+
+
+def add_volume(scene: bpy.types.Scene, sigma: float,
+               background: tuple[float, float, float],
+               osl: str | None = None) -> bpy.types.Object:
+    """An atmosphere's medium (ir/fogmap.py): a box round the scene whose volume is
+    Volume Absorption (density ``sigma``, black: every channel absorbed) plus Emission
+    (``background``, strength ``sigma``), or, with ``osl``, that OSL volume shader's
+    Script node (a marched noise volume, osl/medium.py); seen by camera rays only, so the
+    light reaching surfaces passes unattenuated as RSL's atmosphere has it."""
+    mesh = bpy.data.meshes.new("rsl_atmosphere")
+    e = VOLUME_EXTENT if osl is None else MARCHED_EXTENT
+    verts = [(x, y, z) for x in (-e, e) for y in (-e, e) for z in (-e, e)]
+    faces = [(0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3)]
+    mesh.from_pydata(verts, [], faces)
+    obj = bpy.data.objects.new("rsl_atmosphere", mesh)
+    scene.collection.objects.link(obj)
+    material = bpy.data.materials.new("rsl_atmosphere")
+    tree = material.node_tree
+    tree.nodes.clear()
+    out = tree.nodes.new("ShaderNodeOutputMaterial")
+    mesh.materials.append(material)
+    for ray in ("shadow", "diffuse", "glossy", "transmission", "volume_scatter"):
+        setattr(obj, f"visible_{ray}", False)
+    if osl is not None:
+        from .render import compile_script_node, new_script_node
+
+        text = bpy.data.texts.new("rsl_atmosphere.osl")
+        text.from_string(osl)
+        node = new_script_node(tree, text, "RSL atmosphere")
+        compile_script_node(node)
+        tree.links.new(node.outputs[0], out.inputs["Volume"])
+        scene.cycles.volume_biased = True  # ray marching (the RSL shader marches too)
+        return obj
+    absorb = tree.nodes.new("ShaderNodeVolumeAbsorption")
+    absorb.inputs["Color"].default_value = (0.0, 0.0, 0.0, 1.0)
+    absorb.inputs["Density"].default_value = sigma
+    emit = tree.nodes.new("ShaderNodeEmission")
+    emit.inputs["Color"].default_value = (*background, 1.0)
+    emit.inputs["Strength"].default_value = sigma
+    both = tree.nodes.new("ShaderNodeAddShader")
+    tree.links.new(absorb.outputs[0], both.inputs[0])
+    tree.links.new(emit.outputs[0], both.inputs[1])
+    tree.links.new(both.outputs[0], out.inputs["Volume"])
+    return obj
+
+
+def _rsl_lamp(light: Light) -> tuple[bpy.types.Light, tuple[float, float, float]]:
+    """The lamp of an RSL light shader file (blender/lamps.py), and where it stands; a
+    zero-power carrier where the light is not expressible or does not translate."""
+    from .lamps import install, lamp_plan
+
+    lamp = bpy.data.lights.new(light.name, "POINT")
+    lamp.energy = 0.0
+    lamp.shadow_soft_size = 0.0
+    origin = light.params.get("from")
+    fallback = tuple(origin) if isinstance(origin, tuple | list) else (0.0, 0.0, 0.0)
+    plan, errors = lamp_plan(light)
+    if plan is None or plan.osl is None or plan.position is None:
+        why = "; ".join(errors + (plan.drops if plan else []))
+        print(f"rsl_bridge: light '{light.name}' stands in with zero energy: {why}",
+              file=sys.stderr)
+        return lamp, fallback  # type: ignore[return-value]
+    install(lamp, plan)
+    return lamp, plan.position
 
 
 # --- rendering and passes ------------------------------------------------------------------

@@ -123,6 +123,13 @@ _CODES: list[Code] = [
     Code("E3024", "the type of '{name}' cannot be {type}"),
     Code("E3025", "extern '{name}' is declared {declared}, but the variable is {actual}",
          "declare it `extern {actual} {name};`"),
+    Code("E3030", "getshader() needs a constant string: co-shaders are resolved when the "
+         "shader is translated", "name the co-shader's handle as a literal, "
+         "getshader(\"name\")"),
+    Code("E3031", "co-shader '{name}' ('{path}') has no class to run", "a co-shader is an "
+         "RSL 2.0 class: `class {name}(params) {{ members; public methods }}`"),
+    Code("E3032", "the co-shaders present disagree on the type of '{name}': {types}",
+         "give the method or member one type in every co-shader"),
     Code("W3001", "function '{func}' reads the global '{name}' without declaring it extern",
          "add `extern {type} {name};` to the function body"),
     Code("W3003", "the result of '{name}' is not used"),
@@ -169,6 +176,22 @@ _CODES: list[Code] = [
     Code("W4002", "{function}(\"{name}\") into a {type} has no answer in Cycles: it "
          "returns 0 and leaves the output unchanged", "rsl_bridge/messages.py lists the "
          "answered queries"),
+    Code("W4013", "{function}(\"{name}\") has no answer: {reason}; it returns 0 and "
+         "leaves the output unchanged"),
+    Code("E4016", "{function}() needs the parameter's name as a string literal: messages "
+         "between shaders are answered when the shader is translated"),
+    Code("E4017", "cannot run the displacement shader before '{shader}': {reason}"),
+    Code("E4018", "the atmosphere '{shader}' has no Cycles volume in physical mode: "
+         "{reason}", "physical mode maps the exponential fog (ir/fogmap.py); use --mode "
+         "exact for any other volume shader"),
+    Code("W4014", "light '{light}': a {kind} lamp would shape the RSL light a second time; "
+         "its RSL shader drives the emission of a Point light only",
+         "make it a Point light: the RSL code has its own cone and falloff"),
+    Code("W4011", "co-shader '{name}' is not present: getshader() gives null",
+         "co-shaders present: {present} (name one with --coshader NAME=FILE.sl or the "
+         "rig's [coshaders])"),
+    Code("W4012", "no co-shader present has a {what} '{name}': this access gives 0 (it "
+         "runs only through a null handle)", "co-shaders present: {present}"),
     Code("E4008", "cannot apply the atmosphere to '{shader}': {reason}"),
     Code("W4009", "area light '{light}': exact mode samples its {shape} as the rectangle "
          "of the same area", "make it a SQUARE or RECTANGLE light to sample its own shape"),

@@ -126,3 +126,22 @@ def surface_query(w: Any, e: N.Call) -> tuple[str, int]:
     w.own_helper(helper, f"int {helper}(output {t} v, {t} value, int has)\n{{\n"
                  "    if (has) { v = value; return 1; }\n    return 0;\n}\n")
     return f"{helper}({w.expr(out)}, {value}, {has})", 9
+
+
+# ------------------------------------------------ calls answered before the back end
+# A surface's or a volume's displacement(), atmosphere(), incident(), opposite() are
+# answered in the IR (ir/passing.py) and getshader()/getshaders() become handle values
+# (ir/coshaders.py): a call the writer still meets is one of a light shader, which asks
+# no other shader of the material.
+
+
+def peer_message(w: Any, e: N.Call) -> tuple[str, int]:
+    w.reject(f"{e.name}() in a light shader", "a surface's and a volume's are answered "
+             "when translated (rsl2osl --displacement, --atmosphere); a light asks none")
+    return "0", 9
+
+
+def coshader_handle(w: Any, e: N.Call) -> tuple[str, int]:  # pragma: no cover - lowered
+    w.reject(f"{e.name}() that lowering did not resolve", "report it: ir/coshaders.py "
+             "replaces every call by the handle's value")
+    return "0", 9

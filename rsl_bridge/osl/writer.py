@@ -40,7 +40,8 @@ from .messages import query_field, surface_queries
 from .names import comment, safe
 
 OSL_TYPE = {"float": "float", "point": "point", "vector": "vector", "normal": "normal",
-            "color": "color", "matrix": "matrix", "string": "string", "void": "void"}
+            "color": "color", "matrix": "matrix", "string": "string", "void": "void",
+            "shader": "float"}  # a co-shader handle: its index, null = 0 (ir/coshaders.py)
 PREC = {"||": 1, "&&": 2, "==": 3, "!=": 3, "<": 4, ">": 4, "<=": 4, ">=": 4, "+": 5,
         "-": 5, "*": 6, "/": 6}
 SPACE_HELPER = {"point": "rsl_transform_point", "vector": "rsl_transform_vector",
@@ -91,6 +92,8 @@ class Writer(LightLoopMixin):
         self.spaces: dict[str, tuple[float, ...]] = {}  # the rig's named coordinate systems
         self.named_spaces: list[str] = []  # those the shader uses (osl/coordsys.py)
         self.renames = shadowing_renames(shader)
+        self.lamp = False  # a light shader written as a lamp's emission (osl/lamp.py)
+        self.medium = False  # a volume's extinction as a Cycles volume (osl/medium.py)
         self.init_light_loops()
 
     # ----------------------------------------------------------------- for emitters
@@ -240,6 +243,9 @@ class Writer(LightLoopMixin):
         if kind == "displacement":
             self.line("Dout = g.P - P;")
             self.line("Nout = g.N;")
+            return
+        if self.medium:  # Oi holds the extinction, Ci the emission (osl/medium.py)
+            self.line("Cout = g.Oi[0] * absorption() + g.Ci * emission();")
             return
         ci = next((v for v in self.sh.globals.values() if v.name == "Ci"), None)
         terms = "".join(f" + {c}" for c in self.closure_of.get(id(ci), [])) if ci else ""

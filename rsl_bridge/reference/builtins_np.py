@@ -532,6 +532,14 @@ def _determinant(m, e, a):
     return ml.determinant(a[0])
 
 
+@kernel("mtransform")
+def _mtransform(m, e, a):
+    # Aqsis' mtransform([fromspace,] tospace, m): the space matrix times m, as the
+    # `matrix "space" m` cast composes (rsl_bridge.osl.calls.mtransform)
+    src, dst = (a[0], a[1]) if len(a) == 3 else ("current", a[0])
+    return apply_space(m, "matrix", src, dst, a[-1])
+
+
 @kernel("translate")
 def _translate(m, e, a):
     return ml.translate(a[0], a[1])
@@ -746,8 +754,12 @@ kernel("resize")(RA.resize)
 kernel("reserve")(RA.reserve)
 kernel("push")(RA.push)
 kernel("pop")(RA.pop)
-not_here("co-shaders", "getshader", "getshaders", "getlights", "getvar", "hasvar", "hasmethod")
-not_here("message passing between shaders", "atmosphere", "displacement",
+not_here("co-shaders by getlights(), getvar(), hasvar(), hasmethod()", "getlights", "getvar",
+         "hasvar", "hasmethod")
+not_here("replaced by the handle's value when lowered (ir/coshaders.py)", "getshader",
+         "getshaders")
+not_here("message passing from a light shader (a surface's and a volume's are answered "
+         "before the evaluator: ir/passing.py)", "atmosphere", "displacement",
          "incident", "opposite")
 kernel("surface", limit=RM.surface_limit)(RM.surface)
 for _name in B.all_names():

@@ -52,6 +52,7 @@ from ..source import Span
 from ..syntax import ast as A
 from . import builtins as B
 from .calls import CallsMixin
+from .coshaders import CoShader, CoshaderChecks
 from .expressions import ExpressionsMixin
 from .lenient import Leniency, LenientMixin, check_with_leniency
 from .scopes import FunctionSym, Scope, Symbol
@@ -92,6 +93,9 @@ class Checked:
     structs: dict[str, A.StructDef]
     #: Named coordinate systems (sema/lenient.py): name -> the span of its first use.
     named_spaces: dict[str, Span] = field(default_factory=dict)
+    # the co-shaders present (sema/coshaders.py) and the handles the program fetches
+    coshaders: list[CoShader] = field(default_factory=list)
+    fetched: set[str] = field(default_factory=set)
 
 
 @dataclass
@@ -106,10 +110,12 @@ class _Ctx:
     varying_control: int = 0
 
 
-class Checker(LenientMixin, CallsMixin, ExpressionsMixin):
-    def __init__(self, reporter: Reporter, lenient: Leniency | None = None) -> None:
+class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
+    def __init__(self, reporter: Reporter, lenient: Leniency | None = None,
+                 coshaders: list[CoShader] | None = None) -> None:
         self.rep = reporter
         self.init_leniency(lenient)
+        self.init_coshaders(coshaders)
         self.globals_scope = Scope(kind="global")
         self.structs: dict[str, A.StructDef] = {}
         self.functions: list[FunctionSym] = []
@@ -147,7 +153,9 @@ class Checker(LenientMixin, CallsMixin, ExpressionsMixin):
                 self.check_shader(item)
             elif isinstance(item, A.ClassDef):
                 self.check_class(item)
-        return Checked(prog, self.shaders, self.functions, self.structs, self.space_uses)
+        return Checked(prog, self.shaders, self.functions, self.structs,
+                       named_spaces=self.space_uses, coshaders=self.coshaders,
+                       fetched=self.fetched)
 
     def kind_of(self, node: A.ShaderDef | A.ClassDef) -> str:
         if isinstance(node, A.ShaderDef):
@@ -606,7 +614,10 @@ def _has_return(body: A.Block) -> bool:
     return False
 
 
-def check(program: A.Program, reporter: Reporter) -> Checked:
-    return check_with_leniency(program, reporter, Checker)
+def check(program: A.Program, reporter: Reporter,
+          coshaders: list[CoShader] | None = None) -> Checked:
+    """Check ``program``; ``coshaders``: the co-shaders present (sema/coshaders.py)."""
+    return check_with_leniency(
+        program, reporter, lambda rep, lenient: Checker(rep, lenient, coshaders))
 
 
