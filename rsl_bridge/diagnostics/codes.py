@@ -193,6 +193,13 @@ _CODES: list[Code] = [
     Code("W4012", "no co-shader present has a {what} '{name}': this access gives 0 (it "
          "runs only through a null handle)", "co-shaders present: {present}"),
     Code("E4008", "cannot apply the atmosphere to '{shader}': {reason}"),
+    Code("W4009", "area light '{light}': exact mode samples its {shape} as the rectangle "
+         "of the same area", "make it a SQUARE or RECTANGLE light to sample its own shape"),
+    Code("W4010", "light '{light}': '{shader}' reads P, the points of an area light's own "
+         "geometry; a rig light has none (P is 0) and it is not sampled",
+         "use the arealight standard light, or give the shader a 'float __sample' and "
+         "'float samples' parameter and place its points from them (docs/design.md, "
+         "\"Area lights\")"),
     Code("E4009", "gather() category {category} is not supported",
          "\"illuminance\" (rays against the scene) is the category translated"),
     Code("E4010", "gather() output '{name}' needs a {expected} variable, not {type}"),
