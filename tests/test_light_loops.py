@@ -5,6 +5,7 @@ the light calls ``random()``); and the pictures still agree with the reference."
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -86,3 +87,20 @@ def test_unrolled_and_cached_loops_agree_with_the_reference(source: str, tmp_pat
     cmp = compare(path, "sphere", "exact", 1, 40, lights=two_lights(), out_dir=tmp_path)
     assert np.ptp(cmp.reference) > 0.05, "a blank picture passes nothing"
     assert cmp.report["passes"], cmp.report
+
+
+def test_a_loop_a_sampled_light_reaches_stays_a_loop_and_the_light_is_not_cached() -> None:
+    """An area light's points differ per pass: its loop keeps the (light, point) loop and
+    the light runs inside it; the point light beside it is still run once at P."""
+    from rsl_bridge.scenes import area_rig
+
+    rig = Rig([default_rig().by_name("key"), *area_rig(4).lights])
+    tr = translate_text(LOOPS.replace("    illuminance(P, Nf, PI / 2) { first = Cl; break; }\n",
+                                      ""), "loops.sl", lights=rig)
+    assert tr.ok, [d.message for d in tr.diagnostics]
+    osl = tr.osl or ""
+    area = rig.lights[1].name
+    assert "unrolled" not in osl
+    assert re.search(r"for \(int rsl_li\d*_f = 0;", osl)  # the (light, point) loop
+    assert f"{area}_rsl_lit" not in osl and "lights.key_rsl_lit = " in osl
+    assert re.search(r"rsl_light_arealight\(rsl_Ps, .*\(float\)rsl_li\d*_s, L, Cl\)", osl)

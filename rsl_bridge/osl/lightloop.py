@@ -4,7 +4,8 @@ A mixin of ``writer.Writer``. What it writes (docs/design.md, "Lighting modes"):
 - ``illuminance(...) body`` becomes one block per rig light that can reach it
   (``ir.lights.reaching``: not ambient, category admitted), the body written once per
   light; a body with ``break``, ``continue`` or ``return`` keeps a ``for`` loop over the
-  lights instead (its jumps need one). Each light's pass calls that light's function
+  lights instead (its jumps need one), as does a loop that a sampled light reaches (its
+  points need one). Each light's pass calls that light's function
   (``rsl_light_<shader>``, written by ``Writer.light_section``) with ``Ps`` = the loop's
   position and the light's parameters from ``lights``, turns ``L`` around (RSL: from the
   surface to the light), traces a shadow ray for lights with ``casts_shadows`` (prelude
@@ -15,6 +16,10 @@ A mixin of ``writer.Writer``. What it writes (docs/design.md, "Lighting modes"):
   (:meth:`cached_lights`); those loops take its result from ``lights`` instead of
   calling it again.
 - ``illuminate``/``solar`` inside a light function set ``L`` and mark the point lit.
+- A sampled light (``ir.lights``: ``arealight``) is visited once per stratified point:
+  the loop then runs over (light, point) pairs (:meth:`open_sampled_loop`), the point
+  count read at run time from the light's ``samples`` socket, the point's index passed
+  as the light function's ``__sample``; shadows are traced per point (soft shadows).
 - ``ambient()``: the rig's ambient lights are run once at the start of the body into
   ``g.rsl_ambient`` (:meth:`light_setup`).
 - The generic baseline (``osl/generic.py``) loops over every slot and light type.
@@ -26,7 +31,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from ..ir import nodes as N
-from ..ir.lights import LightShader, reaching
+from ..ir.lights import SAMPLE_PARAM, LightShader, reaching, socket_params
 from ..ir.walk import exprs_of, walk_expr, walk_stmts
 from .messages import query_field, surface_answer, surface_queries
 from .names import comment, safe
@@ -68,7 +73,7 @@ class LightLoopMixin:
             return
         self.line("RslLights lights;")
         for u in self.lights:
-            for p in u.shader.params:
+            for p in socket_params(u.shader):
                 name = u.prefix + safe(p.var.name)
                 self.line(f"lights.{name} = {name};")
         self.surface_message_setup()
@@ -110,8 +115,8 @@ class LightLoopMixin:
         """The rig lights run once, at the body's start with ``Ps = P``, their ``L``, ``Cl``
         and lit flag kept in ``lights`` for every illuminance loop at ``P`` (RSL runs a
         light once per shading point; the reference caches the same way): lights that
-        some loop at ``P`` reaches and that do not call ``random()``, in a shader that
-        never assigns ``P``."""
+        some loop at ``P`` reaches, that are not sampled (an area light's points differ
+        per pass) and do not call ``random()``, in a shader that never assigns ``P``."""
         if self._cached is None:
             self._cached = self._find_cached()
         return self._cached
@@ -123,8 +128,8 @@ class LightLoopMixin:
         loops = [st for body in bodies for st in walk_stmts(body)
                  if isinstance(st, N.Illuminance) and at_P(st)]
         seen = {id(u) for loop in loops for u in reaching(loop, self.lights)}
-        return [u for u in self.lights
-                if id(u) in seen and not u.ambient and not calls_random(u.shader)]
+        return [u for u in self.lights if id(u) in seen and not u.ambient
+                and not u.sampled and not calls_random(u.shader)]
 
     def light_cache_setup(self) -> None:
         """A mark where the cached lights run: :meth:`expand_light_cache` replaces it once
@@ -142,8 +147,8 @@ class LightLoopMixin:
         if self.used_cached_lights():
             setup.append("// the rig's lights at P, run once: the illuminance loops at P take these")
         for u in self.used_cached_lights():
-            call = self.light_call(u, "g.P", f"lights.{u.prefix}rsl_L",
-                                   f"lights.{u.prefix}rsl_Cl")
+            call = self.light_call(u, "g.P", L=f"lights.{u.prefix}rsl_L",
+                                   Cl=f"lights.{u.prefix}rsl_Cl")
             setup.append(f"lights.{u.prefix}rsl_lit = {call};")
         out = []
         for line in lines:
@@ -154,20 +159,24 @@ class LightLoopMixin:
             out += [indent + text for text in setup]
         return out
 
-    def lit_line(self, u: LightShader, s: N.Illuminance) -> str:
+    def lit_line(self, u: LightShader, s: N.Illuminance, sample: str = "0") -> str:
         """Run light ``u`` at the loop's ``rsl_Ps`` (or take its cached result)."""
         if at_P(s) and any(c is u for c in self.cached_lights()):
             if not any(c is u for c in self.cache_used):
                 self.cache_used.append(u)
             c = f"lights.{u.prefix}rsl_"
             return f"rsl_lit = {c}lit; L = {c}L; Cl = {c}Cl;"
-        return f"rsl_lit = {self.light_call(u, 'rsl_Ps')};"
+        return f"rsl_lit = {self.light_call(u, 'rsl_Ps', sample)};"
 
-    def light_call(self, u: LightShader, ps: str, L: str = "L", Cl: str = "Cl") -> str:
+    def light_call(self, u: LightShader, ps: str, sample: str = "0", L: str = "L",
+                   Cl: str = "Cl") -> str:
+        """The call of ``u``'s light function at ``ps`` setting ``L`` and ``Cl``;
+        ``sample``: the point index of a sampled light."""
         asks = [f"lights.{f}" for name, ty in surface_queries(u.shader)
                 for f in query_field(name, ty)]
-        args = [ps, *[f"lights.{u.prefix}{safe(p.var.name)}" for p in u.shader.params],
-                *asks, L, Cl]
+        params = [f"(float){sample}" if p.var.name == SAMPLE_PARAM
+                  else f"lights.{u.prefix}{safe(p.var.name)}" for p in u.shader.params]
+        args = [ps, *params, *asks, L, Cl]
         return f"{light_function_name(u.shader)}({', '.join(args)})"
 
     def light_preview(self) -> None:
@@ -214,16 +223,17 @@ class LightLoopMixin:
         self.loop_count += 1
         li = f"rsl_li{self.loop_count}" if self.loop_count > 1 else "rsl_li"
         names = comment(', '.join(u.light.name for u in reach))
-        if not has_jump(s.body):
+        if not has_jump(s.body) and not any(u.sampled for u in reach):
             self.line(f"// illuminance over {len(reach)} light(s), unrolled: {names}")
             for u in reach:
                 self.unrolled_light(s, u)
             return
         self.line(f"// illuminance over {len(reach)} light(s): {names}")
-        self.open_light_loop(f"for (int {li} = 0; {li} < {len(reach)}; {li}++) {{", s)
+        self.open_light_loop(li, len(reach), s, reach)
         for k, u in enumerate(reach):
             kw = "if" if k == 0 else "else if"
-            self.line(f"{kw} ({li} == {k}) {{ {self.lit_line(u, s)} }}")
+            line = self.lit_line(u, s, f"{li}_s" if u.sampled else "0")
+            self.line(f"{kw} ({li} == {k}) {{ {line} }}")
         self.line("if (rsl_lit) {")
         self.at.indent += 1
         self.line("L = -L;  // RSL: inside illuminance, L points from the surface to the light")
@@ -235,7 +245,9 @@ class LightLoopMixin:
     def unrolled_light(self, s: N.Illuminance, u: LightShader) -> None:
         """One light's pass of an illuminance loop the rig fixes: a block of its own
         (no loop index to test), the body written once per light."""
-        self.open_light_loop(f"{{  // light {comment(u.light.name)}", s)
+        self.line(f"{{  // light {comment(u.light.name)}")
+        self.at.indent += 1
+        self.light_locals(s)
         self.line(self.lit_line(u, s))
         self.line("if (rsl_lit) {")
         self.at.indent += 1
@@ -249,15 +261,50 @@ class LightLoopMixin:
         dist = "0" if u.solar else "length(L)"
         return f"Cl *= rsl_unshadowed(rsl_Ps, L, {dist});"
 
-    def open_light_loop(self, opener: str, s: N.Illuminance) -> None:
-        self.line(opener)
-        self.at.indent += 1
+    def open_light_loop(self, li: str, count: int, s: N.Illuminance,
+                        reach: list[LightShader] | None = None) -> None:
+        if reach is not None and any(u.sampled for u in reach):
+            self.open_sampled_loop(li, reach)
+        else:
+            self.line(f"for (int {li} = 0; {li} < {count}; {li}++) {{")
+            self.at.indent += 1
+        self.light_locals(s)
+
+    def light_locals(self, s: N.Illuminance) -> None:
         self.line("vector L = 0;")
         self.line("color Cl = 0;")
         if "Ol" in self.sh.globals_read:
             self.line("color Ol = color(1);  // RSL Ol: the light's opacity")
         self.line("int rsl_lit = 0;")
         self.line(f"point rsl_Ps = {self.expr(s.position)};")
+
+    def open_sampled_loop(self, li: str, reach: list[LightShader]) -> None:
+        """A loop over (light, point) pairs: ``{li}_end<k>`` counts the iterations up to
+        light k; inside, ``{li}`` is the light's index and ``{li}_s`` the point's."""
+        ends = []
+        for k, u in enumerate(reach):
+            before = ends[-1] if ends else "0"
+            ends.append(f"{li}_end{k}")
+            self.line(f"int {ends[-1]} = {before} + {self.sample_count(u)};")
+        self.line(f"for (int {li}_f = 0; {li}_f < {ends[-1]}; {li}_f++) {{")
+        self.at.indent += 1
+        pick, start = str(len(reach) - 1), ends[-2] if len(reach) > 1 else "0"
+        for k in range(len(reach) - 2, -1, -1):
+            pick = f"({li}_f < {ends[k]} ? {k} : {pick})"
+            if k > 0:
+                start = f"({li} == {k} ? {ends[k - 1]} : {start})"
+        if len(reach) > 1:
+            start = f"({li} == 0 ? 0 : {start})"
+        self.line(f"int {li} = {pick};")
+        self.line(f"int {li}_s = {li}_f - {start};")
+
+    def sample_count(self, u: LightShader) -> str:
+        """The number of points of light ``u`` (``ir.lights.sample_grid``, from its
+        ``samples`` socket at run time); 1 for a light that is not sampled."""
+        if not u.sampled or not any(p.var.name == "samples" for p in u.shader.params):
+            return "1"
+        k = f"max(lights.{u.prefix}samples, 1.0)"
+        return f"(int)(ceil(sqrt({k})) * ceil({k} / ceil(sqrt({k}))))"
 
     def cone_and_body(self, s: N.Illuminance, loop: Loop | None) -> None:
         """The end of an unrolled light loop: the illuminance cone test, the body, and
