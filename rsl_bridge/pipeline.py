@@ -27,7 +27,7 @@ from .kinds import DEFAULT_MODE, KIND_PRIORITY
 from .preprocess import PreprocessResult, preprocess
 from .profiles import DEFAULT_PROFILE
 from .rig import Light, Rig, RigError, default_rig
-from .sema.typecheck import Checked, check
+from .sema.typecheck import Checked, check, last_symbol_uid, reserve_uids
 from .source import SourceFile, SourceMap
 from .syntax import ast as A
 from .syntax.lexer import tokenize
@@ -124,12 +124,45 @@ def _check_data_file(name: str) -> FrontEnd:
     return fe
 
 
-@lru_cache(maxsize=1)
-def definitions() -> Definitions:
-    """The RSL definitions of the ``lowered`` built-ins (``ir/stdlib.sl``), checked once."""
+@dataclass
+class BuiltinIR:
+    """The checked ``ir/stdlib.sl`` (lowering's definitions), the standard light shaders
+    lowered, and the largest symbol uid they hold (symbols made later get larger ones)."""
+
+    definitions: Definitions
+    lights: dict[str, N.Shader]
+    last_uid: int
+
+
+def _build_builtin_ir() -> BuiltinIR:
     fe = _check_data_file("stdlib.sl")
     assert fe.checked is not None
-    return Definitions({f.name: f for f in fe.checked.functions}, fe.smap)
+    defs = Definitions({f.name: f for f in fe.checked.functions}, fe.smap)
+    fe = _check_data_file("stdlights.sl")
+    assert fe.checked is not None
+    shaders = lower(fe.checked, fe.reporter, fe.smap, defs, fe.options.profile)
+    return BuiltinIR(defs, {sh.name: sh for sh in shaders if sh.kind == "light"},
+                     last_symbol_uid())
+
+
+@lru_cache(maxsize=1)
+def builtin_ir() -> BuiltinIR:
+    """The built-in definitions, made once per process: read from the user's cache
+    folder when written there for the same files, package and Python (``defcache.py``),
+    else checked now (and written there)."""
+    from . import defcache
+
+    ir = defcache.load_or_build(_build_builtin_ir,
+                                [DATA_DIR / "stdlib.sl", DATA_DIR / "stdlights.sl"])
+    if not isinstance(ir, BuiltinIR):  # a foreign payload under our key: never used
+        ir = _build_builtin_ir()
+    reserve_uids(ir.last_uid)  # uids of the user's symbols must not meet the cached ones
+    return ir
+
+
+def definitions() -> Definitions:
+    """The RSL definitions of the ``lowered`` built-ins (``ir/stdlib.sl``), checked once."""
+    return builtin_ir().definitions
 
 
 def lower_front(fe: FrontEnd, reporter: Reporter | None = None) -> list[N.Shader]:
@@ -180,11 +213,9 @@ def with_atmosphere(shader: N.Shader, options: Options, reporter: Reporter) -> N
 # ------------------------------------------------------------------ lights
 
 
-@lru_cache(maxsize=1)
 def standard_lights() -> dict[str, N.Shader]:
     """The standard light shaders of RISpec 3.2 appendix A (``ir/stdlights.sl``)."""
-    fe = _check_data_file("stdlights.sl")
-    return {sh.name: sh for sh in lower_front(fe) if sh.kind == "light"}
+    return builtin_ir().lights
 
 
 def light_file_shaders(path: Path, reporter: Reporter) -> dict[str, N.Shader]:

@@ -74,6 +74,21 @@ CLASS_SETUP_METHODS = ("construct", "begin")
 LIGHT_LOOPS = {"illuminance": "an illuminance loop", "illuminate": "illuminate or solar"}
 
 
+def last_symbol_uid() -> int:
+    """The largest uid a symbol of this process may hold so far."""
+    global _UIDS
+    nxt = next(_UIDS)
+    _UIDS = itertools.count(nxt)
+    return nxt - 1
+
+
+def reserve_uids(last: int) -> None:
+    """Symbols made from now on get uids above ``last`` (those of symbols loaded from the
+    built-in definitions cache, made by another process)."""
+    global _UIDS
+    _UIDS = itertools.count(max(next(_UIDS), last + 1))
+
+
 @dataclass
 class ShaderInfo:
     node: A.ShaderDef | A.ClassDef
