@@ -9,12 +9,9 @@ in a child process (it needs the ``bpy`` module installed).
 
 from __future__ import annotations
 
-import json
 import os
 import re
-import subprocess
 import sys
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -145,6 +142,10 @@ _COMPILE_SCRIPT = ("import json, sys; import bpy, _cycles; "
 def compile_osl(tr: Translation | str, python: str | None = None) -> CompileResult:
     """Compile OSL text with Cycles' own compiler (``_cycles.osl_compile``) in a child
     process that imports bpy. A failure is our bug (E4003), reported with oslc's text."""
+    import json
+    import subprocess
+    import tempfile
+
     text = tr.osl if isinstance(tr, Translation) else tr
     assert text is not None
     with tempfile.TemporaryDirectory(prefix="rsl_bridge_osl_") as tmp:

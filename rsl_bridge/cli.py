@@ -26,12 +26,10 @@ import contextvars
 import os
 import stat
 import sys
-import tempfile
 import threading
 from pathlib import Path
 
 from .diagnostics import Diagnostic, Reporter
-from .diagnostics.render import render_all_text, render_json
 from .kinds import DEFAULT_MODE, MODES
 from .profiles import DEFAULT_PROFILE, PROFILES
 from .source import (
@@ -53,7 +51,33 @@ class _UsageError(Exception):
     pass
 
 
+def _terminal_columns() -> int:
+    """What ``shutil.get_terminal_size`` says, without importing shutil (and with it the
+    compression modules) at every start."""
+    try:
+        columns = int(os.environ.get("COLUMNS", "0"))
+    except ValueError:
+        columns = 0
+    if columns <= 0:
+        try:
+            columns = os.get_terminal_size(sys.__stdout__.fileno()).columns
+        except (AttributeError, ValueError, OSError):
+            columns = 0
+    return columns or 80
+
+
+class _HelpFormatter(argparse.HelpFormatter):
+    def __init__(self, prog: str, indent_increment: int = 2, max_help_position: int = 24,
+                 width: int | None = None) -> None:
+        super().__init__(prog, indent_increment, max_help_position,
+                         _terminal_columns() - 2 if width is None else width)
+
+
 class _ArgParser(argparse.ArgumentParser):
+    def __init__(self, *args, **kwargs) -> None:
+        kwargs.setdefault("formatter_class", _HelpFormatter)
+        super().__init__(*args, **kwargs)
+
     def error(self, message: str) -> None:  # argparse exits 2 with its own text otherwise
         raise _UsageError(message)
 
@@ -138,6 +162,10 @@ def cap_errors(diags: list[Diagnostic], max_errors: int) -> list[Diagnostic]:
 def emit_diagnostics(diags: list[Diagnostic], smap: SourceMap | None, fmt: str,
                      max_errors: int = DEFAULT_MAX_ERRORS) -> None:
     diags = cap_errors(diags, max_errors)
+    if not diags and fmt != "json":
+        return
+    from .diagnostics.render import render_all_text, render_json
+
     if fmt == "json":
         print(render_json(diags, smap), file=sys.stderr)
     elif diags:
@@ -168,7 +196,7 @@ def write_atomically(path: Path, text: str, mode: int | None = None) -> None:
     so a failure leaves no partial file. The file gets ``mode`` (an existing file's), or
     for a new file the permissions ``open()`` would give it (0666 less the umask)."""
     folder = path.parent if str(path.parent) else Path(".")
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=folder)
+    fd, tmp = _new_temp_file(folder, path.name)
     try:
         os.fchmod(fd, _new_file_mode() if mode is None else mode)
         with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
@@ -177,6 +205,19 @@ def write_atomically(path: Path, text: str, mode: int | None = None) -> None:
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+def _new_temp_file(folder: Path, name: str) -> tuple[int, str]:
+    """(fd, path) of a new file ``.NAME.RANDOM`` in ``folder``, made as ``tempfile.mkstemp``
+    makes one (mode 0600, never an existing file); tempfile itself costs start-up time."""
+    flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_CLOEXEC", 0)
+    for _ in range(100):
+        tmp = os.path.join(folder, f".{name}.{os.urandom(6).hex()}")
+        try:
+            return os.open(tmp, flags, 0o600), tmp
+        except FileExistsError:
+            continue
+    raise FileExistsError(17, "No usable temporary file name", str(folder))
 
 
 def _new_file_mode() -> int:

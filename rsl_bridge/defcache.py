@@ -5,12 +5,14 @@ Contract
   when one was written for the same key, else built now and written there (atomically:
   a temporary file in the same folder, then ``os.replace``). The pipeline keeps the value
   in memory too (``pipeline.builtin_ir``), so one process reads the cache at most once.
-- The key (:func:`cache_key`) is a SHA-256 over the content of the definition files, the
+- The key (:func:`cache_key`) is made of the content of the definition files, the
   package version, the Python version and a fingerprint (name, size, modification time)
   of the front-end code that makes the value (every module of the package outside
   ``blender/``, ``osl/``, ``reference/`` and ``batch/``): a changed definition file, a new
-  version, another Python or an edited checker each give another key. The file holds its
-  key, and a file whose key or layout differs is not used.
+  version, another Python or an edited checker each give another key. The file is named
+  by a CRC-32 of the key and holds the whole key, compared byte for byte when read (so a
+  CRC collision is a miss, never a wrong value; zlib's CRC costs no start-up time, where
+  hashlib's OpenSSL would); a file whose key or layout differs is not used.
 - Where: ``$RSL_BRIDGE_CACHE`` when set (``off`` turns the cache off), else
   ``$XDG_CACHE_HOME/rsl_bridge``, else ``~/.cache/rsl_bridge``.
 - Failure never shows: an unreadable, corrupt or foreign file, a folder that cannot be
@@ -22,10 +24,10 @@ Contract
 
 from __future__ import annotations
 
-import hashlib
 import os
 import pickle
 import sys
+import zlib
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
@@ -35,7 +37,7 @@ from . import __version__
 ENV = "RSL_BRIDGE_CACHE"
 OFF = "off"
 FORMAT = 1  # the layout of the pickled payload
-PACKAGE_DIR = Path(__file__).resolve().parent
+PACKAGE_DIR = Path(__file__).parent
 _NOT_FRONT_END = ("blender", "osl", "reference", "batch")
 KEEP_FILES = 8  # entries of other keys kept beside the newest (other checkouts, Pythons)
 
@@ -58,24 +60,32 @@ def cache_dir() -> Path | None:
 
 def _code_fingerprint() -> list[str]:
     rows = []
-    for path in sorted(PACKAGE_DIR.rglob("*.py")):
-        rel = path.relative_to(PACKAGE_DIR)
-        if rel.parts[0] in _NOT_FRONT_END:
-            continue
-        st = path.stat()
-        rows.append(f"{rel.as_posix()}:{st.st_size}:{st.st_mtime_ns}")
-    return rows
+    folders = [("", str(PACKAGE_DIR))]
+    while folders:  # os.scandir: a pathlib walk would cost a few ms at every start
+        rel, folder = folders.pop()
+        with os.scandir(folder) as entries:
+            for e in entries:
+                if e.is_dir():
+                    if e.name != "__pycache__" and (rel or e.name not in _NOT_FRONT_END):
+                        folders.append((f"{rel}{e.name}/", e.path))
+                elif e.name.endswith(".py"):
+                    st = e.stat()
+                    rows.append(f"{rel}{e.name}:{st.st_size}:{st.st_mtime_ns}")
+    return sorted(rows)
 
 
-def cache_key(sources: Sequence[Path]) -> str:
+def cache_key(sources: Sequence[Path]) -> bytes:
     """The key of a value built from ``sources`` by this package under this Python."""
-    h = hashlib.sha256()
-    for part in (f"rsl_bridge-defcache-{FORMAT}", __version__, sys.version,
-                 sys.implementation.cache_tag or "", *_code_fingerprint()):
-        h.update(part.encode() + b"\0")
+    parts = [f"rsl_bridge-defcache-{FORMAT}", __version__, sys.version,
+             sys.implementation.cache_tag or "", *_code_fingerprint()]
+    key = b"\0".join(p.encode() for p in parts)
     for src in sources:
-        h.update(src.name.encode() + b"\0" + src.read_bytes() + b"\0")
-    return h.hexdigest()
+        key += b"\0" + src.name.encode() + b"\0" + src.read_bytes()
+    return key
+
+
+def cache_file(folder: Path, key: bytes) -> Path:
+    return folder / f"builtins-{zlib.crc32(key):08x}-{len(key):x}.pickle"
 
 
 def _debug(message: str, *args: object) -> None:
@@ -84,7 +94,7 @@ def _debug(message: str, *args: object) -> None:
     logging.getLogger("rsl_bridge.cache").debug(message, *args)
 
 
-def _read(path: Path, key: str) -> tuple[bool, Any]:
+def _read(path: Path, key: bytes) -> tuple[bool, Any]:
     """(True, value) from a cache file written for ``key``; (False, None) otherwise."""
     try:
         data = path.read_bytes()
@@ -105,7 +115,7 @@ def _read(path: Path, key: str) -> tuple[bool, Any]:
     return True, payload["value"]
 
 
-def _write(folder: Path, path: Path, key: str, value: Any) -> bool:
+def _write(folder: Path, path: Path, key: bytes, value: Any) -> bool:
     """Write ``value`` to ``path`` atomically; False (logged) when it cannot be."""
     try:
         data = pickle.dumps({"format": FORMAT, "key": key, "value": value},
@@ -158,7 +168,7 @@ def load_or_build(build: Callable[[], Any], sources: Sequence[Path],
         _debug("cannot key the cache: %s", exc)
         last_status = "built-unsaved"
         return build()
-    path = folder / f"builtins-{key[:40]}.pickle"
+    path = cache_file(folder, key)
     found, value = _read(path, key)
     if found:
         last_status = "hit"

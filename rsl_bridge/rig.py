@@ -60,10 +60,8 @@ than rgb, light transforms beyond the ``from``/``to`` points.
 
 from __future__ import annotations
 
-import json
 import math
 import re
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
@@ -222,6 +220,8 @@ class Rig:
 
 
 def _toml_key(key: str) -> str:
+    import json  # (lazily: translation without a rig file does not need it)
+
     return key if re.fullmatch(r"[A-Za-z0-9_-]+", key) else json.dumps(key)
 
 
@@ -235,6 +235,8 @@ def _toml_float(x: float) -> str:
 
 def _toml_value(value: ParamValue) -> str:
     if isinstance(value, str):
+        import json
+
         return json.dumps(value, ensure_ascii=False)
     if isinstance(value, tuple):
         return "[" + ", ".join(_toml_float(c) for c in value) + "]"
@@ -282,6 +284,8 @@ class _Reader:
         return start + 1
 
     def read(self) -> Rig:
+        import tomllib  # only a rig file needs it (and it costs start-up time)
+
         try:
             data = tomllib.loads(self.text)
         except RecursionError as exc:  # tomllib recurses once per nested array or table
@@ -434,6 +438,8 @@ def _convert_free(value: Any) -> ParamValue | None:
 
 
 def _show(value: Any) -> str:
+    import json
+
     try:
         text = json.dumps(value) if isinstance(value, str | list | bool | dict) else repr(value)
     except (RecursionError, ValueError):  # a deeply nested array

@@ -76,7 +76,7 @@ def test_damaged_cache_file_is_rebuilt(tmp_path: Path, cold: dict, damage: str) 
     data = path.read_bytes()
     damaged = {"garbage": b"not a pickle at all\x00\xff", "truncated": data[: len(data) // 2],
                "empty": b"", "other_key": pickle.dumps({"format": defcache.FORMAT,
-                                                        "key": "0" * 64, "value": 42})}
+                                                        "key": b"0" * 64, "value": 42})}
     path.write_bytes(damaged[damage])
     result, err = _run(str(tmp_path))
     assert result["status"] == "built"

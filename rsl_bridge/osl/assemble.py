@@ -19,6 +19,8 @@ Output (:func:`write_osl`): the OSL text, or None after E4xxx diagnostics. The s
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from ..diagnostics import Reporter
 from ..ir import nodes as N
 from ..ir.lights import LightShader, coerce, fold, reaching
@@ -27,11 +29,13 @@ from ..kinds import DTIME_SOCKET, NORMAL_SOCKET, TIME_SOCKET, ShaderKind
 from ..rig import physical_drops
 from ..sema.builtins import global_var
 from ..sema.types import STRING, Type
-from . import physical, prelude
-from .generic import make_generic
+from . import prelude
 from .messages import query_field, surface_queries
 from .names import comment, safe
 from .writer import SPACE_HELPER, WriteError, Writer, const_text, zero
+
+if TYPE_CHECKING:
+    from . import physical
 
 VERSION = "0.1.0"
 #: The shader kinds this back end writes (a light shader as a preview of its light).
@@ -111,6 +115,7 @@ def write_osl(sh: N.Shader, lights: list[LightShader], mode: str, reporter: Repo
     w = Writer(sh, [] if generic else reach, mode, reporter, source_name, plan)
     if generic:
         from ..pipeline import standard_lights
+        from .generic import make_generic
 
         w.generic = make_generic(lights, standard_lights())
     try:
@@ -130,6 +135,8 @@ def plan_lighting(sh: N.Shader, lights: list[LightShader], mode: str, rep: Repor
     others when an illuminance loop that remains admits them."""
     plan = None
     if mode == "physical" and sh.kind == ShaderKind.SURFACE:
+        from . import physical  # physical mode only
+
         plan = physical.plan(sh)
         if plan.statements:  # closures that Cycles' own lamps light
             for u in lights:

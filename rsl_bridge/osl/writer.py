@@ -26,17 +26,21 @@ import os
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from ..diagnostics import Reporter
 from ..ir import nodes as N
 from ..ir.lights import LightShader
 from ..ir.walk import assigned_vars, captured_vars, has_return, walk_stmts
 from ..sema.types import Type
-from . import arrays, physical
+from . import arrays
 from .builtins import OSL
 from .lightloop import LightLoopMixin, light_function_name
 from .messages import query_field, surface_queries
 from .names import comment, safe
+
+if TYPE_CHECKING:
+    from . import physical
 
 OSL_TYPE = {"float": "float", "point": "point", "vector": "vector", "normal": "normal",
             "color": "color", "matrix": "matrix", "string": "string", "void": "void"}
@@ -414,6 +418,8 @@ class Writer(LightLoopMixin):
         if t.kind == "var":
             body = self.closures[t.name]
         else:
+            from . import physical  # physical mode only
+
             body = physical.closure_call(t, [self.expr(a) for a in t.args])
         return body if t.weight is None else f"{self.expr(t.weight, 6)} * {body}"
 
