@@ -75,7 +75,7 @@ def translate_front(fe: FrontEnd, options: Options, lights=None,
     rep = fe.reporter
     if fe.program is not None:
         resolve_textures(fe.program, fe.source.name if fe.source else None,
-                         options.texture_dirs, rep)
+                         options.texture_dirs, rep, fe.pre.text if fe.pre else None)
     shaders = lower_front(fe, rep)
     if rep.has_errors:
         return tr

@@ -150,8 +150,13 @@ _READERS = (
 
 
 def resolve_textures(program: A.Program, source_name: str | None,
-                     texture_dirs: Sequence[Path], reporter: Reporter) -> None:
-    """Find the constant texture names of ``program``; see the module doc."""
+                     texture_dirs: Sequence[Path], reporter: Reporter,
+                     text: str | None = None) -> None:
+    """Find the constant texture names of ``program``; see the module doc. ``text``, the
+    preprocessed source the program was parsed from, lets a program that names no
+    texture call (most) skip the walk over its tree."""
+    if text is not None and not any(name in text for name in (*TEXTURE_CALLS, "textureinfo")):
+        return
     base = Path(source_name).resolve().parent if source_name and source_name != "<string>" \
         else Path.cwd()
     folders = search_path(base, [Path(d) for d in texture_dirs])

@@ -69,27 +69,49 @@ def exprs_of(s: N.Stmt) -> list[N.Expr]:
     return [e for e in out if e is not None]
 
 
+_SUB_FIELDS = ("value", "left", "right", "cond", "then", "other", "space", "base", "index",
+               "channel")
+_LIST_FIELDS = ("items", "args")
+# an expression class -> the names of _SUB_FIELDS and _LIST_FIELDS it has (looked up once)
+_FIELDS: dict[type, tuple[tuple[str, ...], tuple[str, ...]]] = {}
+
+
+def _fields(cls: type) -> tuple[tuple[str, ...], tuple[str, ...]]:
+    got = _FIELDS.get(cls)
+    if got is None:
+        declared = getattr(cls, "__dataclass_fields__", None)
+
+        def has(name: str) -> bool:
+            return declared is None or name in declared or hasattr(cls, name)
+
+        got = (tuple(filter(has, _SUB_FIELDS)), tuple(filter(has, _LIST_FIELDS)))
+        _FIELDS[cls] = got
+    return got
+
+
 def children(e: N.Expr) -> list[N.Expr]:
     """The sub-expressions of an IR expression, in field order."""
     out: list[N.Expr] = []
-    for name in ("value", "left", "right", "cond", "then", "other", "space", "base",
-                 "index", "channel"):
+    subs, lists = _fields(type(e))
+    expr = N.Expr
+    for name in subs:
         sub = getattr(e, name, None)
-        if isinstance(sub, N.Expr):
+        if isinstance(sub, expr):
             out.append(sub)
-    for name in ("items", "args"):
-        subs = getattr(e, name, None)
-        if isinstance(subs, list):
-            out.extend(s for s in subs if isinstance(s, N.Expr))
+    for name in lists:
+        items = getattr(e, name, None)
+        if isinstance(items, list):
+            out.extend(s for s in items if isinstance(s, expr))
     return out
 
 
 def walk_expr(e: N.Expr):
     stack = [e]
+    pop, extend = stack.pop, stack.extend
     while stack:
-        x = stack.pop()
+        x = pop()
         yield x
-        stack.extend(children(x))
+        extend(children(x))
 
 
 def assigned_vars(body: N.Block) -> set[int]:
@@ -109,13 +131,20 @@ def assigned_vars(body: N.Block) -> set[int]:
     return out
 
 
-def captured_vars(fn: N.Function, _seen: frozenset[int] = frozenset()
+def captured_vars(fn: N.Function, _seen: frozenset[int] = frozenset(),
+                  memo: dict[int, list[tuple[N.Var, bool]]] | None = None
                   ) -> list[tuple[N.Var, bool]]:
     """The variables a function reads or writes without declaring them: class parameters
     and members read by a method, an enclosing function's variables reached through
     ``extern``, and those of the functions it calls. OSL functions see none of them, so
     the writer passes each one in (``written`` ones as outputs). Globals are not counted
-    (they travel in RslGlobals)."""
+    (they travel in RslGlobals). ``memo`` (id of a function -> its result) keeps the
+    answers of one writer's calls: the IR does not change while it is written."""
+    if memo is not None and not _seen:
+        got = memo.get(id(fn))
+        if got is None:
+            got = memo[id(fn)] = captured_vars(fn)
+        return got
     own = {id(p) for p in fn.params}
     own |= {id(st.var) for st in walk_stmts(fn.body) if isinstance(st, N.Declare)}
     written = assigned_vars(fn.body)

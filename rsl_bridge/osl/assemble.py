@@ -162,7 +162,7 @@ def _assemble(w: Writer, overrides: dict[str, object]) -> str:
     sh = w.sh
     fixups: list[Fixup] = []
     params = shader_parameters(w, overrides, fixups)
-    w.local_params = copied_params(sh, fixups)
+    w.local_params = copied_params(sh, fixups, w.captured)
     body = w.body_section(prologue(w, fixups), sh.kind)
     lights = light_sections(w)  # first: writing them marks the functions they call used
     functions = function_sections(w)
@@ -287,11 +287,12 @@ def lit_shaders(w: Writer) -> list[N.Shader]:
     return list(unique.values())
 
 
-def copied_params(sh: N.Shader, fixups: list[Fixup]) -> set[int]:
+def copied_params(sh: N.Shader, fixups: list[Fixup],
+                  memo: dict[int, list[tuple[N.Var, bool]]] | None = None) -> set[int]:
     """Parameters the body or a method assigns, or that need a fix-up: a local copy."""
     assigned = assigned_vars(sh.body)
     for fn in sh.functions:  # a method writing a class parameter writes the local copy
-        assigned |= {id(v) for v, written in captured_vars(fn) if written}
+        assigned |= {id(v) for v, written in captured_vars(fn, memo=memo) if written}
     return {id(p.var) for p in sh.params if id(p.var) in assigned} | {id(v) for v, _ in fixups}
 
 

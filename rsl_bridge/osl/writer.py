@@ -89,6 +89,7 @@ class Writer(LightLoopMixin):
         self.local_params: set[int] = set()  # shader params the body changes: a local copy
         self.closures: dict[str, str] = {}  # physical: captured term key -> closure local
         self.closure_of: dict[int, list[str]] = {}  # var id -> its closure locals
+        self.captured: dict[int, list[tuple[N.Var, bool]]] = {}  # walk.captured_vars memo
         self.at = _Section()
         self.renames = shadowing_renames(shader)
         self.init_light_loops()
@@ -167,7 +168,8 @@ class Writer(LightLoopMixin):
                     copies.append(f"{self.decl(p.ty, name)} = {name}_in;")
                 else:
                     params.append(self.decl(p.ty, name))
-            for var, written in captured_vars(fn):  # class members, extern of a scope
+            # class members, extern of a scope
+            for var, written in captured_vars(fn, memo=self.captured):
                 params.append(("output " if written else "") + self.decl(var.ty,
                                                                         self.var_name(var)))
             where = comment(f"{os.path.basename(fn.file) or self.source_name}:{fn.line}")
@@ -358,7 +360,7 @@ class Writer(LightLoopMixin):
         if fn.uses_lights:
             args.append("lights")
         args.extend(self.expr(a) for a in e.args)
-        args.extend(self.var_name(v) for v, _ in captured_vars(fn))
+        args.extend(self.var_name(v) for v, _ in captured_vars(fn, memo=self.captured))
         return f"{function_name(fn)}({', '.join(args)})", 9
 
     def x_Call(self, e: N.Call):

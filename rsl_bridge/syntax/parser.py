@@ -36,6 +36,7 @@ BINARY_LEVELS: tuple[frozenset[str], ...] = (
     frozenset(("*", "/")),
     frozenset((".",)),
 )
+_BINARY_LEVEL = {op: level for level, ops in enumerate(BINARY_LEVELS) for op in ops}
 MAX_DEPTH = 200  # nesting limit: deeper input is reported, never a RecursionError
 # The stages after the parser (checker, lowering, writer, reference) recurse over the tree
 # and take up to 4 Python frames per tree level: a deeper tree (a 500-term `1+1+...` sum is
@@ -576,16 +577,17 @@ class Parser:
         return A.Ternary(cond.span.to(other.span), cond=cond, then=then, other=other)
 
     def parse_binary(self, level: int) -> A.Expr:
-        """binary(level) := binary(level+1) { op(level) binary(level+1) }"""
-        if level == len(BINARY_LEVELS):
-            return self.parse_unary()
-        ops = BINARY_LEVELS[level]
-        left = self.parse_binary(level + 1)
-        while self.tok.kind == "punct" and self.tok.text in ops:
-            op = self.advance().text
-            right = self.parse_binary(level + 1)
-            left = A.Binary(left.span.to(right.span), op=op, left=left, right=right)
-        return left
+        """binary(level) := binary(level+1) { op(level) binary(level+1) }, parsed by
+        precedence climbing (one call per operand, not one per level and operand)."""
+        left = self.parse_unary()
+        while True:
+            t = self.toks[self.i]
+            op_level = _BINARY_LEVEL.get(t.text, -1) if t.kind == "punct" else -1
+            if op_level < level:
+                return left
+            self.advance()
+            right = self.parse_binary(op_level + 1)
+            left = A.Binary(left.span.to(right.span), op=t.text, left=left, right=right)
 
     def parse_unary(self) -> A.Expr:
         """unary := ('-'|'!'|'+') unary | cast"""
