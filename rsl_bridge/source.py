@@ -107,9 +107,11 @@ class SourceFile:
     def __post_init__(self) -> None:
         if not self.line_starts:
             starts = [0]
-            for i, ch in enumerate(self.text):
-                if ch == "\n":
-                    starts.append(i + 1)
+            find = self.text.find
+            i = find("\n")
+            while i >= 0:
+                starts.append(i + 1)
+                i = find("\n", i + 1)
             self.line_starts = starts
 
     @classmethod

@@ -135,7 +135,18 @@ _NAME_RE = re.compile(r"^([A-Za-z_]\w*)(?:\[(\d*)\])?$")
 _PROTO_RE = re.compile(r"^\s*(\S+)\s+(\w+)\s*\((.*)\)\s*$")
 
 
+_TYPES: dict[tuple[str, str | None], Type] = {}  # parsed once each (Type is immutable)
+_PARAMS: dict[str, tuple[tuple[Param, ...], Variadic]] = {}
+
+
 def _type(text: str, suffix: str | None = None) -> Type:
+    got = _TYPES.get((text, suffix))
+    if got is None:
+        got = _TYPES[(text, suffix)] = _parse_type(text, suffix)
+    return got
+
+
+def _parse_type(text: str, suffix: str | None) -> Type:
     m = _TYPE_RE.match(text)
     if not m or m.group(1) not in BY_NAME:
         raise ValueError(f"bad type {text!r}")
@@ -144,6 +155,13 @@ def _type(text: str, suffix: str | None = None) -> Type:
 
 
 def _params(text: str) -> tuple[tuple[Param, ...], Variadic]:
+    got = _PARAMS.get(text)
+    if got is None:
+        got = _PARAMS[text] = _parse_params(text)
+    return got
+
+
+def _parse_params(text: str) -> tuple[tuple[Param, ...], Variadic]:
     params: list[Param] = []
     variadic: Variadic = None
     for group in filter(None, (g.strip() for g in text.split(";"))):
