@@ -70,6 +70,7 @@ _MARKER = re.compile(
         \s*$""",
     re.VERBOSE,
 )
+_CALLED = re.compile(r"\b([A-Za-z_]\w*)\s*\(")  # NAME( at a word boundary
 _IDENT = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 
 
@@ -162,7 +163,9 @@ class Prelude:
                     f"{where}: helper {h.name!r} already defined at {first.source}:{first.line}"
                 )
             body = h.text.split("\n", 1)[1] if "\n" in h.text else ""
-            if not re.search(rf"\b{re.escape(h.name)}\s*\(", body):
+            # the names called or defined in the body: one pattern for every helper (a
+            # pattern per helper name cost a regex compile each at every start)
+            if h.name not in set(_CALLED.findall(body)):
                 raise PreludeError(f"{where}: block {h.name!r} does not define {h.name}(...)")
             for r in h.requires:
                 if not _IDENT.match(r):
