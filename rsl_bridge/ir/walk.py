@@ -139,12 +139,44 @@ def captured_vars(fn: N.Function, _seen: frozenset[int] = frozenset(),
     ``extern``, and those of the functions it calls. OSL functions see none of them, so
     the writer passes each one in (``written`` ones as outputs). Globals are not counted
     (they travel in RslGlobals). ``memo`` (id of a function -> its result) keeps the
-    answers of one writer's calls: the IR does not change while it is written."""
+    answers of one writer's calls (the IR does not change while it is written); where
+    the call graph below ``fn`` has no cycle (lowering refuses recursion, E4006) the
+    callees' answers come from it too: with no cycle, ``_seen`` never skips a callee."""
     if memo is not None and not _seen:
         got = memo.get(id(fn))
         if got is None:
-            got = memo[id(fn)] = captured_vars(fn)
+            sub = memo if _acyclic(fn) else None
+            got = memo[id(fn)] = _captured(fn, frozenset(), sub)
         return got
+    return _captured(fn, _seen, None)
+
+
+def _acyclic(fn: N.Function) -> bool:
+    """Whether no function reachable from ``fn`` through ``callees`` reaches itself."""
+    state: dict[int, int] = {}  # 1 = on the path, 2 = done
+    stack: list[tuple[N.Function, int]] = [(fn, 0)]
+    while stack:
+        f, k = stack.pop()
+        if k == 0:
+            if state.get(id(f)) == 1:
+                return False
+            if state.get(id(f)) == 2:
+                continue
+            state[id(f)] = 1
+        if k < len(f.callees):
+            stack.append((f, k + 1))
+            c = f.callees[k]
+            if state.get(id(c)) == 1:
+                return False
+            if state.get(id(c)) != 2:
+                stack.append((c, 0))
+        else:
+            state[id(f)] = 2
+    return True
+
+
+def _captured(fn: N.Function, _seen: frozenset[int],
+              memo: dict[int, list[tuple[N.Var, bool]]] | None) -> list[tuple[N.Var, bool]]:
     own = {id(p) for p in fn.params}
     own |= {id(st.var) for st in walk_stmts(fn.body) if isinstance(st, N.Declare)}
     written = assigned_vars(fn.body)
@@ -158,7 +190,8 @@ def captured_vars(fn: N.Function, _seen: frozenset[int] = frozenset(),
     for callee in fn.callees:
         if id(callee) in _seen:
             continue
-        for var, w in captured_vars(callee, _seen | {id(fn)}):
+        for var, w in captured_vars(callee, memo=memo) if memo is not None else \
+                captured_vars(callee, _seen | {id(fn)}):
             if id(var) not in own:
                 old = found.get(id(var), (var, False))[1]
                 found[id(var)] = (var, old or w)
