@@ -30,15 +30,18 @@ PUNCT = (
     "(", ")", "{", "}", "[", "]",
 )
 
+# white space and line comments before a token are skipped by the same match (one match
+# per token, not two: the lexer's loop is most of its time)
 _TOKEN_RE = re.compile(
     r"""
-    (?P<ws>[ \t\f\v\n]+)
-  | (?P<line_comment>//[^\n]*)
-  | (?P<block_comment>/\*)
+    (?:[ \t\f\v\n]+|//[^\n]*)*
+    (?:
+    (?P<block_comment>/\*)
   | (?P<number>(?:\d+\.\d*|\.\d+|\d+)(?:[eE][+-]?\d+)?)
   | (?P<ident>[A-Za-z_][A-Za-z_0-9]*)
   | (?P<string>")
   | (?P<punct>->|\+=|-=|\*=|/=|==|!=|<=|>=|&&|\|\||[-+*/.^=<>!?:;,(){}\[\]])
+    )?
     """,
     re.VERBOSE,
 )
@@ -71,15 +74,15 @@ def tokenize(text: str, reporter: Reporter) -> list[Token]:
     pos, n = 0, len(text)
     while pos < n:
         m = _TOKEN_RE.match(text, pos)
-        if m is None:
-            reporter.report("E2001", Span(pos, pos + 1), char=text[pos])
-            pos += 1
-            continue
-        kind = m.lastgroup
+        kind = m.lastgroup  # None: only white space and comments, then no token
         end = m.end()
-        if kind == "ws" or kind == "line_comment":
+        if kind is None:
+            if end < n:  # a character no token starts with
+                reporter.report("E2001", Span(end, end + 1), char=text[end])
+                end += 1
             pos = end
             continue
+        pos = m.start(kind)
         if kind == "block_comment":
             close = text.find("*/", end)
             if close < 0:
@@ -91,7 +94,7 @@ def tokenize(text: str, reporter: Reporter) -> list[Token]:
         if kind == "string":
             pos = _lex_string(text, pos, tokens, reporter)
             continue
-        word = m.group()
+        word = m.group(kind)
         span = Span(pos, end)
         if kind == "number":
             end = _float_suffix(text, end, word, reporter)
