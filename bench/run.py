@@ -11,7 +11,7 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 BENCHMARKS = ["parse_speed.py", "reference_speed.py", "model_only.py", "speed_accuracy.py",
-              "batch.py", "occlusion.py"]
+              "batch.py", "occlusion.py", "translate_speed.py"]
 
 
 def main() -> int:

@@ -5,7 +5,9 @@ revision ("before", default: where this branch left main).
 
 - ratios: in one bpy process per checkout, ``api.translate_file`` (median of 5, after a
   first untimed call) against ``_cycles.osl_compile`` of its output (median of 5), for
-  every test shader (tests/seed, tests/shaders, tests/compat); the median ratio;
+  every test shader (tests/seed, tests/shaders, tests/compat); the median ratio, of wall
+  times and of CPU times (``time.process_time``, less moved by other work on the
+  machine);
 - cold start: ``rsl2osl tests/seed/plastic.sl -o OUT`` as the console script runs it,
   wall time, median of 10, the two checkouts taking turns; bytecode compiled (as an
   installed package has it), the built-in definitions cache warm (its own folder per
@@ -59,24 +61,28 @@ def child_ratios(tree: Path) -> dict:
             tr = translate_file(path)
             if not tr.ok:
                 continue
-            tt = []
+            tt, tcpu = [], []
             for _ in range(5):
-                t0 = time.perf_counter()
+                t0, c0 = time.perf_counter(), time.process_time()
                 translate_file(path)
                 tt.append(time.perf_counter() - t0)
+                tcpu.append(time.process_time() - c0)
             src = work / f"{path.stem}.osl"
             src.write_text(tr.osl, encoding="utf-8")
-            ct = []
+            ct, ccpu = [], []
             for _ in range(5):
-                t0 = time.perf_counter()
+                t0, c0 = time.perf_counter(), time.process_time()
                 ok = _cycles.osl_compile(str(src), str(src.with_suffix(".oso")))
                 ct.append(time.perf_counter() - t0)
+                ccpu.append(time.process_time() - c0)
             if not ok:
                 continue
             t, c = statistics.median(tt), statistics.median(ct)
             rows[f"{folder}/{path.name}"] = {"translate_ms": round(t * 1e3, 3),
                                              "compile_ms": round(c * 1e3, 3),
-                                             "ratio": round(t / c, 3)}
+                                             "ratio": round(t / c, 3),
+                                             "ratio_cpu": round(statistics.median(tcpu)
+                                                                / statistics.median(ccpu), 3)}
     return rows
 
 
@@ -195,7 +201,9 @@ def summarise(ratios: dict, reload: dict) -> dict:
     r = [row["ratio"] for row in ratios.values()]
     seed = [row["ratio"] for k, row in ratios.items() if k.startswith(SEED)]
     ms = [row["reload_ms"] for row in reload.values()]
+    cpu = [row["ratio_cpu"] for row in ratios.values()]
     return {"ratio_median": round(statistics.median(r), 3), "ratio_min": min(r),
+            "ratio_cpu_median": round(statistics.median(cpu), 3),
             "ratio_max": max(r), "ratio_median_seed": round(statistics.median(seed), 3),
             "translate_ms_median": round(statistics.median(
                 [row["translate_ms"] for row in ratios.values()]), 3),
@@ -215,6 +223,8 @@ def markdown(result: dict) -> str:
              "|---|---|" + "---|" * len(labels)]
     rows = [("translate / compile, median over the test shaders", "<= 0.10",
              lambda s, c: s["ratio_median"]),
+            ("... in CPU time (process_time), median", "<= 0.10",
+             lambda s, c: s["ratio_cpu_median"]),
             ("translate / compile, range", "",
              lambda s, c: f"{s['ratio_min']}-{s['ratio_max']}"),
             ("translate ms, median", "", lambda s, c: s["translate_ms_median"]),
