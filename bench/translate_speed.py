@@ -191,10 +191,15 @@ def extract(rev: str, dest: Path) -> Path:
     return dest
 
 
+def _git(*args: str) -> str:
+    proc = subprocess.run(["git", "-C", str(ROOT), *args], capture_output=True, text=True)
+    return proc.stdout.strip() if proc.returncode == 0 else ""
+
+
 def default_before() -> str | None:
-    proc = subprocess.run(["git", "-C", str(ROOT), "merge-base", "HEAD", "main"],
-                          capture_output=True, text=True)
-    return proc.stdout.strip() or None
+    """Where this branch left main; None on main itself (or without git)."""
+    base = _git("merge-base", "HEAD", "main")
+    return base if base and base != _git("rev-parse", "HEAD") else None
 
 
 def summarise(ratios: dict, reload: dict) -> dict:
@@ -265,7 +270,8 @@ def markdown(result: dict) -> str:
 def main(argv: list[str] | None = None) -> dict:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--before", default=None, help="git revision to compare with "
-                    "(default: merge-base of HEAD and main; 'none' for no comparison)")
+                    "(default: merge-base of HEAD and main unless that is HEAD; 'none' for "
+                    "no comparison)")
     ap.add_argument("--rounds", type=int, default=10)
     args = ap.parse_args(argv)
     rev = default_before() if args.before is None else args.before
@@ -274,15 +280,16 @@ def main(argv: list[str] | None = None) -> dict:
         work = Path(tmp)
         trees = {}
         if rev and rev != "none":
-            trees["before"] = extract(rev, work / "before")
+            try:
+                trees["before"] = extract(rev, work / "before")
+            except (OSError, subprocess.CalledProcessError, tarfile.TarError) as exc:
+                print(f"no 'before' checkout ({rev}): {exc}", file=sys.stderr)
         trees["after"] = ROOT
         cold = cold_start(trees, args.rounds, work)
         ratios = {k: run_child("ratios", t) for k, t in trees.items()}
         reload = {k: run_child("reload", t) for k, t in trees.items()}
-    head = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"],
-                          capture_output=True, text=True).stdout.strip()
-    dirty = subprocess.run(["git", "-C", str(ROOT), "status", "--porcelain"],
-                           capture_output=True, text=True).stdout.strip()
+    head = _git("rev-parse", "--short", "HEAD") or "this checkout"
+    dirty = _git("status", "--porcelain", "--untracked-files=no")
     result = {
         "benchmark": "translate_speed", "python": platform.python_version(),
         "when": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
