@@ -6,9 +6,10 @@ Contract
   a temporary file in the same folder, then ``os.replace``). The pipeline keeps the value
   in memory too (``pipeline.builtin_ir``), so one process reads the cache at most once.
 - The key (:func:`cache_key`) is made of the content of the definition files, the
-  package version, the Python version and a fingerprint (name, size, modification time)
-  of the front-end code that makes the value (every module of the package outside
-  ``blender/``, ``osl/``, ``reference/`` and ``batch/``): a changed definition file, a new
+  package version, the Python version, the package's folder and a fingerprint (name,
+  size, modification time) of the front-end code that makes the value (every module of
+  the package outside ``blender/``, ``osl/``, ``reference/`` and ``batch/``): a changed
+  definition file, a new
   version, another Python or an edited checker each give another key. The file is named
   by a CRC-32 of the key and holds the whole key, compared byte for byte when read (so a
   CRC collision is a miss, never a wrong value; zlib's CRC costs no start-up time, where
@@ -77,7 +78,7 @@ def _code_fingerprint() -> list[str]:
 def cache_key(sources: Sequence[Path]) -> bytes:
     """The key of a value built from ``sources`` by this package under this Python."""
     parts = [f"rsl_bridge-defcache-{FORMAT}", __version__, sys.version,
-             sys.implementation.cache_tag or "", *_code_fingerprint()]
+             sys.implementation.cache_tag or "", str(PACKAGE_DIR), *_code_fingerprint()]
     key = b"\0".join(p.encode() for p in parts)
     for src in sources:
         key += b"\0" + src.name.encode() + b"\0" + src.read_bytes()
