@@ -26,6 +26,11 @@ def root_var(e: N.Expr) -> N.Var | None:
     return e.var if isinstance(e, N.Ref) else None
 
 
+# statements with a body (a tuple made once: ``A | B`` in the loop made a union each time)
+_BODIED = (N.Loop, N.Illuminance, N.Illuminate, N.Solar)
+_CALLS = (N.Call, N.CallUser)
+
+
 def walk_stmts(b: N.Stmt | None):
     if b is None:
         return
@@ -39,7 +44,7 @@ def walk_stmts(b: N.Stmt | None):
             stack.append(s.then)
             if s.other is not None:
                 stack.append(s.other)
-        elif isinstance(s, N.Loop | N.Illuminance | N.Illuminate | N.Solar):
+        elif isinstance(s, _BODIED):
             stack.append(s.body)
             sb = s.step_block if isinstance(s, N.Loop) else None
             if sb is not None:
@@ -122,7 +127,7 @@ def assigned_vars(body: N.Block) -> set[int]:
         targets: list[N.Expr] = []
         if isinstance(st, N.Assign):
             targets.append(st.target)
-        elif isinstance(st, N.Eval) and isinstance(st.expr, N.Call | N.CallUser):
+        elif isinstance(st, N.Eval) and isinstance(st.expr, _CALLS):
             targets.extend(st.expr.args)
         for t in targets:
             root = root_var(t)
