@@ -273,7 +273,10 @@ def _memory_limit(megabytes: int):
 #: first time under a worker's memory limit can fail in strange ways (a SyntaxError when
 #: its source cannot be read), which would be counted against the case.
 _PRELOAD = ["rsl_bridge.api", "rsl_bridge.cli", "rsl_bridge.osl.assemble",
-            "rsl_bridge.reference.machine"]
+            "rsl_bridge.reference.machine",
+            # imported by the translation path only where used (rsl2osl's start-up time)
+            "rsl_bridge.defcache", "rsl_bridge.diagnostics.render", "rsl_bridge.osl.physical",
+            "rsl_bridge.osl.generic", "tomllib", "json", "logging"]
 
 
 def _worker(conn: Connection, folder: str, osl_dir: str, megabytes: int) -> None:
