@@ -289,7 +289,8 @@ def main(argv: list[str] | None = None) -> dict:
         ratios = {k: run_child("ratios", t) for k, t in trees.items()}
         reload = {k: run_child("reload", t) for k, t in trees.items()}
     head = _git("rev-parse", "--short", "HEAD") or "this checkout"
-    dirty = _git("status", "--porcelain", "--untracked-files=no")
+    dirty = _git("status", "--porcelain", "--untracked-files=no", "--", ".",
+                 ":!bench/results")
     result = {
         "benchmark": "translate_speed", "python": platform.python_version(),
         "when": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
