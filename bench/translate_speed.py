@@ -171,8 +171,8 @@ def cold_start(trees: dict[str, Path], rounds: int, work: Path) -> dict:
                 env = {**env, "RSL_BRIDGE_CACHE": str(fresh / str(r))}
             cmd = [sys.executable, "-c", CLI, f"{SEED}/plastic.sl", "-o", str(work / "x.osl")]
             times[label].append(_wall(cmd, env, tree))
-    return {k: {"median_s": round(statistics.median(v), 4), "runs_s": [round(x, 4) for x in v]}
-            for k, v in times.items()}
+    return {k: {"median_s": round(statistics.median(v), 4), "min_s": round(min(v), 4),
+                "runs_s": [round(x, 4) for x in v]} for k, v in times.items()}
 
 
 # ----------------------------------------------------------------- driver
@@ -218,6 +218,10 @@ def summarise(ratios: dict, reload: dict) -> dict:
             "reload_ms_max": max(ms)}
 
 
+def _cold(row: dict) -> str:
+    return f"{row['median_s']} ({row['min_s']})"
+
+
 def markdown(result: dict) -> str:
     labels = list(result["checkouts"])
     lines = [f"# Translation speed (issue 16)\n\nOne run, {result['when']}, load average "
@@ -234,11 +238,10 @@ def markdown(result: dict) -> str:
              lambda s, c: f"{s['ratio_min']}-{s['ratio_max']}"),
             ("translate ms, median", "", lambda s, c: s["translate_ms_median"]),
             ("OSL compile ms, median", "", lambda s, c: s["compile_ms_median"]),
-            ("rsl2osl plastic cold start s (cache warm)", "<= 0.1",
-             lambda s, c: c[""]["median_s"]),
-            ("... cache off", "", lambda s, c: c["_cache_off"]["median_s"]),
-            ("... cache empty (first run)", "",
-             lambda s, c: c["_cache_empty"]["median_s"]),
+            ("rsl2osl plastic cold start s, median (min), cache warm", "<= 0.1",
+             lambda s, c: _cold(c[""])),
+            ("... cache off", "", lambda s, c: _cold(c["_cache_off"])),
+            ("... cache empty (first run)", "", lambda s, c: _cold(c["_cache_empty"])),
             ("add-on reload ms, median over the seed shaders", "< 100",
              lambda s, c: s["reload_ms_median"]),
             ("add-on reload ms, worst seed shader", "< 100", lambda s, c: s["reload_ms_max"])]
@@ -249,7 +252,7 @@ def markdown(result: dict) -> str:
                     if k.startswith(label)}
             cells.append(str(fn(result["summary"][label], cold)))
         lines.append(f"| {name} | {target} | " + " | ".join(cells) + " |")
-    lines.append(f"\n`python -c pass`: {result['cold_start']['python_pass']['median_s']} s.\n")
+    lines.append(f"\n`python -c pass`: {_cold(result['cold_start']['python_pass'])} s.\n")
     lines.append("| shader | " + " | ".join(f"{lb} translate ms | compile ms | ratio"
                                             for lb in labels) + " |")
     lines.append("|---|" + "---|---|---|" * len(labels))
