@@ -19,6 +19,9 @@ shadowed by traced rays; a ``shadowspot`` also is when its ``shadowname`` is not
 
 TOML form (``Rig.to_toml`` writes it, ``Rig.from_toml`` reads it)::
 
+    [coshaders]               # optional: co-shaders present (handle = class file)
+    pattern = "stripes.sl"    # relative to the rig file
+
     [[light]]
     name = "key"              # optional: "<shader>_<n>" when left out; unique
     shader = "pointlight"     # or "spotlight", ..., or "lights/mylight.sl"
@@ -28,6 +31,10 @@ TOML form (``Rig.to_toml`` writes it, ``Rig.from_toml`` reads it)::
     intensity = 40.0
     lightcolor = [1.0, 0.9, 0.8]   # or a single number
     from = [-3.0, -4.0, 5.0]
+
+A rig may also name coordinate systems for shaders that use named spaces
+(``transform("projector", P)``): ``[coordsys.projector]`` tables with a ``matrix`` or
+``from``/``to``/``up``, read into :attr:`Rig.coordsys` (rsl_bridge.rigspaces).
 
 Every problem with the text raises :class:`RigError` with the message and, where it is
 known, the 1-based line of the TOML text it is about: unknown light type, unknown or
@@ -66,6 +73,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
 
+from .rigspaces import coordsys_toml, read_coordsys
 from .source import read_input_bytes
 
 Vec3 = tuple[float, float, float]
@@ -171,6 +179,11 @@ class Rig:
     """An ordered list of lights; the order is the order of the unrolled illuminance loop."""
 
     lights: list[Light] = field(default_factory=list)
+    #: Named coordinate systems (``[coordsys.NAME]``, rsl_bridge.rigspaces): name -> the
+    #: 16 numbers of the space-to-world matrix (row-vector convention).
+    coordsys: dict[str, tuple[float, ...]] = field(default_factory=dict)
+    # the co-shaders the scene names: handle -> class .sl file (sema/coshaders.py)
+    coshaders: dict[str, str] = field(default_factory=dict)
 
     @classmethod
     def from_toml(cls, path: str | Path) -> Rig:
@@ -187,6 +200,8 @@ class Rig:
         for light in rig.lights:
             if is_shader_file(light.shader) and not Path(light.shader).is_absolute():
                 light.shader = str(path.parent / light.shader)
+        rig.coshaders = {k: v if Path(v).is_absolute() else str(path.parent / v)
+                         for k, v in rig.coshaders.items()}
         return rig
 
     @classmethod
@@ -207,6 +222,10 @@ class Rig:
             if light.params:
                 out.append("[light.params]")
                 out += [f"{_toml_key(k)} = {_toml_value(v)}" for k, v in light.params.items()]
+        out += coordsys_toml(self.coordsys, _toml_key, _toml_float)
+        if self.coshaders:
+            out += ["", "[coshaders]"]
+            out += [f"{_toml_key(k)} = {_toml_value(v)}" for k, v in self.coshaders.items()]
         return "\n".join(out) + "\n"
 
     def by_name(self, name: str) -> Light:
@@ -298,9 +317,10 @@ class _Reader:
                 f"malformed TOML: {message}", int(found.group(1)) if found else None, self.source
             ) from exc
         for key in data:
-            if key != "light":
+            if key not in ("light", "coordsys", "coshaders"):
                 raise RigError(
-                    f"unknown top-level key '{key}': a rig holds only [[light]] tables",
+                    f"unknown top-level key '{key}': a rig holds only [[light]], "
+                    "[coordsys.NAME] and [coshaders] tables",
                     self._top_line(key),
                     self.source,
                 )
@@ -309,7 +329,21 @@ class _Reader:
             raise RigError("'light' must be an array of tables ([[light]])", None, self.source)
         lights = [self.light(i, entry) for i, entry in enumerate(entries)]
         self.check_names(lights)
-        return Rig(lights)
+        from .sema.lenient import STANDARD_SPACES
+
+        try:
+            spaces = read_coordsys(data.get("coordsys", {}), STANDARD_SPACES)
+        except ValueError as exc:
+            name = str(exc).split(":", 1)[0].removeprefix("coordsys.")
+            raise RigError(str(exc), self._top_line(f"coordsys.{name}")
+                           or self._top_line("coordsys"), self.source) from None
+
+        coshaders = data.get("coshaders", {})
+        if not isinstance(coshaders, dict) or not all(
+                isinstance(v, str) and v for v in coshaders.values()):
+            raise RigError("[coshaders] maps handle names to .sl files: name = \"file.sl\"",
+                           self._top_line("coshaders"), self.source)
+        return Rig(lights, coordsys=spaces, coshaders=dict(coshaders))
 
     def check_names(self, lights: list[Light]) -> None:
         """Names are unique, and so are their OSL spellings (``osl_name``)."""
@@ -592,13 +626,12 @@ _SPOT_IN_BLENDER = ("intensity", "lightcolor", "from", "to", "coneangle", "coned
 
 
 def physical_drops(light: Light) -> list[str]:
-    """What of ``light`` the Blender lamp that stands in for it in physical mode cannot
-    reproduce (``blender_light_settings``): an RSL light shader file altogether (its lamp
-    is a zero-energy carrier of the RSL data), a spot's ``beamdistribution`` (Cycles'
-    spot has no cos^N falloff inside the cone), a shadowspot's shadow map."""
+    """What of a standard ``light`` the Blender lamp that stands in for it in physical
+    mode cannot reproduce (``blender_light_settings``): a spot's ``beamdistribution``
+    (Cycles' spot has no cos^N falloff inside the cone), a shadowspot's shadow map. (An
+    RSL light shader file's lamp runs the RSL code: osl/lamp.py says what it drops.)"""
     if not light.is_standard:
-        return [f"its RSL shader '{light.shader}' (Cycles' lamps run no RSL light code: "
-                "the lamp stands in with zero energy)"]
+        return []
     p = light.resolved_params()
     out: list[str] = []
     beam = p.get("beamdistribution")

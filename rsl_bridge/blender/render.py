@@ -43,6 +43,7 @@ import bpy
 from .. import scenes as data
 from ..kinds import DISPLACEMENT_SOCKET, MATERIAL_INPUT, OUTPUT_SOCKETS
 from ..rig import Rig
+from .coordsys import apply_coordsys
 
 _PASS_NAMES = ("Position", "Normal", "UV", "Depth")
 
@@ -339,6 +340,7 @@ def render_osl(
     material_name: str = "RSL shader",
     prepare: Callable[[bpy.types.Scene, bpy.types.Object], None] | None = None,
     filter_width: float | None = None,
+    volume: dict[str, Any] | None = None,
 ) -> dict[str, Any]:
     """Render ``osl_text`` on a scene (see the module docstring).
 
@@ -346,7 +348,9 @@ def render_osl(
     (when ``passes``), "seconds": the render's wall time, "compile_seconds",
     "setup_seconds", "path": the EXR}``. ``out_path`` defaults to a temporary file that
     is kept. ``prepare(scene, obj)`` runs just before rendering (tests move lights).
-    ``filter_width``: the pixel filter's width in pixels (None: the exact 0.01)."""
+    ``filter_width``: the pixel filter's width in pixels (None: the exact 0.01).
+    ``volume``: ``{"sigma", "background"}``, the atmosphere's Cycles volume
+    (scenes.add_volume)."""
     from . import scenes
 
     start = time.perf_counter()
@@ -357,6 +361,9 @@ def render_osl(
         scene.cycles.filter_width = float(filter_width)
     set_passes(scene, passes)
     obj = shaded_object(scene)
+    if volume is not None:  # (after choosing the object: the box is a mesh too)
+        scenes.add_volume(scene, float(volume["sigma"]), tuple(volume["background"]),
+                          volume.get("osl"))
     compiled = time.perf_counter()
     material, node = make_script_material(material_name, osl_text, shader_kind)
     compile_seconds = time.perf_counter() - compiled
@@ -364,6 +371,7 @@ def render_osl(
     link_uv_maps(material, node, [obj])
     if prepare is not None:
         prepare(scene, obj)
+    spaces = apply_coordsys(node, scene)  # named coordinate systems (blender/coordsys.py)
     if out_path is None:
         fd, name = tempfile.mkstemp(prefix="rsl_bridge_", suffix=".exr")
         os.close(fd)
@@ -378,7 +386,7 @@ def render_osl(
         result.update({k: layers[k] for k in _PASS_NAMES if k in layers})
     result.update(
         seconds=seconds, compile_seconds=compile_seconds, setup_seconds=setup_seconds,
-        path=str(path), camera=camera_data(scene),
+        path=str(path), camera=camera_data(scene), coordsys=spaces,
     )
     return result
 

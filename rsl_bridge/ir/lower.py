@@ -28,6 +28,8 @@ from ..sema.types import ERROR, FLOAT, STRING, Type
 from ..source import SourceMap
 from ..syntax import ast as A
 from . import nodes as N
+from .coordsys import map_lightsource
+from .coshaders import CoshaderLowering, is_coshader_call
 from .walk import exprs_of, has_return, root_var, walk_expr, walk_stmts
 
 
@@ -45,7 +47,7 @@ UNRUN_METHODS = ("opacity", "prelighting", "lighting", "postlighting", "diffusel
                  "specularlighting")
 
 
-class Lowerer:
+class Lowerer(CoshaderLowering):
     def __init__(self, reporter: Reporter, smap: SourceMap | None,
                  definitions: Definitions | None = None, profile: str | None = None) -> None:
         self.rep = reporter
@@ -107,10 +109,13 @@ class Lowerer:
             var.kind = "param"
             default = self.expr(sym.default, sym.type) if sym.default is not None else None
             sh.params.append(N.Param(var, default, self.where(sym.node)[0] if sym.node else 0))
+        prologue = self.coshader_prologue()  # the co-shaders it fetches (ir/coshaders.py)
         if isinstance(node, A.ShaderDef):
             sh.body = self.block(node.body)
         else:
             sh.body = self.class_body(node, info)
+        if prologue:
+            sh.body = N.Block(sh.body.line, sh.body.file, [*prologue, *sh.body.stmts])
         # variables declared at file scope (outside every shader and function) exist
         # in each shader from its start; its functions reach them as captured variables
         file_scope = [st for decl in self.file_decls for st in self.vardecl(decl)]
@@ -119,6 +124,7 @@ class Lowerer:
         sh.functions = self.ordered_functions()
         sh.globals = dict(self.globals)
         self.close_globals(sh, info)
+        self.note_prologue(sh, prologue)
         return sh
 
     def class_body(self, node: A.ClassDef, info: ShaderInfo) -> N.Block:
@@ -282,6 +288,8 @@ class Lowerer:
         e = s.expr
         if isinstance(e, A.Assign):
             return self.assign(e, line, file)
+        if is_coshader_call(e):
+            return self.coshader_call_statement(e, line, file)
         return [N.Eval(line, file, self.expr(e, None))]
 
     def assign(self, e: A.Assign, line: int, file: str) -> list[N.Stmt]:
@@ -376,10 +384,9 @@ class Lowerer:
         return [N.Solar(line, file, axis, angle, self.block(s.body))]
 
     def stmt_Gather(self, s: A.Gather, line: int, file: str) -> list[N.Stmt]:
-        self.rep.report("E4001", s.span, construct="gather()", mode="the IR",
-                        hint="gather needs ray tracing of other shaders; rewrite it with "
-                             "trace() or use an environment map")
-        return []
+        from .gather import lower_gather
+
+        return lower_gather(self, s, line, file)
 
     # ----------------------------------------------------------------- expressions
     def expr(self, e: A.Expr, want: Type | None) -> N.Expr:
@@ -401,7 +408,7 @@ class Lowerer:
     def expr_Name(self, e: A.Name) -> N.Expr:
         sym = e.sym
         if sym is not None and sym.kind == "constant":
-            return N.Const(FLOAT, False, B.CONSTANT_VALUES[sym.name])
+            return N.Const(sym.type, False, B.CONSTANT_VALUES[sym.name])
         var = self.var_for(sym)
         return N.Ref(var.ty, var.varying, var)
 
@@ -477,6 +484,8 @@ class Lowerer:
         return N.Index(e.ty, e.varying, base, self.expr(e.index, FLOAT))
 
     def expr_Arrow(self, e: A.Arrow) -> N.Expr:
+        if e.obj is not None and e.obj.ty is not None and e.obj.ty.base == "shader":
+            return self.coshader_access(e)  # ir/coshaders.py
         self.rep.report("E4001", e.span, construct="co-shader and struct access ('->')",
                         mode="this version's", hint="inline the co-shader's code into the "
                         "shader; structs and co-shaders are not translated yet")
@@ -487,6 +496,8 @@ class Lowerer:
         if isinstance(target, FunctionSym):
             return self.call_user(e, target)
         sig = target
+        if e.name in ("getshader", "getshaders"):
+            return self.coshader_handle(e)  # ir/coshaders.py
         if sig.lowered:
             std = self.std.functions.get(e.name)
             if std is None or len(std.params) != len(sig.params):
@@ -571,8 +582,10 @@ def lower(checked: Checked, reporter: Reporter, smap: SourceMap | None,
     meaning of built-ins (``profiles.py``; None = RISpec)."""
     lw = Lowerer(reporter, smap, definitions, profile)
     lw.file_decls = [item for item in checked.program.items if isinstance(item, A.VarDecl)]
+    lw.coshaders = [c for c in checked.coshaders if c.handle in checked.fetched]
     shaders = []
     for info in checked.shaders:
         lw.funcs = {}
         shaders.append(lw.lower_shader(info))
+        map_lightsource(shaders[-1])  # "lightsource" in a light: its own space (coordsys.py)
     return shaders

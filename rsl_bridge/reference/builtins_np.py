@@ -532,6 +532,14 @@ def _determinant(m, e, a):
     return ml.determinant(a[0])
 
 
+@kernel("mtransform")
+def _mtransform(m, e, a):
+    # Aqsis' mtransform([fromspace,] tospace, m): the space matrix times m, as the
+    # `matrix "space" m` cast composes (rsl_bridge.osl.calls.mtransform)
+    src, dst = (a[0], a[1]) if len(a) == 3 else ("current", a[0])
+    return apply_space(m, "matrix", src, dst, a[-1])
+
+
 @kernel("translate")
 def _translate(m, e, a):
     return ml.translate(a[0], a[1])
@@ -635,10 +643,77 @@ def _arraylength(m, e, a):
 
 # -- not evaluated here (E5002 with the reason) ---------------------------------------------
 
-not_here("ray-traced colour lookups", "trace")
 not_here("texture maps", "bump")
 not_here("point clouds", "bake3d", "texture3d")
-not_here("ray-traced visibility", "visibility")
+not_here("photon maps", "photonmap", "caustic")
+not_here("irradiance caches", "irradiancecache")
+not_here("bake files", "bake")
+not_here("subsurface scattering", "subsurface")
+not_here("area-light shadows", "areashadow")
+not_here("BMRT's ray queries", "fulltrace", "rayhittest", "isshadowray")
+not_here("ray labels", "raylabel")
+not_here("Pixie's colour maps and lighting cache", "colormap", "clearlighting")
+
+
+# -- ray tracing (tracing.py; imported on first use: it imports this module) ------------
+
+
+def _maxdist(a: list, start: int) -> float:
+    """The value of a trailing "maxdist" option (0: none); other options are ignored."""
+    for i in range(start, len(a) - 1, 2):
+        if a[i] == "maxdist":
+            return float(np.max(a[i + 1]))
+    return 0.0
+
+
+def _limit_name(e: Any) -> str | None:
+    from ..ir import nodes as N
+
+    return None if isinstance(e.args[0], N.Const) else f"{e.name}() with a computed name"
+
+
+@kernel("trace")
+def _trace(m, e, a):
+    from . import tracing
+
+    return tracing.trace(m, a[0], a[1], _maxdist(a, 2))
+
+
+@kernel("transmission")
+def _transmission(m, e, a):
+    from . import tracing
+
+    return tracing.transmission(m, a[0], a[1])
+
+
+@kernel("visibility")
+def _visibility(m, e, a):
+    from . import tracing
+
+    return tracing.transmission(m, a[0], a[1])[:, 0]
+
+
+@kernel("indirectdiffuse")
+def _indirectdiffuse(m, e, a):
+    from . import tracing
+
+    return tracing.indirectdiffuse(m, a[0], a[1], float(np.max(a[2])), _maxdist(a, 3))
+
+
+@kernel("rayinfo", limit=_limit_name)
+def _rayinfo(m, e, a):
+    from . import tracing
+
+    got = tracing.RAYINFO.get(e.args[0].value)
+    if got is None or str(e.args[1].ty) != got[0]:
+        return 0.0
+    m.store(e.args[1], got[1])
+    return 1.0
+
+
+@kernel("raydepth", "raylevel")
+def _raydepth(m, e, a):
+    return 0.0
 kernel("textureinfo")(textures.textureinfo)
 kernel("texture")(textures.texture)
 kernel("environment")(textures.environment)
@@ -679,8 +754,12 @@ kernel("resize")(RA.resize)
 kernel("reserve")(RA.reserve)
 kernel("push")(RA.push)
 kernel("pop")(RA.pop)
-not_here("co-shaders", "getshader", "getshaders", "getlights", "getvar", "hasvar", "hasmethod")
-not_here("message passing between shaders", "atmosphere", "displacement",
+not_here("co-shaders by getlights(), getvar(), hasvar(), hasmethod()", "getlights", "getvar",
+         "hasvar", "hasmethod")
+not_here("replaced by the handle's value when lowered (ir/coshaders.py)", "getshader",
+         "getshaders")
+not_here("message passing from a light shader (a surface's and a volume's are answered "
+         "before the evaluator: ir/passing.py)", "atmosphere", "displacement",
          "incident", "opposite")
 kernel("surface", limit=RM.surface_limit)(RM.surface)
 for _name in B.all_names():
