@@ -9,13 +9,14 @@ Contract
   package version, the Python version, the package's folder and a fingerprint (name,
   size, modification time) of the front-end code that makes the value (every module of
   the package outside ``blender/``, ``osl/``, ``reference/`` and ``batch/``): a changed
-  definition file, a new
-  version, another Python or an edited checker each give another key. The file is named
+  definition file, a new version, another Python or an edited checker each give another
+  key. The file is named
   by a CRC-32 of the key and holds the whole key, compared byte for byte when read (so a
   CRC collision is a miss, never a wrong value; zlib's CRC costs no start-up time, where
   hashlib's OpenSSL would); a file whose key or layout differs is not used.
 - Where: ``$RSL_BRIDGE_CACHE`` when set (``off`` turns the cache off), else
-  ``$XDG_CACHE_HOME/rsl_bridge``, else ``~/.cache/rsl_bridge``.
+  ``$XDG_CACHE_HOME/rsl_bridge``, else ``~/.cache/rsl_bridge``; no cache when there is
+  no home folder to find.
 - Failure never shows: an unreadable, corrupt or foreign file, a folder that cannot be
   made or written, or a value that does not pickle are logged at DEBUG level (logger
   ``rsl_bridge.cache``) and the value is built (and, where possible, written again).
@@ -159,7 +160,10 @@ def load_or_build(build: Callable[[], Any], sources: Sequence[Path],
     cache). Sets :data:`last_status`."""
     global last_status
     if folder is None and use_env:
-        folder = cache_dir()
+        try:
+            folder = cache_dir()
+        except RuntimeError as exc:  # Path.home() or "~user" with no such user
+            _debug("no cache folder: %s", exc)
     if folder is None:
         last_status = "off"
         return build()

@@ -156,3 +156,14 @@ def test_cache_folder_from_the_environment(monkeypatch: pytest.MonkeyPatch,
     assert defcache.cache_dir() == tmp_path / "xdg" / "rsl_bridge"
     monkeypatch.delenv("XDG_CACHE_HOME")
     assert defcache.cache_dir() == Path.home() / ".cache" / "rsl_bridge"
+
+
+def test_no_home_folder_means_no_cache(monkeypatch: pytest.MonkeyPatch) -> None:
+    def no_home() -> Path:
+        raise RuntimeError("Could not determine home directory.")
+
+    monkeypatch.delenv(defcache.ENV, raising=False)
+    monkeypatch.delenv("XDG_CACHE_HOME", raising=False)
+    monkeypatch.setattr(Path, "home", staticmethod(no_home))
+    assert defcache.load_or_build(lambda: "built", [SEED[0]]) == "built"
+    assert defcache.last_status == "off"
