@@ -436,7 +436,7 @@ class Writer(LightLoopMixin):
         else:
             from . import physical  # physical mode only
 
-            body = physical.closure_call(t, [self.expr(a) for a in t.args])
+            body = physical.closure_call(t, [self.expr(a) for a in t.args], self.own_helper)
         return body if t.weight is None else f"{self.expr(t.weight, 6)} * {body}"
 
     def s_Block(self, s: N.Block) -> None:
