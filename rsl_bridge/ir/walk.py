@@ -27,6 +27,11 @@ def root_var(e: N.Expr) -> N.Var | None:
     return e.var if isinstance(e, N.Ref) else None
 
 
+# statements with a body (a tuple made once: ``A | B`` in the loop made a union each time)
+_BODIED = (N.Loop, N.Illuminance, N.Illuminate, N.Solar)
+_CALLS = (N.Call, N.CallUser)
+
+
 def walk_stmts(b: N.Stmt | None):
     if b is None:
         return
@@ -44,7 +49,7 @@ def walk_stmts(b: N.Stmt | None):
             if s.other is not None:
                 stack.append(s.other)
             stack.append(s.body)
-        elif isinstance(s, N.Loop | N.Illuminance | N.Illuminate | N.Solar):
+        elif isinstance(s, _BODIED):
             stack.append(s.body)
             sb = s.step_block if isinstance(s, N.Loop) else None
             if sb is not None:
@@ -77,27 +82,49 @@ def exprs_of(s: N.Stmt) -> list[N.Expr]:
     return [e for e in out if e is not None]
 
 
+_SUB_FIELDS = ("value", "left", "right", "cond", "then", "other", "space", "base", "index",
+               "channel")
+_LIST_FIELDS = ("items", "args")
+# an expression class -> the names of _SUB_FIELDS and _LIST_FIELDS it has (looked up once)
+_FIELDS: dict[type, tuple[tuple[str, ...], tuple[str, ...]]] = {}
+
+
+def _fields(cls: type) -> tuple[tuple[str, ...], tuple[str, ...]]:
+    got = _FIELDS.get(cls)
+    if got is None:
+        declared = getattr(cls, "__dataclass_fields__", None)
+
+        def has(name: str) -> bool:
+            return declared is None or name in declared or hasattr(cls, name)
+
+        got = (tuple(filter(has, _SUB_FIELDS)), tuple(filter(has, _LIST_FIELDS)))
+        _FIELDS[cls] = got
+    return got
+
+
 def children(e: N.Expr) -> list[N.Expr]:
     """The sub-expressions of an IR expression, in field order."""
     out: list[N.Expr] = []
-    for name in ("value", "left", "right", "cond", "then", "other", "space", "base",
-                 "index", "channel"):
+    subs, lists = _fields(type(e))
+    expr = N.Expr
+    for name in subs:
         sub = getattr(e, name, None)
-        if isinstance(sub, N.Expr):
+        if isinstance(sub, expr):
             out.append(sub)
-    for name in ("items", "args"):
-        subs = getattr(e, name, None)
-        if isinstance(subs, list):
-            out.extend(s for s in subs if isinstance(s, N.Expr))
+    for name in lists:
+        items = getattr(e, name, None)
+        if isinstance(items, list):
+            out.extend(s for s in items if isinstance(s, expr))
     return out
 
 
 def walk_expr(e: N.Expr):
     stack = [e]
+    pop, extend = stack.pop, stack.extend
     while stack:
-        x = stack.pop()
+        x = pop()
         yield x
-        stack.extend(children(x))
+        extend(children(x))
 
 
 def assigned_vars(body: N.Block) -> set[int]:
@@ -108,7 +135,7 @@ def assigned_vars(body: N.Block) -> set[int]:
         targets: list[N.Expr] = []
         if isinstance(st, N.Assign):
             targets.append(st.target)
-        elif isinstance(st, N.Eval) and isinstance(st.expr, N.Call | N.CallUser):
+        elif isinstance(st, N.Eval) and isinstance(st.expr, _CALLS):
             targets.extend(st.expr.args)
         elif isinstance(st, N.Gather):
             targets.extend(target for _, target in st.outputs)
@@ -119,13 +146,52 @@ def assigned_vars(body: N.Block) -> set[int]:
     return out
 
 
-def captured_vars(fn: N.Function, _seen: frozenset[int] = frozenset()
+def captured_vars(fn: N.Function, _seen: frozenset[int] = frozenset(),
+                  memo: dict[int, list[tuple[N.Var, bool]]] | None = None
                   ) -> list[tuple[N.Var, bool]]:
     """The variables a function reads or writes without declaring them: class parameters
     and members read by a method, an enclosing function's variables reached through
     ``extern``, and those of the functions it calls. OSL functions see none of them, so
     the writer passes each one in (``written`` ones as outputs). Globals are not counted
-    (they travel in RslGlobals)."""
+    (they travel in RslGlobals). ``memo`` (id of a function -> its result) keeps the
+    answers of one writer's calls (the IR does not change while it is written); where
+    the call graph below ``fn`` has no cycle (lowering refuses recursion, E4006) the
+    callees' answers come from it too: with no cycle, ``_seen`` never skips a callee."""
+    if memo is not None and not _seen:
+        got = memo.get(id(fn))
+        if got is None:
+            sub = memo if _acyclic(fn) else None
+            got = memo[id(fn)] = _captured(fn, frozenset(), sub)
+        return got
+    return _captured(fn, _seen, None)
+
+
+def _acyclic(fn: N.Function) -> bool:
+    """Whether no function reachable from ``fn`` through ``callees`` reaches itself."""
+    state: dict[int, int] = {}  # 1 = on the path, 2 = done
+    stack: list[tuple[N.Function, int]] = [(fn, 0)]
+    while stack:
+        f, k = stack.pop()
+        if k == 0:
+            if state.get(id(f)) == 1:
+                return False
+            if state.get(id(f)) == 2:
+                continue
+            state[id(f)] = 1
+        if k < len(f.callees):
+            stack.append((f, k + 1))
+            c = f.callees[k]
+            if state.get(id(c)) == 1:
+                return False
+            if state.get(id(c)) != 2:
+                stack.append((c, 0))
+        else:
+            state[id(f)] = 2
+    return True
+
+
+def _captured(fn: N.Function, _seen: frozenset[int],
+              memo: dict[int, list[tuple[N.Var, bool]]] | None) -> list[tuple[N.Var, bool]]:
     own = {id(p) for p in fn.params}
     own |= {id(st.var) for st in walk_stmts(fn.body) if isinstance(st, N.Declare)}
     written = assigned_vars(fn.body)
@@ -139,7 +205,8 @@ def captured_vars(fn: N.Function, _seen: frozenset[int] = frozenset()
     for callee in fn.callees:
         if id(callee) in _seen:
             continue
-        for var, w in captured_vars(callee, _seen | {id(fn)}):
+        for var, w in captured_vars(callee, memo=memo) if memo is not None else \
+                captured_vars(callee, _seen | {id(fn)}):
             if id(var) not in own:
                 old = found.get(id(var), (var, False))[1]
                 found[id(var)] = (var, old or w)

@@ -19,6 +19,8 @@ Output (:func:`write_osl`): the OSL text, or None after E4xxx diagnostics. The s
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from ..diagnostics import Reporter
 from ..ir import nodes as N
 from ..ir.coordsys import named_spaces
@@ -28,12 +30,13 @@ from ..kinds import DTIME_SOCKET, NORMAL_SOCKET, TIME_SOCKET, ShaderKind
 from ..rig import physical_drops
 from ..sema.builtins import global_var
 from ..sema.types import STRING, Type
-from . import coordsys, physical, prelude
-from .generic import make_generic
-from .lamp import lamp_drops
+from . import coordsys, prelude
 from .messages import query_field, surface_queries
 from .names import comment, safe
 from .writer import SPACE_HELPER, WriteError, Writer, const_text, zero
+
+if TYPE_CHECKING:
+    from . import physical
 
 VERSION = "0.1.0"
 #: The shader kinds this back end writes (a light shader as a preview of its light).
@@ -123,6 +126,7 @@ def write_osl(sh: N.Shader, lights: list[LightShader], mode: str, reporter: Repo
     w.medium = medium
     if generic:
         from ..pipeline import standard_lights
+        from .generic import make_generic
 
         w.generic = make_generic(lights, standard_lights())
     try:
@@ -145,6 +149,9 @@ def plan_lighting(sh: N.Shader, lights: list[LightShader], mode: str, rep: Repor
     others when an illuminance loop that remains admits them."""
     plan = None
     if mode == "physical" and sh.kind == ShaderKind.SURFACE:
+        from . import physical  # physical mode only
+        from .lamp import lamp_drops
+
         plan = physical.plan(sh)
         if plan.statements:  # closures that Cycles' own lamps light
             for u in lights:  # an RSL light file's lamp runs its code (osl/lamp.py)
@@ -171,7 +178,7 @@ def _assemble(w: Writer, overrides: dict[str, object]) -> str:
     sh = w.sh
     fixups: list[Fixup] = []
     params = shader_parameters(w, overrides, fixups)
-    w.local_params = copied_params(sh, fixups)
+    w.local_params = copied_params(sh, fixups, w.captured)
     body = w.body_section(prologue(w, fixups), sh.kind)
     lights = light_sections(w)  # first: writing them marks the functions they call used
     functions = function_sections(w)
@@ -308,11 +315,12 @@ def lit_shaders(w: Writer) -> list[N.Shader]:
     return list(unique.values())
 
 
-def copied_params(sh: N.Shader, fixups: list[Fixup]) -> set[int]:
+def copied_params(sh: N.Shader, fixups: list[Fixup],
+                  memo: dict[int, list[tuple[N.Var, bool]]] | None = None) -> set[int]:
     """Parameters the body or a method assigns, or that need a fix-up: a local copy."""
     assigned = assigned_vars(sh.body)
     for fn in sh.functions:  # a method writing a class parameter writes the local copy
-        assigned |= {id(v) for v, written in captured_vars(fn) if written}
+        assigned |= {id(v) for v, written in captured_vars(fn, memo=memo) if written}
     return {id(p.var) for p in sh.params if id(p.var) in assigned} | {id(v) for v, _ in fixups}
 
 

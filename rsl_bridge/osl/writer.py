@@ -26,6 +26,7 @@ import os
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from ..diagnostics import Reporter
 from ..ir import nodes as N
@@ -33,11 +34,14 @@ from ..ir.coordsys import function_uses_named
 from ..ir.lights import LightShader
 from ..ir.walk import assigned_vars, captured_vars, has_return, walk_stmts
 from ..sema.types import Type
-from . import arrays, coordsys, physical, tracecalls
+from . import arrays, coordsys, tracecalls
 from .builtins import OSL
 from .lightloop import LightLoopMixin, light_function_name
 from .messages import query_field, surface_queries
 from .names import comment, safe
+
+if TYPE_CHECKING:
+    from . import physical
 
 OSL_TYPE = {"float": "float", "point": "point", "vector": "vector", "normal": "normal",
             "color": "color", "matrix": "matrix", "string": "string", "void": "void",
@@ -88,6 +92,7 @@ class Writer(LightLoopMixin):
         self.local_params: set[int] = set()  # shader params the body changes: a local copy
         self.closures: dict[str, str] = {}  # physical: captured term key -> closure local
         self.closure_of: dict[int, list[str]] = {}  # var id -> its closure locals
+        self.captured: dict[int, list[tuple[N.Var, bool]]] = {}  # walk.captured_vars memo
         self.at = _Section()
         self.spaces: dict[str, tuple[float, ...]] = {}  # the rig's named coordinate systems
         self.named_spaces: list[str] = []  # those the shader uses (osl/coordsys.py)
@@ -171,7 +176,8 @@ class Writer(LightLoopMixin):
                     copies.append(f"{self.decl(p.ty, name)} = {name}_in;")
                 else:
                     params.append(self.decl(p.ty, name))
-            for var, written in captured_vars(fn):  # class members, extern of a scope
+            # class members, extern of a scope
+            for var, written in captured_vars(fn, memo=self.captured):
                 params.append(("output " if written else "") + self.decl(var.ty,
                                                                         self.var_name(var)))
             where = comment(f"{os.path.basename(fn.file) or self.source_name}:{fn.line}")
@@ -368,7 +374,7 @@ class Writer(LightLoopMixin):
         if fn.uses_lights:
             args.append("lights")
         args.extend(self.expr(a) for a in e.args)
-        args.extend(self.var_name(v) for v, _ in captured_vars(fn))
+        args.extend(self.var_name(v) for v, _ in captured_vars(fn, memo=self.captured))
         return f"{function_name(fn)}({', '.join(args)})", 9
 
     def x_Call(self, e: N.Call):
@@ -428,6 +434,8 @@ class Writer(LightLoopMixin):
         if t.kind == "var":
             body = self.closures[t.name]
         else:
+            from . import physical  # physical mode only
+
             body = physical.closure_call(t, [self.expr(a) for a in t.args], self.own_helper)
         return body if t.weight is None else f"{self.expr(t.weight, 6)} * {body}"
 
