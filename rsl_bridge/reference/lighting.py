@@ -30,6 +30,7 @@ Contract (what ``osl/writer.py`` emits in exact mode, step for step)
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
@@ -336,16 +337,17 @@ def hemisphere_dirs(n: np.ndarray, k: int) -> list[np.ndarray]:
     return out
 
 
-def occluded(origins: np.ndarray, dirs: np.ndarray, maxdist: np.ndarray, own: np.ndarray,
-             mesh: Any) -> np.ndarray:
-    """Any-hit of rays (unit ``dirs``) against ``mesh``'s triangles with 0 < t < maxdist,
-    skipping each ray's own triangle ``own`` (-1: none). A bool per ray."""
+def ray_distances(origins: np.ndarray, dirs: np.ndarray, maxdist: np.ndarray,
+                  own: np.ndarray, mesh: Any) -> Iterator[tuple[int, np.ndarray]]:
+    """Rays (unit ``dirs``) against ``mesh``'s triangles (Moller-Trumbore), in batches:
+    (index of the batch's first ray, t per ray x triangle), t = inf where the ray misses,
+    where 0 < t < maxdist fails (t > 1e-7 of the scene's size), or on the ray's own
+    triangle ``own`` (-1: none). The one intersection of occluded() and tracing.first_hit."""
     tris = mesh.triangles()
     verts = mesh.positions[mesh.corner_verts[tris]]
     v0, e1, e2 = verts[:, 0], verts[:, 1] - verts[:, 0], verts[:, 2] - verts[:, 0]
     count = len(tris)
     ids = np.arange(count)
-    hit = np.zeros(len(origins), bool)
     step = max(1, _CHUNK // max(count, 1))
     scale = float(np.abs(verts).max()) if count else 1.0
     eps = 1e-7 * max(scale, 1.0)
@@ -361,7 +363,16 @@ def occluded(origins: np.ndarray, dirs: np.ndarray, maxdist: np.ndarray, own: np
         t = np.einsum("tk,rtk->rt", e2, qvec) * inv
         ok = (b1 >= 0) & (b2 >= 0) & (b1 + b2 <= 1) & (t > eps) & (t < maxdist[a:a + step, None])
         ok &= ids[None, :] != own[a:a + step, None]
-        hit[a:a + step] = ok.any(axis=1)
+        yield a, np.where(ok, t, np.inf)
+
+
+def occluded(origins: np.ndarray, dirs: np.ndarray, maxdist: np.ndarray, own: np.ndarray,
+             mesh: Any) -> np.ndarray:
+    """Any-hit of rays (unit ``dirs``) against ``mesh``'s triangles with 0 < t < maxdist,
+    skipping each ray's own triangle ``own`` (-1: none). A bool per ray."""
+    hit = np.zeros(len(origins), bool)
+    for a, t in ray_distances(origins, dirs, maxdist, own, mesh):
+        hit[a:a + len(t)] = np.isfinite(t).any(axis=1)
     return hit
 
 

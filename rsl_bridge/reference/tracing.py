@@ -29,7 +29,6 @@ from .builtins_np import normalize
 from .values import full
 
 HIT_COLOR = (1.0, 1.0, 1.0)  # the built-in scenes' object colour (Blender's default)
-_CHUNK = 1 << 21  # ray x triangle pairs per batch
 
 
 def first_hit(origins: np.ndarray, dirs: np.ndarray, maxdist: np.ndarray, own: np.ndarray,
@@ -37,32 +36,15 @@ def first_hit(origins: np.ndarray, dirs: np.ndarray, maxdist: np.ndarray, own: n
     """The nearest hit of rays (unit ``dirs``) against ``mesh``'s triangles with
     0 < t < maxdist, skipping each ray's own triangle ``own`` (-1: none): (t, triangle)
     per ray, t = inf and triangle -1 where nothing is hit."""
-    tris = mesh.triangles()
-    verts = mesh.positions[mesh.corner_verts[tris]]
-    v0, e1, e2 = verts[:, 0], verts[:, 1] - verts[:, 0], verts[:, 2] - verts[:, 0]
-    count = len(tris)
-    ids = np.arange(count)
+    from .lighting import ray_distances
+
     best = np.full(len(origins), np.inf)
     which = np.full(len(origins), -1)
-    step = max(1, _CHUNK // max(count, 1))
-    eps = 1e-7 * max(float(np.abs(verts).max()) if count else 1.0, 1.0)
-    for a in range(0, len(origins), step):
-        o, d = origins[a:a + step], dirs[a:a + step]
-        pvec = np.cross(d[:, None, :], e2[None])
-        det = np.einsum("tk,rtk->rt", e1, pvec)
-        inv = 1.0 / np.where(np.abs(det) > 1e-14, det, np.inf)
-        tvec = o[:, None, :] - v0[None]
-        b1 = np.einsum("rtk,rtk->rt", tvec, pvec) * inv
-        qvec = np.cross(tvec, e1[None])
-        b2 = np.einsum("rk,rtk->rt", d, qvec) * inv
-        t = np.einsum("tk,rtk->rt", e2, qvec) * inv
-        ok = (b1 >= 0) & (b2 >= 0) & (b1 + b2 <= 1) & (t > eps) & (t < maxdist[a:a + step, None])
-        ok &= ids[None, :] != own[a:a + step, None]
-        t = np.where(ok, t, np.inf)
+    for a, t in ray_distances(origins, dirs, maxdist, own, mesh):
         k = np.argmin(t, axis=1)
         tk = t[np.arange(len(t)), k]
-        best[a:a + step] = tk
-        which[a:a + step] = np.where(np.isfinite(tk), k, -1)
+        best[a:a + len(t)] = tk
+        which[a:a + len(t)] = np.where(np.isfinite(tk), k, -1)
     return best, which
 
 
