@@ -12,7 +12,7 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 BENCHMARKS = ["parse_speed.py", "reference_speed.py", "model_only.py", "occlusion.py",
               "speed_accuracy.py", "batch.py",  # occlusion.py's rows go on the plots
-              "volume_physical.py", "trade.py", "shading_cost.py"]
+              "volume_physical.py", "trade.py", "translate_speed.py", "shading_cost.py"]
 
 
 def main() -> int:
