@@ -1,14 +1,20 @@
 """Light loops in the OSL writer (exact mode): ``illuminance`` unrolled over the rig.
 
 A mixin of ``writer.Writer``. What it writes (docs/design.md, "Lighting modes"):
-- ``illuminance(...) body`` becomes a ``for`` loop over the rig lights that can reach
-  it (``ir.lights.reaching``: not ambient, category admitted); each iteration calls
-  that light's function (``rsl_light_<shader>``, written by ``Writer.light_section``)
-  with ``Ps`` = the loop's position and the light's parameters from ``lights``, turns
-  ``L`` around (RSL: from the surface to the light), traces a shadow ray for lights
-  with ``casts_shadows`` (prelude ``rsl_unshadowed``), tests the illuminance cone
-  (``rsl_incone``) and runs the body. ``lightsource()`` reads the current light's
-  parameter (``calls.lightsource``, with :attr:`loop`).
+- ``illuminance(...) body`` becomes one block per rig light that can reach it
+  (``ir.lights.reaching``: not ambient, category admitted), the body written once per
+  light; a body with ``break``, ``continue`` or ``return`` keeps a ``for`` loop over the
+  lights instead (its jumps need one), as does a loop that a sampled light reaches (its
+  points need one). Each light's pass calls that light's function
+  (``rsl_light_<shader>``, written by ``Writer.light_section``) with ``Ps`` = the loop's
+  position and the light's parameters from ``lights``, turns ``L`` around (RSL: from the
+  surface to the light), traces a shadow ray for lights with ``casts_shadows`` (prelude
+  ``rsl_unshadowed``), tests the illuminance cone (``rsl_incone``) and runs the body.
+  ``lightsource()`` reads the current light's parameter (``calls.lightsource``, with
+  :attr:`loop`).
+- A light that loops at the global ``P`` reach is run once at the start of the body
+  (:meth:`cached_lights`); those loops take its result from ``lights`` instead of
+  calling it again.
 - ``illuminate``/``solar`` inside a light function set ``L`` and mark the point lit.
 - A sampled light (``ir.lights``: ``arealight``) is visited once per stratified point:
   the loop then runs over (light, point) pairs (:meth:`open_sampled_loop`), the point
@@ -26,6 +32,7 @@ from typing import Any
 
 from ..ir import nodes as N
 from ..ir.lights import SAMPLE_PARAM, LightShader, reaching, socket_params
+from ..ir.walk import exprs_of, walk_expr, walk_stmts
 from .messages import query_field, surface_answer, surface_queries
 from .names import comment, safe
 
@@ -33,6 +40,9 @@ from .names import comment, safe
 def zero_of(ty: Any) -> str:
     """An OSL zero of a surface() query's type (no surface answers it)."""
     return '""' if ty.base == "string" else ("matrix(0)" if ty.base == "matrix" else "0")
+
+
+CACHE_MARK = "// @rsl-light-cache"  # replaced by the cached lights' runs (never output)
 
 
 @dataclass
@@ -49,6 +59,8 @@ class LightLoopMixin:
     def init_light_loops(self) -> None:
         self.loop: Loop | None = None
         self.loop_count = 0
+        self._cached: list[LightShader] | None = None
+        self.cache_used: list[LightShader] = []  # cached lights a written loop took
 
     # ----------------------------------------------------------------- body set-up
     def light_setup(self) -> None:
@@ -65,6 +77,7 @@ class LightLoopMixin:
                 name = u.prefix + safe(p.var.name)
                 self.line(f"lights.{name} = {name};")
         self.surface_message_setup()
+        self.light_cache_setup()
         ambient = [u for u in self.lights if u.ambient]
         if "ambient" not in self.sh.builtins or not ambient:
             return
@@ -98,14 +111,72 @@ class LightLoopMixin:
                 self.line(f"lights.{value} = {given};")
                 self.line(f"lights.{has} = {int(p is not None)};")
 
-    def light_call(self, u: LightShader, ps: str, sample: str = "0") -> str:
-        """The call of ``u``'s light function at ``ps``; ``sample``: the point index of a
-        sampled light."""
+    def cached_lights(self) -> list[LightShader]:
+        """The rig lights run once, at the body's start with ``Ps = P``, their ``L``, ``Cl``
+        and lit flag kept in ``lights`` for every illuminance loop at ``P`` (RSL runs a
+        light once per shading point; the reference caches the same way): lights that
+        some loop at ``P`` reaches, that are not sampled (an area light's points differ
+        per pass) and do not call ``random()``, in a shader that never assigns ``P``."""
+        if self._cached is None:
+            self._cached = self._find_cached()
+        return self._cached
+
+    def _find_cached(self) -> list[LightShader]:
+        if self.generic is not None or "P" in self.sh.globals_written:
+            return []
+        bodies = [self.sh.body, *(fn.body for fn in self.sh.functions)]
+        loops = [st for body in bodies for st in walk_stmts(body)
+                 if isinstance(st, N.Illuminance) and at_P(st)]
+        seen = {id(u) for loop in loops for u in reaching(loop, self.lights)}
+        return [u for u in self.lights if id(u) in seen and not u.ambient
+                and not u.sampled and not calls_random(u.shader)]
+
+    def light_cache_setup(self) -> None:
+        """A mark where the cached lights run: :meth:`expand_light_cache` replaces it once
+        every loop is written (only the lights some written loop took are run)."""
+        if self.cached_lights():
+            self.line(CACHE_MARK)
+
+    def used_cached_lights(self) -> list[LightShader]:
+        """The cached lights that a written loop took, in rig order."""
+        return [u for u in self.cached_lights() if any(c is u for c in self.cache_used)]
+
+    def expand_light_cache(self, lines: list[str]) -> list[str]:
+        """``lines`` (the body) with the mark replaced by the runs of the used lights."""
+        setup = []
+        if self.used_cached_lights():
+            setup.append("// the rig's lights at P, run once: the illuminance loops at P take these")
+        for u in self.used_cached_lights():
+            call = self.light_call(u, "g.P", L=f"lights.{u.prefix}rsl_L",
+                                   Cl=f"lights.{u.prefix}rsl_Cl")
+            setup.append(f"lights.{u.prefix}rsl_lit = {call};")
+        out = []
+        for line in lines:
+            if line.strip() != CACHE_MARK:
+                out.append(line)
+                continue
+            indent = line[:len(line) - len(line.lstrip())]
+            out += [indent + text for text in setup]
+        return out
+
+    def lit_line(self, u: LightShader, s: N.Illuminance, sample: str = "0") -> str:
+        """Run light ``u`` at the loop's ``rsl_Ps`` (or take its cached result)."""
+        if at_P(s) and any(c is u for c in self.cached_lights()):
+            if not any(c is u for c in self.cache_used):
+                self.cache_used.append(u)
+            c = f"lights.{u.prefix}rsl_"
+            return f"rsl_lit = {c}lit; L = {c}L; Cl = {c}Cl;"
+        return f"rsl_lit = {self.light_call(u, 'rsl_Ps', sample)};"
+
+    def light_call(self, u: LightShader, ps: str, sample: str = "0", L: str = "L",
+                   Cl: str = "Cl") -> str:
+        """The call of ``u``'s light function at ``ps`` setting ``L`` and ``Cl``;
+        ``sample``: the point index of a sampled light."""
         asks = [f"lights.{f}" for name, ty in surface_queries(u.shader)
                 for f in query_field(name, ty)]
         params = [f"(float){sample}" if p.var.name == SAMPLE_PARAM
                   else f"lights.{u.prefix}{safe(p.var.name)}" for p in u.shader.params]
-        args = [ps, *params, *asks, "L", "Cl"]
+        args = [ps, *params, *asks, L, Cl]
         return f"{light_function_name(u.shader)}({', '.join(args)})"
 
     def light_preview(self) -> None:
@@ -151,22 +222,44 @@ class LightLoopMixin:
             return
         self.loop_count += 1
         li = f"rsl_li{self.loop_count}" if self.loop_count > 1 else "rsl_li"
-        self.line(f"// illuminance over {len(reach)} light(s): "
-                  f"{comment(', '.join(u.light.name for u in reach))}")
+        names = comment(', '.join(u.light.name for u in reach))
+        if not has_jump(s.body) and not any(u.sampled for u in reach):
+            self.line(f"// illuminance over {len(reach)} light(s), unrolled: {names}")
+            for u in reach:
+                self.unrolled_light(s, u)
+            return
+        self.line(f"// illuminance over {len(reach)} light(s): {names}")
         self.open_light_loop(li, len(reach), s, reach)
         for k, u in enumerate(reach):
             kw = "if" if k == 0 else "else if"
-            call = self.light_call(u, "rsl_Ps", f"{li}_s" if u.sampled else "0")
-            self.line(f"{kw} ({li} == {k}) rsl_lit = {call};")
+            line = self.lit_line(u, s, f"{li}_s" if u.sampled else "0")
+            self.line(f"{kw} ({li} == {k}) {{ {line} }}")
         self.line("if (rsl_lit) {")
         self.at.indent += 1
         self.line("L = -L;  // RSL: inside illuminance, L points from the surface to the light")
         for k, u in enumerate(reach):
             if u.light.casts_shadows:
-                self.use("rsl_unshadowed")
-                dist = "0" if u.solar else "length(L)"
-                self.line(f"if ({li} == {k}) Cl *= rsl_unshadowed(rsl_Ps, L, {dist});")
+                self.line(f"if ({li} == {k}) {self.shadow_line(u)}")
         self.cone_and_body(s, Loop(li, reach))
+
+    def unrolled_light(self, s: N.Illuminance, u: LightShader) -> None:
+        """One light's pass of an illuminance loop the rig fixes: a block of its own
+        (no loop index to test), the body written once per light."""
+        self.line(f"{{  // light {comment(u.light.name)}")
+        self.at.indent += 1
+        self.light_locals(s)
+        self.line(self.lit_line(u, s))
+        self.line("if (rsl_lit) {")
+        self.at.indent += 1
+        self.line("L = -L;  // RSL: inside illuminance, L points from the surface to the light")
+        if u.light.casts_shadows:
+            self.line(self.shadow_line(u))
+        self.cone_and_body(s, Loop("0", [u]))
+
+    def shadow_line(self, u: LightShader) -> str:
+        self.use("rsl_unshadowed")
+        dist = "0" if u.solar else "length(L)"
+        return f"Cl *= rsl_unshadowed(rsl_Ps, L, {dist});"
 
     def open_light_loop(self, li: str, count: int, s: N.Illuminance,
                         reach: list[LightShader] | None = None) -> None:
@@ -175,6 +268,9 @@ class LightLoopMixin:
         else:
             self.line(f"for (int {li} = 0; {li} < {count}; {li}++) {{")
             self.at.indent += 1
+        self.light_locals(s)
+
+    def light_locals(self, s: N.Illuminance) -> None:
         self.line("vector L = 0;")
         self.line("color Cl = 0;")
         if "Ol" in self.sh.globals_read:
@@ -260,3 +356,24 @@ class LightLoopMixin:
 
 def light_function_name(sh: N.Shader) -> str:
     return "rsl_light_" + sh.name
+
+
+def has_jump(body: N.Block) -> bool:
+    """Whether ``body`` holds a ``break``, ``continue`` or ``return`` (at any depth): such
+    an illuminance loop stays a loop (its jumps need one); the others are unrolled."""
+    return any(isinstance(st, N.Break | N.Continue | N.Return) for st in walk_stmts(body))
+
+
+def at_P(s: N.Illuminance) -> bool:
+    """Whether an illuminance loop's position is the global ``P`` itself."""
+    pos = s.position
+    return isinstance(pos, N.Ref) and pos.var.kind == "global" and pos.var.name == "P"
+
+
+def calls_random(sh: N.Shader) -> bool:
+    """Whether a light shader (or a function it calls) calls ``random()``: running it
+    once or once per loop then gives different numbers, so it is not cached."""
+    bodies = [sh.body, *(fn.body for fn in sh.functions)]
+    return any(isinstance(e, N.Call) and e.name == "random"
+               for body in bodies for st in walk_stmts(body)
+               for root in exprs_of(st) for e in walk_expr(root))
