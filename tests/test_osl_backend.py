@@ -23,15 +23,19 @@ UPDATE = os.environ.get("UPDATE_SNAPSHOTS") == "1"
 
 
 def _check_snapshot(path: Path, text: str) -> None:
-    """Write the snapshot every run; a difference from the committed one fails."""
-    old = path.read_text() if path.exists() else None
-    path.write_text(text)
-    if old is not None and old != text and not UPDATE:
+    """The committed snapshot must equal ``text``. Only ``UPDATE_SNAPSHOTS=1`` writes it
+    (a failing run leaves it as it was, so running again fails again)."""
+    if UPDATE:
+        path.write_text(text)
+        return
+    if not path.exists():
+        pytest.fail(f"{path.name} is missing: run with UPDATE_SNAPSHOTS=1 and commit it")
+    old = path.read_text()
+    if old != text:
         diff = "".join(difflib.unified_diff(old.splitlines(True), text.splitlines(True),
                                             str(path), "now", n=2))
-        pytest.fail(f"{path.name} changed (rewritten; commit it if intended):\n{diff[:4000]}")
-    if old is None and not UPDATE:
-        pytest.fail(f"{path.name} was missing and has been written: commit it")
+        pytest.fail(f"{path.name} differs (UPDATE_SNAPSHOTS=1 rewrites it if the change is "
+                    f"intended):\n{diff[:4000]}")
 
 
 @pytest.mark.parametrize("mode", MODES)
