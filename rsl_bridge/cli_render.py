@@ -69,7 +69,8 @@ def add_arguments(p) -> None:
     p.add_argument("--timeout", type=positive_seconds, default=300.0,
                    help="stop a render after this many seconds (300)")
     p.add_argument("--atmosphere", metavar="VOLUME.sl",
-                   help="a volume shader applied to the surface's colour (exact mode)")
+                   help="a volume shader applied to the surface's colour along the eye ray "
+                   "(physical mode: a Cycles medium, fog or marched volumes only)")
     p.add_argument("--imager", metavar="IMAGER.sl",
                    help="an imager shader run on the rendered image (the reference "
                         "evaluator, pixel by pixel)")
