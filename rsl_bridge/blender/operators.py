@@ -45,6 +45,15 @@ def drain(op: bpy.types.Operator, log: Any) -> None:
         op.report({level}, message)
 
 
+class _OnActiveLight:
+    """An operator on the active object, which must be a light."""
+
+    @classmethod
+    def poll(cls, context: bpy.types.Context) -> bool:
+        obj = context.active_object
+        return obj is not None and obj.type == "LIGHT"
+
+
 def _search(context: bpy.types.Context):
     from .preferences import search_paths
 
@@ -232,17 +241,12 @@ class RSL_OT_edit_source(bpy.types.Operator):
         return {"FINISHED"}
 
 
-class RSL_OT_load_light_params(bpy.types.Operator):
+class RSL_OT_load_light_params(_OnActiveLight, bpy.types.Operator):
     """Fill the light's RSL parameters from its light shader (values already there stay)"""
 
     bl_idname = "rsl_bridge.load_light_params"
     bl_label = "Load Light Parameters"
     bl_options = {"REGISTER", "UNDO"}
-
-    @classmethod
-    def poll(cls, context: bpy.types.Context) -> bool:
-        obj = context.active_object
-        return obj is not None and obj.type == "LIGHT"
 
     def execute(self, context: bpy.types.Context) -> set[str]:
         from .light_map import STANDARD_FOR_TYPE, VALUE_PROPERTY, light_shader_params
@@ -269,17 +273,12 @@ class RSL_OT_load_light_params(bpy.types.Operator):
         return {"FINISHED"}
 
 
-class RSL_OT_drive_lamp(bpy.types.Operator):
+class RSL_OT_drive_lamp(_OnActiveLight, bpy.types.Operator):
     """Run the light's RSL light shader in its node tree, so physical-mode renders see it"""
 
     bl_idname = "rsl_bridge.drive_lamp"
     bl_label = "Drive Lamp (physical mode)"
     bl_options = {"REGISTER", "UNDO"}
-
-    @classmethod
-    def poll(cls, context: bpy.types.Context) -> bool:
-        obj = context.active_object
-        return obj is not None and obj.type == "LIGHT"
 
     def execute(self, context: bpy.types.Context) -> set[str]:
         from .lamps import apply_to_object
