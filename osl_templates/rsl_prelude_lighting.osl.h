@@ -6,11 +6,14 @@
 // RSL's cone test of illuminance, illuminate and solar: 1 when L lies within
 // angle of axis (an angle of PI or more admits every direction); a zero L or
 // axis is outside. 1e-6 of slack keeps a light exactly on the cone's edge in.
+// sqrt(dot(v, v)), not length(v): the same value (but below 1e-19, where length
+// rescales), and OSL's JIT compiles length's rescaling code on every render
+// (measured: ~3.5 ms of CPU per render, docs/cycles.md).
 int rsl_incone(vector L, vector axis, float angle)
 {
     int inside = 1;  // one exit, so that OSL's optimizer folds a constant angle
     if (angle < M_PI) {
-        float len = length(L) * length(axis);
+        float len = sqrt(dot(L, L)) * sqrt(dot(axis, axis));
         inside = len > 0 && dot(L, axis) >= (cos(angle) - 1e-6) * len;
     }
     return inside;

@@ -267,7 +267,8 @@ class Writer(LightLoopMixin):
             return
         ci = next((v for v in self.sh.globals.values() if v.name == "Ci"), None)
         terms = "".join(f" + {c}" for c in self.closure_of.get(id(ci), [])) if ci else ""
-        self.line(f"Cout = g.Ci * emission(){terms} + (color(1) - g.Oi) * transparent();")
+        self.line(f"Cout = g.Ci * emission(){terms};")
+        self.transparency("g.Oi")
         if self.fold is not None:  # camera rays see the atmosphere (ir/affine.py)
             fold = self.fold
             a, b, o = (self.var_name(v) for v in (fold.ci_at, fold.ci_plus, fold.oi_at))
@@ -275,9 +276,18 @@ class Writer(LightLoopMixin):
             self.line(f'if (raytype("camera")) {{  // atmosphere \'{fold.shader}\', folded')
             with self.indented():
                 self.block(N.Block(0, "", list(fold.stmts)))
-                self.line(f"Cout = {a} * emission(){scaled} + (color(1) - {o}) * "
-                          "transparent();")
+                self.line(f"Cout = {a} * emission(){scaled};")
+                self.transparency(o)
             self.line("}")
+
+    def transparency(self, oi: str) -> None:
+        """``Cout += (1 - Oi) transparent()``, guarded by ``Oi != 1``: where Oi folds to 1
+        (most surfaces), OSL's optimiser drops the closure and its JIT code (measured
+        about 1 ms of CPU per render); elsewhere the picture is the same, since the
+        closure's weight is 0 exactly where the guard skips it."""
+        self.line(f"if ({oi} != color(1))")
+        with self.indented():
+            self.line(f"Cout += (color(1) - {oi}) * transparent();")
 
     # ----------------------------------------------------------------- names
     def var_name(self, v: N.Var) -> str:
