@@ -63,6 +63,11 @@ GLOBAL_INIT = {
     "alpha": "g.alpha = 1;",
 }
 UV_GLOBALS = ("s", "t", "u", "v", "du", "dv", "dPdu", "dPdv")
+ST_READ = (  # s, t: left out where the shader reads neither (global_init)
+    "    point rsl_st = rsl_uv;",
+    "    if (isconnected(rsl_st_in)) rsl_st = point(rsl_st_in);",
+    "    else getattribute(\"st\", rsl_st);",
+)
 UV_INIT = (
     "{",
     "    // RSL u,v: the UV map; s,t: an 'st' UV map when present, else u,v. Cycles exports",
@@ -71,9 +76,7 @@ UV_INIT = (
     "    point rsl_uv = point(0);",
     "    if (isconnected(rsl_uv_in)) rsl_uv = point(rsl_uv_in);",
     "    else getattribute(\"geom:uv\", rsl_uv);",
-    "    point rsl_st = rsl_uv;",
-    "    if (isconnected(rsl_st_in)) rsl_st = point(rsl_st_in);",
-    "    else getattribute(\"st\", rsl_st);",
+    *ST_READ,
     "    {assign}",
     "}",
 )
@@ -448,7 +451,11 @@ def global_init(names: set[str], kind: str) -> list[str]:
     uv = [n for n in UV_GLOBALS if n in names]
     if uv:
         assign = " ".join(UV_ASSIGN[n] for n in uv)
-        out.extend(line.replace("{assign}", assign) for line in UV_INIT)
+        # no st read where s, t are unused: a getattribute per shading point that fails
+        # on most meshes, which OSL's optimiser cannot drop
+        st = "s" in uv or "t" in uv
+        out.extend(line.replace("{assign}", assign) for line in UV_INIT
+                   if st or line not in ST_READ)
     out.append("g.rsl_ambient = color(0);")
     out.append("g.rsl_seq = 0;")
     return out
