@@ -52,7 +52,7 @@ def test_later_linear_changes_scale_the_closures() -> None:
     osl = tr.osl
     assert "closure color rsl_closure1 = k * rsl_closure0;" in osl
     assert "closure color rsl_closure2 = g.Oi * rsl_closure1;" in osl
-    assert "Cout = g.Ci * emission() + rsl_closure2 +" in osl
+    assert "Cout = g.Ci * emission() + rsl_closure2;" in osl
 
 
 @pytest.mark.parametrize("text,name", [(BRANCHED, "branched"), (CLAMPED, "clamped")])
@@ -100,7 +100,7 @@ def test_a_closure_captured_before_a_return_is_in_scope_at_the_output() -> None:
 
     tr = _physical(RETURNS, "early")
     assert "W4001" not in [d.code for d in tr.diagnostics]
-    assert compile_osl(tr.osl).ok and "+ rsl_closure0 +" in tr.osl
+    assert compile_osl(tr.osl).ok and "+ rsl_closure0;" in tr.osl
     tr = _physical(RETURN_BEFORE_CHANGE, "late")
     assert "W4001" in [d.code for d in tr.diagnostics] and compile_osl(tr.osl).ok
 
