@@ -80,6 +80,9 @@ EMISSION = "shader constant(output closure color Cout = 0) { Cout = color(0.5) *
 # rig once, makes one material per item, then renders the items in turn ``repeat`` times
 # with bpy.ops.render.render (no file written: the EXR's compression time depends on the
 # picture, not on the shading) after one warm-up render, and prints each item's times.
+# Where the resolution changes (the SMALL items follow the full-size ones), one untimed
+# render first: the first render at a new size costs several ms more (measured), which
+# the item first in line (the emission baseline) would otherwise carry alone.
 CHILD = r"""
 import json, sys, time
 import bpy
@@ -103,13 +106,18 @@ for item in job["items"]:
     mats[item["name"]] = mat
 times = {item["name"]: [] for item in job["items"]}
 cpu = {item["name"]: [] for item in job["items"]}
+last_size = None
 for rep in range(job["repeat"] + 1):
     for item in job["items"]:
         scene.cycles.shading_system = item["osl"] is not None
         scene.cycles.samples = item["spp"]
         scene.cycles.filter_width = item["filter_width"]
-        scene.render.resolution_x = scene.render.resolution_y = item.get("size", job["size"])
+        size = item.get("size", job["size"])
+        scene.render.resolution_x = scene.render.resolution_y = size
         render.assign_material(obj, mats[item["name"]])
+        if size != last_size:  # the first render at a new size pays for the resize: untimed
+            bpy.ops.render.render(write_still=False, scene=scene.name)
+            last_size = size
         t0, c0 = time.perf_counter(), time.process_time()
         bpy.ops.render.render(write_still=False, scene=scene.name)
         if rep:

@@ -65,7 +65,7 @@ GLOBAL_INIT = {
 UV_GLOBALS = ("s", "t", "u", "v", "du", "dv", "dPdu", "dPdv")
 ST_READ = (  # s, t: left out where the shader reads neither (global_init)
     "    point rsl_st = rsl_uv;",
-    "    if (isconnected(rsl_st_in)) rsl_st = point(rsl_st_in);",
+    "    if (isconnected(rsl_st_in)) rsl_st = rsl_st_in;",
     "    else getattribute(\"st\", rsl_st);",
 )
 UV_INIT = (
@@ -74,16 +74,18 @@ UV_INIT = (
     "    // a UV map to OSL only when a node asks for it: the add-on links UV Map nodes to",
     "    // rsl_uv_in / rsl_st_in; unconnected, the active UV map is read directly.",
     "    point rsl_uv = point(0);",
-    "    if (isconnected(rsl_uv_in)) rsl_uv = point(rsl_uv_in);",
+    "    if (isconnected(rsl_uv_in)) rsl_uv = rsl_uv_in;",
     "    else getattribute(\"geom:uv\", rsl_uv);",
     *ST_READ,
     "    {assign}",
     "}",
 )
+# points, as the UV Map node's output is: a vector input would make Cycles put a
+# conversion node (one more shader layer to JIT and call) on the link
 UV_PARAMS = (
-    '    vector rsl_uv_in = 0 [[ string label = "UV (u, v)", string help = "Connect a UV Map '
+    '    point rsl_uv_in = 0 [[ string label = "UV (u, v)", string help = "Connect a UV Map '
     'node: the surface parameters u, v" ]],',
-    '    vector rsl_st_in = 0 [[ string label = "st (s, t)", string help = "Connect the st UV '
+    '    point rsl_st_in = 0 [[ string label = "st (s, t)", string help = "Connect the st UV '
     'map (RenderMan texture coordinates s, t); unconnected: u, v" ]],',
 )
 N_PARAM = ('    normal rsl_N_in = 0 [[ string label = "N (bump)", string help = "Connect a '
