@@ -573,7 +573,10 @@ string rsl_space_shader()
 // RSL space name -> OSL space name: "current" -> "common", "shader" ->
 // rsl_space_shader(); "object", "world", "camera", "screen", "raster", "NDC"
 // and named coordinate systems pass through (raster/NDC still need the y flip
-// that rsl_transform_* and rsl_space_matrix apply).
+// that rsl_transform_* and rsl_space_matrix apply). Keep the early returns:
+// they keep "current" non-constant for OSL's optimiser, which folds a
+// matrix(from, to) of constant names by asking Cycles for the matrix without
+// shading globals, and Cycles crashes there for "camera" (docs/cycles.md).
 string rsl_space(string name)
 {
     if (name == "current")
