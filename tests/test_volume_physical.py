@@ -181,7 +181,8 @@ def test_depthcue_is_folded_into_the_closure_for_camera_rays() -> None:
     # the surface's closures, then on camera rays the volume's affine map of them
     assert 'if (raytype("camera"))' in osl and "diffuse(Nf)" in osl
     assert ("Cout = rsl_atm_Ci_ * emission() + (rsl_atm_Ci1_ - rsl_atm_Ci_) * "
-            "(rsl_closure0) + (color(1) - rsl_atm_Oi_) * transparent();") in osl
+            "(rsl_closure0);\n        if (rsl_atm_Oi_ != color(1))\n"
+            "            Cout += (color(1) - rsl_atm_Oi_) * transparent();") in osl
     assert osl.count("rsl_depth(g.P)") == 2  # the volume runs on Ci and on Ci + 1
     assert "depthcue_maxdistance" in osl  # its parameters are sockets
     assert compile_osl(tr).ok
