@@ -30,6 +30,7 @@ from ..sema.types import ERROR, FLOAT, STRING, Type
 from ..source import SourceMap
 from ..syntax import ast as A
 from . import nodes as N
+from . import stdcache
 from .coordsys import map_lightsource
 from .coshaders import HANDLE_CALLS, CoshaderLowering, fetched_coshaders, is_coshader_call
 from .walk import exprs_of, has_return, root_var, walk_expr, walk_stmts
@@ -222,9 +223,20 @@ class Lowerer(CoshaderLowering):
         if key in self.building:
             self.rep.report("E4006", at.span, name=fsym.name)
             return None
+        is_std = self.std.functions.get(fsym.name) is fsym
+        fn = stdcache.reuse(self, fsym, at) if is_std else None  # lowered once (stdcache.py)
+        if fn is None:
+            fn = self.lower_function(fsym, at, is_std)
+        if fn is not None:
+            self.funcs[key] = fn
+        return fn
+
+    def lower_function(self, fsym: FunctionSym, at: A.Node, is_std: bool
+                       ) -> N.Function | None:
+        """Lower ``fsym``'s definition (``is_std``: one of ``ir/stdlib.sl``)."""
+        key = id(fsym)
         self.building.add(key)
         node: A.FunctionDef = fsym.node
-        is_std = self.std.functions.get(fsym.name) is fsym
         saved_smap = self.smap
         if is_std:
             self.smap = self.std.smap
@@ -250,7 +262,6 @@ class Lowerer(CoshaderLowering):
         self.current_fn = saved
         self.smap = saved_smap
         self.building.discard(key)
-        self.funcs[key] = fn
         return fn
 
     # ----------------------------------------------------------------- statements

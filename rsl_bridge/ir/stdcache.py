@@ -1,0 +1,154 @@
+"""Lowered RISpec definitions of the built-ins (``ir/stdlib.sl``), lowered once per process.
+
+A call of ``diffuse()``, ``specular()`` or ``phong()`` becomes a call of its RSL
+definition (``lower.Lowerer.call_user``); lowering that definition again for every
+shader cost as much as lowering a small shader (issue 16). What the lowered definition
+depends on, besides the definition itself:
+
+- the kind of the shader being lowered (the globals ``illuminance`` and the built-ins'
+  implicit reads create take their varyingness from it: ``sema.builtins.global_var``),
+- the renderer profile (``profiles.py``: a ``specular()`` call inside a definition would
+  take its exponent),
+- the globals the shader has already made (``Lowerer.globals``): the definition's
+  references to ``P``, ``L``, ``Cl`` are to those Vars, and a Ref takes the Var's type;
+- the functions already lowered for the shader (a callee is shared, not lowered twice).
+
+So a :class:`Template` is the definition lowered by a private lowerer that knows no
+globals and no functions, for one (definition, shader kind, profile). :func:`reuse` hands
+the lowerer a fresh copy (:func:`instantiate`: new nodes and local Vars, each global
+reference bound to the lowerer's own Var of that name, made where the shader has none
+yet, in the order a fresh lowering makes them), or None where a fresh lowering could
+differ: a global the shader has with another type or varyingness, a definition that
+calls functions, or one whose lowering reported anything. The caller lowers it then.
+A template is never handed out itself: whatever later passes change in a shader's IR
+(in place) cannot reach another translation.
+"""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+from ..diagnostics import Reporter
+from ..sema.scopes import FunctionSym
+from ..sema.types import Type
+from . import nodes as N
+
+if TYPE_CHECKING:
+    from ..syntax import ast as A
+    from .lower import Lowerer
+
+_NODE = (N.Expr, N.Stmt)
+#: field values shared by a copy as they are (immutable): names, lines, flags, types
+_PLAIN = frozenset((str, int, float, bool, type(None), Type))
+
+
+@dataclass
+class Template:
+    """One definition lowered alone (``fn``) for one shader kind and profile; ``globals``:
+    the global Vars its lowering made, in the order it made them; ``usable``: False when
+    a copy could differ from a fresh lowering (see the module docstring)."""
+
+    fsym: FunctionSym
+    fn: N.Function
+    globals: dict[str, N.Var]
+    usable: bool
+
+
+#: False: every definition is lowered afresh (the tests compare both ways)
+ENABLED = True
+
+#: (id of the definition's FunctionSym, shader kind, profile name) -> its template; the
+#: FunctionSym is held by the template, so its id stays its own
+_TEMPLATES: dict[tuple[int, str, str], Template] = {}
+
+
+def reuse(lw: Lowerer, fsym: FunctionSym, at: A.Node) -> N.Function | None:
+    """A copy of the lowered definition ``fsym`` for ``lw``'s shader, its globals bound
+    to (and added to) ``lw.globals``; None where ``lw`` must lower it itself."""
+    if not ENABLED:
+        return None
+    kind = lw.shader.kind if lw.shader is not None else "surface"
+    key = (id(fsym), kind, lw.profile.name)
+    t = _TEMPLATES.get(key)
+    if t is None or t.fsym is not fsym:
+        t = _TEMPLATES[key] = _make(lw, fsym, at, kind)
+    if not t.usable or not _fits(t, lw.globals):
+        return None
+    return instantiate(t, lw.globals)
+
+
+def _make(lw: Lowerer, fsym: FunctionSym, at: A.Node, kind: str) -> Template:
+    """Lower ``fsym`` with a copy of ``lw`` that has no globals, functions or shader
+    state of its own (the same definitions, profile and co-shaders)."""
+    alone = copy.copy(lw)
+    alone.rep = Reporter()
+    alone.globals, alone.vars, alone.funcs = {}, {}, {}
+    alone.building, alone.implicit = set(), set()
+    alone.current_fn = None
+    alone.shader = N.Shader(kind, "")
+    fn = alone.lower_function(fsym, at, True)
+    usable = fn is not None and not fn.callees and not alone.rep.items
+    return Template(fsym, fn or N.Function(fsym.name, fsym.ret), dict(alone.globals), usable)
+
+
+def _fits(t: Template, have: dict[str, N.Var]) -> bool:
+    """Whether each global the template made is absent from ``have`` or alike there."""
+    for name, var in t.globals.items():
+        mine = have.get(name)
+        if mine is not None and (mine.ty != var.ty or mine.varying != var.varying):
+            return False
+    return True
+
+
+def instantiate(t: Template, have: dict[str, N.Var]) -> N.Function:
+    """A fresh copy of ``t.fn``: new statement, expression and local Var objects; the
+    template's globals replaced by those of ``have`` (added there when missing)."""
+    bound: dict[int, N.Var] = {}
+    for name, var in t.globals.items():
+        mine = have.get(name)
+        if mine is None:
+            mine = have[name] = N.Var(var.name, var.ty, var.kind, var.varying, var.output,
+                                      var.uid)
+        bound[id(var)] = mine
+    fn = t.fn
+    copy_of = _Copier(bound)
+    out = N.Function(fn.name, fn.ret, [copy_of.var(p) for p in fn.params],
+                     copy_of.node(fn.body), set(fn.globals_read), set(fn.globals_written),
+                     fn.uses_lights, [], fn.line, fn.file, fn.stdlib)
+    return out
+
+
+class _Copier:
+    """Copies IR nodes; a Var is copied once (``bound`` gives those not copied)."""
+
+    def __init__(self, bound: dict[int, N.Var]) -> None:
+        self.vars = bound
+
+    def var(self, v: N.Var) -> N.Var:
+        got = self.vars.get(id(v))
+        if got is None:
+            got = self.vars[id(v)] = N.Var(v.name, v.ty, v.kind, v.varying, v.output, v.uid)
+        return got
+
+    def node(self, x: N.Expr | N.Stmt) -> N.Expr | N.Stmt:
+        new = object.__new__(type(x))
+        fields = new.__dict__
+        plain = _PLAIN
+        for name, value in x.__dict__.items():
+            fields[name] = value if type(value) in plain else self.value(value)
+        return new
+
+    def value(self, v: object) -> object:
+        if isinstance(v, _NODE):
+            return self.node(v)
+        if isinstance(v, N.Var):
+            return self.var(v)
+        if isinstance(v, list):
+            return [self.value(i) for i in v]
+        if isinstance(v, tuple):  # a Gather's (name, lvalue) outputs; a constant's value
+            return tuple(self.value(i) for i in v)
+        if isinstance(v, N.Function):  # (a definition calling functions is not copied)
+            raise TypeError("a lowered definition that calls a function")
+        return v
