@@ -142,11 +142,13 @@ def translate_front(fe: FrontEnd, options: Options, lights=None,
         rep.report("E0003", message=f"shader '{chosen.name}' has no parameter "
                    f"{', '.join(repr(u) for u in unknown)}")
         return tr
-    for name in named_spaces(chosen):  # ir/coordsys.py: resolved when rendering
+    spaces = named_spaces(chosen)  # ir/coordsys.py: resolved when rendering
+    for name in spaces:
         if name not in rig.coordsys:
             rep.report("W3015", fe.checked.named_spaces.get(name), space=name)
     osl = write_osl(written, used, options.mode, rep, os.path.basename(source_name), generic,
-                    dict(options.params), rig.coordsys, folded=folded)
+                    dict(options.params), rig.coordsys, folded=folded,
+                    named=spaces if written is chosen else None)
     if not rep.has_errors:
         tr.osl = osl
     return tr

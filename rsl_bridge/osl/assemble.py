@@ -31,7 +31,7 @@ from ..rig import physical_drops
 from ..sema.builtins import global_var
 from ..sema.types import STRING, Type
 from . import coordsys, prelude
-from .messages import query_field, surface_queries
+from .messages import query_field
 from .names import comment, osl_space, safe
 from .writer import SPACE_HELPER, WriteError, Writer, const_text, zero
 
@@ -101,7 +101,8 @@ def write_osl(sh: N.Shader, lights: list[LightShader], mode: str, reporter: Repo
               source_name: str, generic: bool = False,
               overrides: dict[str, object] | None = None,
               spaces: dict[str, tuple[float, ...]] | None = None, lamp: bool = False,
-              medium: bool = False, folded: AffineFold | None = None) -> str | None:
+              medium: bool = False, folded: AffineFold | None = None,
+              named: list[str] | None = None) -> str | None:
     """The OSL text of one shader, or None after reporting why it cannot be written.
 
     ``generic`` writes the baseline that models nothing (all prelude helpers, every light
@@ -110,7 +111,8 @@ def write_osl(sh: N.Shader, lights: list[LightShader], mode: str, reporter: Repo
     defaults (the renderer sets them from the scene; api.py warns, W3015).
     ``lamp``: a light shader as a Blender lamp's emission (osl/lamp.py); ``medium``: a
     volume's extinction as a Cycles volume shader (osl/medium.py); ``folded``: an
-    atmosphere folded into the closure for camera rays (ir/affine.py)."""
+    atmosphere folded into the closure for camera rays (ir/affine.py); ``named``: the
+    caller's ``ir.coordsys.named_spaces(sh)``, when it has it already."""
     if sh.kind not in TRANSLATED_KINDS:
         hint = {ShaderKind.IMAGER: "an imager runs on a rendered image: rsl-bridge imager "
                 "SHADER.sl IN.exr -o OUT.exr", ShaderKind.VOLUME: "a volume shader applies "
@@ -126,7 +128,7 @@ def write_osl(sh: N.Shader, lights: list[LightShader], mode: str, reporter: Repo
     plan, reach = plan_lighting(sh, lights, mode, reporter, source_name)
     w = Writer(sh, [] if generic else reach, mode, reporter, source_name, plan)
     w.spaces = dict(spaces or {})
-    w.named_spaces = named_spaces(sh)
+    w.named_spaces = list(named) if named is not None else named_spaces(sh)
     w.lamp = lamp and sh.kind == ShaderKind.LIGHT
     w.medium = medium
     w.fold = folded
@@ -298,7 +300,7 @@ def surface_messages(w: Writer) -> list[tuple[str, Type]]:
     """Every (name, type) the rig's light shaders ask surface() for."""
     seen: dict[str, tuple[str, Type]] = {}
     for u in w.lights:
-        for name, ty in surface_queries(u.shader):
+        for name, ty in w.queries(u.shader):
             seen.setdefault(query_field(name, ty)[0], (name, ty))
     return list(seen.values())
 

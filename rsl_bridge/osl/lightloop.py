@@ -33,7 +33,7 @@ from typing import Any
 from ..ir import nodes as N
 from ..ir.lights import SAMPLE_PARAM, LightShader, reaching, socket_params
 from ..ir.walk import exprs_of, walk_expr, walk_stmts
-from .messages import query_field, surface_answer, surface_queries
+from .messages import query_field, surface_answer
 from .names import comment, safe
 
 
@@ -99,7 +99,7 @@ class LightLoopMixin:
         """The surface's answers to its lights' surface() queries (osl/messages.py)."""
         seen: set[str] = set()
         for u in self.lights:
-            for name, ty in surface_queries(u.shader):
+            for name, ty in self.queries(u.shader):
                 value, has = query_field(name, ty)
                 if value in seen:
                     continue
@@ -172,7 +172,7 @@ class LightLoopMixin:
                    Cl: str = "Cl") -> str:
         """The call of ``u``'s light function at ``ps`` setting ``L`` and ``Cl``;
         ``sample``: the point index of a sampled light."""
-        asks = [f"lights.{f}" for name, ty in surface_queries(u.shader)
+        asks = [f"lights.{f}" for name, ty in self.queries(u.shader)
                 for f in query_field(name, ty)]
         params = [f"(float){sample}" if p.var.name == SAMPLE_PARAM
                   else f"lights.{u.prefix}{safe(p.var.name)}" for p in u.shader.params]
@@ -183,7 +183,7 @@ class LightLoopMixin:
         """A light shader on its own: the surface shows the light that arrives at each of
         its points (Cl with Ps = P); its parameters are the shader's sockets."""
         sh = self.sh
-        asks = [x for _name, ty in surface_queries(sh) for x in (zero_of(ty), "0")]
+        asks = [x for _name, ty in self.queries(sh) for x in (zero_of(ty), "0")]
         args = ", ".join(["P", *[self.var_name(p.var) for p in sh.params], *asks, "L", "Cl"])
         if getattr(self, "lamp", False):  # osl/lamp.py: the lamp's own emission
             self.lamp_body(args.replace("P, ", "rsl_Ps, ", 1))

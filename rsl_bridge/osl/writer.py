@@ -101,6 +101,7 @@ class Writer(LightLoopMixin):
         self.closure_of: dict[int, list[str]] = {}  # var id -> its closure locals
         self.closure_decls = 0  # where body_section declares the closures of nested blocks
         self.captured: dict[int, list[tuple[N.Var, bool]]] = {}  # walk.captured_vars memo
+        self.asked: dict[int, list[tuple[str, Type]]] = {}  # light id -> surface_queries
         self.at = _Section()
         self.spaces: dict[str, tuple[float, ...]] = {}  # the rig's named coordinate systems
         self.named_spaces: list[str] = []  # those the shader uses (osl/coordsys.py)
@@ -146,6 +147,14 @@ class Writer(LightLoopMixin):
 
     def literal(self, value: object, ty: Type) -> str:
         return const_text(value, ty)
+
+    def queries(self, light: N.Shader) -> list[tuple[str, Type]]:
+        """``messages.surface_queries(light)``, found once per writer (the IR does not
+        change while it is written)."""
+        got = self.asked.get(id(light))
+        if got is None:
+            got = self.asked[id(light)] = surface_queries(light)
+        return got
 
     # ----------------------------------------------------------------- sections
     @contextmanager
@@ -206,7 +215,7 @@ class Writer(LightLoopMixin):
         ``Ps`` (its illuminate or solar ran)."""
         with self.section(light=sh) as lines:
             params = [self.decl(p.var.ty, safe(p.var.name)) for p in sh.params]
-            for name, ty in surface_queries(sh):  # surface() answers (osl/messages.py)
+            for name, ty in self.queries(sh):  # surface() answers (osl/messages.py)
                 value, has = query_field(name, ty)
                 params += [self.decl(ty, value), f"int {has}"]
             sig = ", ".join(["point Ps", *params, "output vector L", "output color Cl"])
