@@ -23,7 +23,7 @@ from collections.abc import Iterator
 
 from ..sema.lenient import SPACE_CALLS, STANDARD_SPACES
 from . import nodes as N
-from .walk import exprs_of, walk_expr, walk_stmts
+from .walk import expressions, exprs_of, walk_expr, walk_stmts
 
 LIGHTSOURCE = "lightsource"
 
@@ -44,6 +44,18 @@ def _space_exprs(e: N.Expr) -> Iterator[N.Expr]:
             yield from (a for a in x.args if a.ty.base == "string")
 
 
+def _nodes(sh: N.Shader) -> list[N.Expr]:
+    """Every expression of ``sh`` (parameter defaults, body, functions), in the order of
+    walking each of :func:`_roots`."""
+    out: list[N.Expr] = []
+    for p in sh.params:
+        if p.default is not None:
+            out.extend(walk_expr(p.default))
+    for block in [sh.body, *(fn.body for fn in sh.functions)]:
+        out.extend(expressions(block))
+    return out
+
+
 def _roots(sh: N.Shader) -> Iterator[N.Expr]:
     for p in sh.params:
         if p.default is not None:
@@ -55,21 +67,19 @@ def _roots(sh: N.Shader) -> Iterator[N.Expr]:
 
 def named_spaces(sh: N.Shader) -> list[str]:
     """The named spaces ``sh`` uses, each once, in first-use order (``_space_exprs``
-    inlined: every translation asks twice)."""
+    inlined: every translation asks)."""
     out: dict[str, None] = {}
     space_to, call, const, standard = N.SpaceTo, N.Call, N.Const, STANDARD_SPACES
-    for root in _roots(sh):
-        for x in walk_expr(root):
-            if isinstance(x, space_to):
-                spaces = [x.space]
-            elif isinstance(x, call) and x.name in SPACE_CALLS:
-                spaces = [a for a in x.args if a.ty.base == "string"]
-            else:
-                continue
-            for e in spaces:  # space_name(e)
-                if isinstance(e, const) and isinstance(e.value, str) \
-                        and e.value not in standard:
-                    out.setdefault(e.value, None)
+    for x in _nodes(sh):
+        if isinstance(x, space_to):
+            spaces = [x.space]
+        elif isinstance(x, call) and x.name in SPACE_CALLS:
+            spaces = [a for a in x.args if a.ty.base == "string"]
+        else:
+            continue
+        for e in spaces:  # space_name(e)
+            if isinstance(e, const) and isinstance(e.value, str) and e.value not in standard:
+                out.setdefault(e.value, None)
     return list(out)
 
 

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from functools import lru_cache
 
 from ..diagnostics import Reporter
 from ..records import node
@@ -72,7 +73,10 @@ def sample_count(u: LightShader) -> int:
     return nu * nv
 
 
+@lru_cache(maxsize=512)
 def sanitize(name: str) -> str:
+    """``rig.osl_name(name)``, remembered: every light field and socket the writer names
+    asks it (a pure function of the name)."""
     return osl_name(name)  # the rig reader checks that these are unique
 
 

@@ -33,7 +33,7 @@ from . import nodes as N
 from . import stdcache
 from .coordsys import map_lightsource
 from .coshaders import HANDLE_CALLS, CoshaderLowering, fetched_coshaders, is_coshader_call
-from .walk import exprs_of, has_return, root_var, walk_expr, walk_stmts
+from .walk import expressions, has_return, root_var, walk_stmts
 
 #: (lowering class, AST class) -> its stmt_/expr_ function (records.method_of)
 _STMT_FNS: dict = {}
@@ -207,12 +207,9 @@ class Lowerer(CoshaderLowering):
             sh.globals_read |= fn.globals_read
             sh.globals_written |= fn.globals_written
             sh.uses_lights |= fn.uses_lights
+        call = N.Call
         for fn in sh.functions:
-            for st in walk_stmts(fn.body):
-                for e in exprs_of(st):
-                    for sub in walk_expr(e):
-                        if isinstance(sub, N.Call):
-                            sh.builtins.add(sub.name)
+            sh.builtins.update(x.name for x in expressions(fn.body) if isinstance(x, call))
 
     # ----------------------------------------------------------------- functions
     def function(self, fsym: FunctionSym, at: A.Node) -> N.Function | None:

@@ -8,6 +8,8 @@ added here once (docs/design.md).
 - :func:`exprs_of`: the root expressions a statement holds (not those of nested ones).
 - :func:`children`, :func:`walk_expr`: sub-expressions, and an expression with all of
   its sub-expressions.
+- :func:`expressions`: every expression of a block (its nested statements too), in one
+  list: what an analysis that reads every node iterates.
 - :func:`calls_in`: every built-in ``Call`` of a block (not of the functions it calls);
   :func:`replace_calls` replaces some of them in place.
 - :func:`assigned_vars`, :func:`captured_vars`, :func:`root_var`,
@@ -124,6 +126,8 @@ def _fields(cls: type) -> tuple[tuple[str, ...], tuple[str, ...]]:
             return declared is None or name in declared or hasattr(cls, name)
 
         got = (tuple(filter(has, _SUB_FIELDS)), tuple(filter(has, _LIST_FIELDS)))
+        if cls is N.Const:  # its value is a literal, never an expression
+            got = ((), ())
         _FIELDS[cls] = got
     return got
 
@@ -168,21 +172,40 @@ def walk_expr(e: N.Expr):
                         push(s)
 
 
+def expressions(body: N.Stmt | None) -> list[N.Expr]:
+    """Every expression of ``body`` in one list: for each statement of
+    :func:`walk_stmts`, each root of :func:`exprs_of` and all of its sub-expressions in
+    :func:`walk_expr`'s order (inlined: the analyses that read every node use this)."""
+    out: list[N.Expr] = []
+    add, expr, known = out.append, N.Expr, _FIELDS
+    for st in walk_stmts(body):
+        for root in exprs_of(st):
+            stack = [root]
+            pop, push = stack.pop, stack.append
+            while stack:
+                x = pop()
+                add(x)
+                got = known.get(type(x))
+                subs, lists = got if got is not None else _fields(type(x))
+                for name in subs:
+                    sub = getattr(x, name, None)
+                    if isinstance(sub, expr):
+                        push(sub)
+                for name in lists:
+                    items = getattr(x, name, None)
+                    if isinstance(items, list):
+                        for i in items:
+                            if isinstance(i, expr):
+                                push(i)
+    return out
+
+
 def assigned_vars(body: N.Block) -> set[int]:
     """ids of the Vars a block assigns: targets of assignments and call arguments (which
     may be outputs)."""
     out: set[int] = set()
     for st in walk_stmts(body):
-        targets: list[N.Expr] = []
-        if isinstance(st, N.Assign):
-            targets.append(st.target)
-        elif isinstance(st, N.Eval) and isinstance(st.expr, _CALLS):
-            targets.extend(st.expr.args)
-        elif isinstance(st, N.Gather):
-            targets.extend(target for _, target in st.outputs)
-        elif isinstance(st, N.RunLight):
-            targets.extend((st.L, st.Cl))
-        for t in targets:
+        for t in _targets(st):
             root = root_var(t)
             if root is not None:
                 out.add(id(root))
@@ -235,16 +258,13 @@ def _acyclic(fn: N.Function) -> bool:
 
 def _captured(fn: N.Function, _seen: frozenset[int],
               memo: dict[int, list[tuple[N.Var, bool]]] | None) -> list[tuple[N.Var, bool]]:
-    own = {id(p) for p in fn.params}
-    own |= {id(st.var) for st in walk_stmts(fn.body) if isinstance(st, N.Declare)}
-    written = assigned_vars(fn.body)
+    own, written, refs = _own_written_refs(fn.body)
+    own |= {id(p) for p in fn.params}
     found: dict[int, tuple[N.Var, bool]] = {}
-    for st in walk_stmts(fn.body):
-        for e in exprs_of(st):
-            for x in walk_expr(e):
-                if isinstance(x, N.Ref) and x.var.kind != "global" and id(x.var) not in own:
-                    old = found.get(id(x.var), (x.var, False))[1]
-                    found[id(x.var)] = (x.var, old or id(x.var) in written)
+    for var in refs:
+        if var.kind != "global" and id(var) not in own:
+            old = found.get(id(var), (var, False))[1]
+            found[id(var)] = (var, old or id(var) in written)
     for callee in fn.callees:
         if id(callee) in _seen:
             continue
@@ -256,13 +276,42 @@ def _captured(fn: N.Function, _seen: frozenset[int],
     return sorted(found.values(), key=lambda vw: (vw[0].name, vw[0].uid))
 
 
+def _own_written_refs(body: N.Block) -> tuple[set[int], set[int], list[N.Var]]:
+    """In one walk of ``body``: the ids of the Vars it declares, those it assigns
+    (:func:`assigned_vars`), and the Var of each Ref, in walk order."""
+    own: set[int] = set()
+    written: set[int] = set()
+    ref = N.Ref
+    for st in walk_stmts(body):
+        if isinstance(st, N.Declare):
+            own.add(id(st.var))
+        for t in _targets(st):
+            root = root_var(t)
+            if root is not None:
+                written.add(id(root))
+    refs = [x.var for x in expressions(body) if type(x) is ref]
+    return own, written, refs
+
+
+def _targets(st: N.Stmt) -> list[N.Expr]:
+    """The lvalues a statement may assign (targets, call arguments, gather outputs)."""
+    if isinstance(st, N.Assign):
+        return [st.target]
+    if isinstance(st, N.Eval) and isinstance(st.expr, _CALLS):
+        return st.expr.args
+    if isinstance(st, N.Gather):
+        return [target for _, target in st.outputs]
+    if isinstance(st, N.RunLight):
+        return [st.L, st.Cl]
+    return []
+
+
 def calls_in(body: N.Block | None) -> Iterator[N.Call]:
     """The built-in calls of ``body`` (its own statements, not its callees')."""
-    for st in walk_stmts(body):
-        for e in exprs_of(st):
-            for x in walk_expr(e):
-                if isinstance(x, N.Call):
-                    yield x
+    call = N.Call
+    for x in expressions(body):
+        if isinstance(x, call):
+            yield x
 
 
 def has_return(body: N.Block) -> bool:
