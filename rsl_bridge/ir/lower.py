@@ -93,7 +93,7 @@ class Lowerer(CoshaderLowering):
         return var
 
     def convert(self, e: N.Expr, ty: Type) -> N.Expr:
-        if ty == ERROR or e.ty == ty or ty is None:
+        if ty is None or e.ty is ty or ty == ERROR or e.ty == ty:  # (identity first: cheap)
             return e
         if isinstance(e, N.Const) and isinstance(e.value, float) and ty.is_triple:
             return N.Const(ty, e.varying, (e.value,) * 3)
@@ -412,7 +412,8 @@ class Lowerer(CoshaderLowering):
     def expr(self, e: A.Expr, want: Type | None) -> N.Expr:
         fn = _EXPR_FNS.get((type(self), type(e)))
         out = (fn or method_of(self, "expr_", e, _EXPR_FNS))(self, e)
-        if want is not None and want != ERROR and out.ty != want and out.ty != ERROR:
+        if want is not None and out.ty is not want and want != ERROR and out.ty != want \
+                and out.ty != ERROR:
             if out.ty.is_float and (want.is_triple or want.base == "matrix"):
                 return self.convert(out, want)
             if out.ty.is_pointlike and want.is_pointlike:

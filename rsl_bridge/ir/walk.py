@@ -175,29 +175,57 @@ def walk_expr(e: N.Expr):
 def expressions(body: N.Stmt | None) -> list[N.Expr]:
     """Every expression of ``body`` in one list: for each statement of
     :func:`walk_stmts`, each root of :func:`exprs_of` and all of its sub-expressions in
-    :func:`walk_expr`'s order (inlined: the analyses that read every node use this)."""
+    :func:`walk_expr`'s order. One stack holds both: a statement pushes its nested
+    statements as :func:`walk_stmts` does, then its roots above them, so that they and
+    their sub-expressions come first (the analyses that read every node use this)."""
     out: list[N.Expr] = []
-    add, expr, known = out.append, N.Expr, _FIELDS
-    for st in walk_stmts(body):
-        for root in exprs_of(st):
-            stack = [root]
-            pop, push = stack.pop, stack.append
-            while stack:
-                x = pop()
-                add(x)
-                got = known.get(type(x))
-                subs, lists = got if got is not None else _fields(type(x))
-                for name in subs:
-                    sub = getattr(x, name, None)
-                    if isinstance(sub, expr):
-                        push(sub)
-                for name in lists:
-                    items = getattr(x, name, None)
-                    if isinstance(items, list):
-                        for i in items:
-                            if isinstance(i, expr):
-                                push(i)
+    if body is None:
+        return out
+    stack: list[N.Stmt | N.Expr] = [body]
+    pop, push, extend, add = stack.pop, stack.append, stack.extend, out.append
+    expr, known, leaves = N.Expr, _FIELDS, _LEAVES
+    while stack:
+        x = pop()
+        if isinstance(x, expr):
+            add(x)
+            got = known.get(type(x))
+            subs, lists = got if got is not None else _fields(type(x))
+            for name in subs:
+                sub = getattr(x, name, None)
+                if isinstance(sub, expr):
+                    push(sub)
+            for name in lists:
+                items = getattr(x, name, None)
+                if isinstance(items, list):
+                    for i in items:
+                        if isinstance(i, expr):
+                            push(i)
+            continue
+        if type(x) not in leaves:
+            _push_nested(x, stack)
+        roots = exprs_of(x)
+        if roots:
+            extend(reversed(roots))
     return out
+
+
+def _push_nested(s: N.Stmt, stack: list) -> None:
+    """Push the statements nested in ``s`` as :func:`walk_stmts` does."""
+    if isinstance(s, N.Block):
+        stack.extend(reversed(s.stmts))
+    elif isinstance(s, N.If):
+        stack.append(s.then)
+        if s.other is not None:
+            stack.append(s.other)
+    elif isinstance(s, N.Gather):
+        if s.other is not None:
+            stack.append(s.other)
+        stack.append(s.body)
+    elif isinstance(s, _BODIED):
+        stack.append(s.body)
+        sb = s.step_block if isinstance(s, N.Loop) else None
+        if sb is not None:
+            stack.append(sb)
 
 
 def assigned_vars(body: N.Block) -> set[int]:
