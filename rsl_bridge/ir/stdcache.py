@@ -32,16 +32,13 @@ from typing import TYPE_CHECKING
 
 from ..diagnostics import Reporter
 from ..sema.scopes import FunctionSym
-from ..sema.types import Type
 from . import nodes as N
+from .walk import copy_tree, copy_var
 
 if TYPE_CHECKING:
     from ..syntax import ast as A
     from .lower import Lowerer
 
-_NODE = (N.Expr, N.Stmt)
-#: field values shared by a copy as they are (immutable): names, lines, flags, types
-_PLAIN = frozenset((str, int, float, bool, type(None), Type))
 
 
 @dataclass
@@ -113,42 +110,7 @@ def instantiate(t: Template, have: dict[str, N.Var]) -> N.Function:
                                       var.uid)
         bound[id(var)] = mine
     fn = t.fn
-    copy_of = _Copier(bound)
-    out = N.Function(fn.name, fn.ret, [copy_of.var(p) for p in fn.params],
-                     copy_of.node(fn.body), set(fn.globals_read), set(fn.globals_written),
-                     fn.uses_lights, [], fn.line, fn.file, fn.stdlib)
-    return out
-
-
-class _Copier:
-    """Copies IR nodes; a Var is copied once (``bound`` gives those not copied)."""
-
-    def __init__(self, bound: dict[int, N.Var]) -> None:
-        self.vars = bound
-
-    def var(self, v: N.Var) -> N.Var:
-        got = self.vars.get(id(v))
-        if got is None:
-            got = self.vars[id(v)] = N.Var(v.name, v.ty, v.kind, v.varying, v.output, v.uid)
-        return got
-
-    def node(self, x: N.Expr | N.Stmt) -> N.Expr | N.Stmt:
-        new = object.__new__(type(x))
-        fields = new.__dict__
-        plain = _PLAIN
-        for name, value in x.__dict__.items():
-            fields[name] = value if type(value) in plain else self.value(value)
-        return new
-
-    def value(self, v: object) -> object:
-        if isinstance(v, _NODE):
-            return self.node(v)
-        if isinstance(v, N.Var):
-            return self.var(v)
-        if isinstance(v, list):
-            return [self.value(i) for i in v]
-        if isinstance(v, tuple):  # a Gather's (name, lvalue) outputs; a constant's value
-            return tuple(self.value(i) for i in v)
-        if isinstance(v, N.Function):  # (a definition calling functions is not copied)
-            raise TypeError("a lowered definition that calls a function")
-        return v
+    params = [copy_var(p, bound) for p in fn.params]
+    return N.Function(fn.name, fn.ret, params, copy_tree(fn.body, bound),
+                      set(fn.globals_read), set(fn.globals_written), fn.uses_lights, [],
+                      fn.line, fn.file, fn.stdlib)

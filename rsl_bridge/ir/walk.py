@@ -12,6 +12,7 @@ added here once (docs/design.md).
   list: what an analysis that reads every node iterates.
 - :func:`calls_in`: every built-in ``Call`` of a block (not of the functions it calls);
   :func:`replace_calls` replaces some of them in place.
+- :func:`copy_tree`: a statement or expression copied, node by node (its Vars once each).
 - :func:`assigned_vars`, :func:`captured_vars`, :func:`root_var`,
   :func:`has_return`: facts the writer and the evaluator need.
 """
@@ -20,6 +21,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterator
 
+from ..sema.types import Type
 from . import nodes as N
 
 
@@ -380,3 +382,43 @@ def replace_calls(body: N.Block,
                 sub = getattr(st, name, None)
                 if isinstance(sub, N.Expr):
                     setattr(st, name, visit(sub))
+
+
+_NODES = (N.Expr, N.Stmt)
+#: field values a copy shares as they are (immutable): names, lines, flags, types
+_PLAIN = frozenset((str, int, float, bool, type(None), Type))
+
+
+def copy_var(v: N.Var, copies: dict[int, N.Var]) -> N.Var:
+    """``copies[id(v)]``, else a new Var like ``v`` (remembered there)."""
+    got = copies.get(id(v))
+    if got is None:
+        got = copies[id(v)] = N.Var(v.name, v.ty, v.kind, v.varying, v.output, v.uid)
+    return got
+
+
+def copy_tree(x: N.Stmt | N.Expr, copies: dict[int, N.Var]) -> N.Stmt | N.Expr:
+    """A copy of the statement or expression ``x``: every nested statement and expression
+    new, each Var replaced by :func:`copy_var` (``copies`` holds those already decided:
+    the caller's own Vars, for instance), other field values (types, names, a call's
+    signature) shared. A Function reached (a user call) is not copied: TypeError."""
+    new = object.__new__(type(x))
+    fields = new.__dict__
+    plain = _PLAIN
+    for name, value in x.__dict__.items():
+        fields[name] = value if type(value) in plain else _copy_value(value, copies)
+    return new
+
+
+def _copy_value(v: object, copies: dict[int, N.Var]) -> object:
+    if isinstance(v, _NODES):
+        return copy_tree(v, copies)
+    if isinstance(v, N.Var):
+        return copy_var(v, copies)
+    if isinstance(v, list):
+        return [_copy_value(i, copies) for i in v]
+    if isinstance(v, tuple):  # a Gather's (name, lvalue) outputs; a constant's value
+        return tuple(_copy_value(i, copies) for i in v)
+    if isinstance(v, N.Function):
+        raise TypeError(f"copy_tree reached the function {v.name}()")
+    return v
