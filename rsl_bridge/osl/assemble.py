@@ -95,6 +95,7 @@ UV_ASSIGN = {
     "dPdv": "if (isconnected(rsl_uv_in)) g.dPdv = rsl_dPduv(P, rsl_uv, 1);",
 }
 Fixup = tuple[N.Var, "str | N.Expr"]
+_IN_SPACE = (N.SpaceTo, N.ColorFrom)  # a default given in a space (made once, not per call)
 
 
 def write_osl(sh: N.Shader, lights: list[LightShader], mode: str, reporter: Reporter,
@@ -381,7 +382,7 @@ def parameter_line(w: Writer, p: N.Param, overrides: dict[str, object],
     var = p.var
     default = p.default
     space = None
-    if isinstance(default, N.SpaceTo | N.ColorFrom) and isinstance(default.space, N.Const):
+    if isinstance(default, _IN_SPACE) and isinstance(default.space, N.Const):
         inner = fold(default.value)
         if inner is not None:
             space = default.space.value

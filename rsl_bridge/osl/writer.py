@@ -575,12 +575,15 @@ def _unpromote(e: N.Expr) -> N.Expr:
 
 
 _ESCAPE = {"\\": "\\\\", '"': '\\"', "\n": "\\n", "\t": "\\t", "\r": "\\r"}
+_ESCAPES = str.maketrans(_ESCAPE)  # (str.translate: not a join over the characters)
+_NUMBER = (float, int)
+_INFINITE = (float("inf"), float("-inf"))
 
 
 def const_text(value: object, ty: Type) -> str:
     if isinstance(value, str):
-        return '"' + "".join(_ESCAPE.get(ch, ch) for ch in value) + '"'
-    if isinstance(value, float | int):
+        return '"' + value.translate(_ESCAPES) + '"'
+    if isinstance(value, _NUMBER):
         return fmt_float(float(value))
     if isinstance(value, tuple):
         inner = ", ".join(fmt_float(float(x)) for x in value)
@@ -591,7 +594,7 @@ def const_text(value: object, ty: Type) -> str:
 
 
 def fmt_float(x: float) -> str:
-    if x != x or x in (float("inf"), float("-inf")):
+    if x != x or x in _INFINITE:
         return "0.0" if x != x else ("1e38" if x > 0 else "-1e38")
     text = repr(x)
     if "e" in text or "." in text:
