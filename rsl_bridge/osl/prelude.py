@@ -305,7 +305,13 @@ def default_prelude() -> Prelude:
 
 def emit(names: Iterable[str]) -> str:
     """OSL text of the named helpers plus their transitive requirements, in
-    dependency order (see :meth:`Prelude.emit`)."""
+    dependency order (see :meth:`Prelude.emit`); remembered per set of names (shaders
+    ask for the same few sets again and again)."""
+    return _emit(frozenset(names))
+
+
+@functools.lru_cache(maxsize=256)
+def _emit(names: frozenset[str]) -> str:
     return default_prelude().emit(names)
 
 
