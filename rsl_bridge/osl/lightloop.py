@@ -32,7 +32,7 @@ from typing import Any
 
 from ..ir import nodes as N
 from ..ir.lights import SAMPLE_PARAM, LightShader, reaching, socket_params
-from ..ir.walk import exprs_of, walk_expr, walk_stmts
+from ..ir.walk import expressions, walk_stmts
 from .messages import query_field, surface_answer
 from .names import comment, safe
 
@@ -414,5 +414,4 @@ def calls_random(sh: N.Shader) -> bool:
     once or once per loop then gives different numbers, so it is not cached."""
     bodies = [sh.body, *(fn.body for fn in sh.functions)]
     return any(isinstance(e, N.Call) and e.name == "random"
-               for body in bodies for st in walk_stmts(body)
-               for root in exprs_of(st) for e in walk_expr(root))
+               for body in bodies for e in expressions(body))
