@@ -51,6 +51,9 @@ _ESCAPES = {"n": "\n", "t": "\t", "\\": "\\", '"': '"', "r": "\r", "b": "\b", "f
 
 @dataclass(slots=True)
 class Token:
+    """One token (a slots dataclass: the parser reads its fields faster than a named
+    tuple's)."""
+
     kind: str  # "ident" | "keyword" | "number" | "string" | "punct" | "eof"
     text: str
     span: Span
@@ -69,44 +72,113 @@ class Token:
         return f"'{self.text}'"
 
 
+#: the first characters after a number that make it malformed or suffixed (a slow path
+#: checks them: ``_float_suffix``, ``_check_number_tail``); other letters are non-ASCII
+_NUMBER_TAIL = frozenset("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ_")
+#: an identifier's kind: keywords map to "keyword", anything else is "ident"
+_WORD_KIND = dict.fromkeys(KEYWORDS, "keyword")
+
+
 def tokenize(text: str, reporter: Reporter) -> list[Token]:
+    """The tokens of ``text`` (see the module docstring), ending with one ``eof``.
+
+    Well-formed text (the usual case) takes ``_tokenize_clean``: one ``findall`` over the
+    whole text, no per-token match objects. Anything it would have to report (a stray
+    character, an unterminated comment or string, an escape, a number suffix or tail)
+    sends the whole text to ``_tokenize_checked``, which reports as it goes."""
+    tokens = _tokenize_clean(text)
+    return tokens if tokens is not None else _tokenize_checked(text, reporter)
+
+
+# The fast path's pattern: per match the skipped white space and comments, then one token
+# kind's group, in ``_TOKEN_RE``'s order. ``bad`` takes what the clean path does not handle
+# (an unterminated ``/*`` is not the operator ``/``); the number is atomic, so a letter
+# after it fails the match instead of backtracking to a shorter number.
+_CLEAN_RE = re.compile(
+    r"""
+    ((?:[ \t\f\v\n]+|//[^\n]*|/\*[\s\S]*?\*/)*)
+    (?:
+    ([A-Za-z_][A-Za-z_0-9]*)
+  | ((?>(?:\d+\.\d*|\.\d+|\d+)(?:[eE][+-]?\d+)?)(?![A-Za-z_\x80-\U0010ffff]))
+  | (->|\+=|-=|\*=|/=|==|!=|<=|>=|&&|\|\||/(?!\*)|[-+*.^=<>!?:;,(){}\[\]])
+  | ("[^"\\\n]*")
+  | ([\s\S])
+    )?
+    """,
+    re.VERBOSE,
+)
+
+
+def _tokenize_clean(text: str) -> list[Token] | None:
+    """The tokens of text that needs no diagnostic; None when it would need one."""
     tokens: list[Token] = []
-    append, match, keywords = tokens.append, _TOKEN_RE.match, KEYWORDS
+    append, word_kind, span = tokens.append, _WORD_KIND.get, span_maker()
+    pos = 0
+    for skip, ident, number, punct, string, bad in _CLEAN_RE.findall(text):
+        start = pos + len(skip)
+        if ident:
+            pos = start + len(ident)
+            append(Token(word_kind(ident, "ident"), ident, span(start, pos)))
+        elif punct:
+            pos = start + len(punct)
+            append(Token("punct", punct, span(start, pos)))
+        elif number:
+            pos = start + len(number)
+            append(Token("number", number, span(start, pos), float(number)))
+        elif string:
+            pos = start + len(string)
+            append(Token("string", string, span(start, pos), string[1:-1]))
+        elif bad:
+            return None
+        else:  # only white space and comments: the end of the text
+            pos = start
+    n = len(text)
+    if pos != n:  # pragma: no cover - findall covers the text; a safety net
+        return None
+    tokens.append(Token("eof", "", Span(n, n)))
+    return tokens
+
+
+def _tokenize_checked(text: str, reporter: Reporter) -> list[Token]:
+    """``tokenize`` with every diagnostic: one ``_TOKEN_RE`` match per token."""
+    tokens: list[Token] = []
+    append, match, word_kind = tokens.append, _TOKEN_RE.match, _WORD_KIND.get
     span = span_maker()  # Span(start, end), faster: one per token
     pos, n = 0, len(text)
     while pos < n:
         m = match(text, pos)
         kind = m.lastgroup  # None: only white space and comments, then no token
         end = m.end()
-        if kind is None:
+        if kind == "ident":
+            word = m[kind]
+            append(Token(word_kind(word, "ident"), word, span(end - len(word), end)))
+        elif kind == "punct":
+            word = m[kind]
+            append(Token("punct", word, span(end - len(word), end)))
+        elif kind == "number":
+            word = m[kind]
+            start = end - len(word)
+            if end < n and (text[end] in _NUMBER_TAIL or text[end] > "\x7f"):
+                end = _float_suffix(text, end, word, reporter)
+                sp = span(start, end)
+                _check_number_tail(text, end, word, sp, reporter)
+            else:
+                sp = span(start, end)
+            append(Token("number", word, sp, float(word)))
+        elif kind is None:
             if end < n:  # a character no token starts with
                 reporter.report("E2001", Span(end, end + 1), char=text[end])
                 end += 1
-            pos = end
-            continue
-        pos = m.start(kind)
-        if kind == "ident":
-            word = m.group(kind)
-            append(Token("keyword" if word in keywords else "ident", word, span(pos, end)))
-        elif kind == "punct":
-            append(Token("punct", m.group(kind), span(pos, end)))
-        elif kind == "number":
-            word = m.group(kind)
-            end = _float_suffix(text, end, word, reporter)
-            sp = span(pos, end)
-            _check_number_tail(text, end, word, sp, reporter)
-            append(Token("number", word, sp, float(word)))
         elif kind == "block_comment":
+            start = m.start(kind)
             close = text.find("*/", end)
             if close < 0:
-                reporter.report("E2003", Span(pos, pos + 2))
-                pos = n
+                reporter.report("E2003", Span(start, start + 2))
+                end = n
             else:
-                pos = close + 2
-            continue
+                end = close + 2
         else:  # string
-            pos = _lex_string(text, pos, tokens, reporter)
-            continue
+            end = _lex_string(text, m.start(kind), tokens, reporter)
         pos = end
     tokens.append(Token("eof", "", Span(n, n)))
     return tokens
