@@ -52,6 +52,21 @@ class CallsMixin:
 
     def choose(self, e: A.Call, user: list[FunctionSym], sigs: list, arg_types: list[Type],
                expected: Type | None):
+        """The callee that fits best, by argument types and then by ``expected``; None
+        after E3004. A built-in's choice depends on nothing else: it is remembered
+        (``_BUILTIN_CHOICE``), as the same calls recur in every shader."""
+        if user:
+            return self._choose(e, user, sigs, arg_types, expected)
+        key = (e.name, *arg_types, expected)
+        best = _BUILTIN_CHOICE.get(key)
+        if best is None:
+            best = self._choose(e, user, sigs, arg_types, expected)
+            if best is not None:  # (none: reported, and reported again next time)
+                _BUILTIN_CHOICE[key] = best
+        return best
+
+    def _choose(self, e: A.Call, user: list[FunctionSym], sigs: list, arg_types: list[Type],
+                expected: Type | None):
         best = None
         best_cost: tuple[int, int, int, int] | None = None
         for order, cand in enumerate([*user, *sigs]):
@@ -147,6 +162,10 @@ class CallsMixin:
                 self.ctx.shader.uses_lights = True
 
 
+
+
+#: (name, argument types..., expected type) -> the built-in signature chosen for it
+_BUILTIN_CHOICE: dict[tuple, object] = {}
 
 
 def _takes_channel(name: str) -> bool:

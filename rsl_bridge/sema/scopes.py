@@ -56,10 +56,35 @@ class Scope:
         self.kind = kind  # "global" | "shader" | "function" | "block"
         self.names: dict[str, Symbol] = {}
         self.functions: dict[str, list[FunctionSym]] = {}
+        # symbols declared but made on first use: name -> (their attributes, uid). A
+        # shader's ~30 globals are declared so and only the few it uses are made.
+        self.lazy: dict[str, tuple[dict[str, Any], int]] | None = None
+
+    def declare_lazy(self, name: str, attrs: dict[str, Any], uid: int) -> None:
+        """Declare a Symbol of ``attrs`` (all its fields but ``uid``) and ``uid``, made
+        the first time it is looked up; a name already declared here stays."""
+        if self.lazy is None:
+            self.lazy = {}
+        if name not in self.names:
+            self.lazy.setdefault(name, (attrs, uid))
+
+    def _make_lazy(self, name: str) -> Symbol | None:
+        """The lazily declared symbol ``name``, made now (None when there is none)."""
+        entry = self.lazy.pop(name, None) if self.lazy else None
+        if entry is None:
+            return None
+        sym = object.__new__(Symbol)  # Symbol's fields without its __init__ (all given)
+        fields = sym.__dict__
+        fields.update(entry[0])
+        fields["uid"] = entry[1]
+        self.names[name] = sym
+        return sym
 
     def declare(self, sym: Symbol) -> Symbol | None:
         """Declare ``sym``; returns the clashing symbol of this scope, if any."""
         old = self.names.get(sym.name)
+        if old is None and self.lazy:
+            old = self._make_lazy(sym.name)
         if old is not None:
             return old
         self.names[sym.name] = sym
@@ -76,6 +101,10 @@ class Scope:
             sym = scope.names.get(name)
             if sym is not None:
                 return sym
+            if scope.lazy:
+                sym = scope._make_lazy(name)
+                if sym is not None:
+                    return sym
             if stop_at_function and scope.kind == "function":
                 return None
             scope = scope.parent
@@ -103,6 +132,8 @@ class Scope:
         scope: Scope | None = self
         while scope is not None:
             out.update(scope.names)
+            if scope.lazy:
+                out.update(scope.lazy)
             scope = scope.parent
         return out
 

@@ -319,15 +319,20 @@ class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
                 info.globals_written.add(name)
 
     def declare_globals(self, kind: str) -> None:
-        """The globals of shader kind ``kind``, each a new Symbol with the next uid (as
-        ``new_symbol`` makes them), copied from a template: every shader declares ~30."""
-        names, new = self.scope.names, object.__new__
-        for name, proto in _global_protos(kind):
-            sym = new(Symbol)
-            attrs = sym.__dict__
-            attrs.update(proto)
-            attrs["uid"] = next(_UIDS)
-            names.setdefault(name, sym)  # Scope.declare: the first of a name stays
+        """The globals of shader kind ``kind``, each a Symbol with the next uid (as
+        ``new_symbol`` numbers them) copied from a template. Every shader declares ~30
+        and uses a few: each is made when first looked up (``Scope.declare_lazy``),
+        with the uid it would have had had it been made here."""
+        global _UIDS
+        protos = _global_protos(kind)
+        first = next(_UIDS)
+        _UIDS = itertools.count(first + len(protos))
+        scope = self.scope
+        if scope.lazy is None and not scope.names:  # a new scope (always, so far)
+            scope.lazy = {name: (proto, first + k) for k, (name, proto) in enumerate(protos)}
+            return
+        for k, (name, proto) in enumerate(protos):  # pragma: no cover - see above
+            scope.declare_lazy(name, proto, first + k)
 
     def declare_params(self, groups: list[A.VarDecl], kind: str) -> list[Symbol]:
         out: list[Symbol] = []
