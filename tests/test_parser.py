@@ -1242,3 +1242,37 @@ def test_stray_semicolons_in_a_parameter_list_W2003() -> None:
     assert [g.declarators[0].name for g in shader.params] == ["a", "c"]
     parse_ok("surface f(float a = 1;) { Ci = a; }")  # one trailing ';' was always fine
     assert "E2007" in codes("surface f(float a = 1; ,) { Ci = a; }")
+
+
+def _unary_chain(n: int) -> str:
+    """A shader whose one expression is ``n`` unary minuses deep: one token per level,
+    the deepest tree a number of tokens can make."""
+    return "surface a() { Ci = " + "- " * n + "1; }\n"
+
+
+@pytest.mark.parametrize("text", [
+    *(_unary_chain(k) for k in (150, 190, 198)),  # (199: past the parser's nesting limit)
+    *("surface a() { float x = 0; Ci = " + "x+" * k + "x; }\n" for k in (120, 124, 126, 128,
+                                                                       250, 255, 260)),
+    *("surface a() { float x = 0; Ci = " + "x+" * k + "- " * 198 + "x; }\n"
+      for k in (20, 30, 40, 70)),
+    "surface a() { float x[2]; Ci = x" + "[0]" * 1 + "; }\n",
+    "surface a() { float x = 0; if (x == 0) Ci = 0;"
+    + "".join(f" else if (x == {i}) Ci = {i};" for i in range(1, 260)) + " }\n"],
+    ids=lambda t: str(len(t)))
+def test_the_tree_depth_check_skips_only_subtrees_too_short_to_be_too_deep(text: str) -> None:
+    """``parse`` walks only the subtrees with a span long enough to hold a node past the
+    bound (``first_too_deep(..., pruned=True)``): the node it finds is the one a walk of
+    the whole tree finds, at and around the bound."""
+    from rsl_bridge.syntax import parser as P
+
+    reporter = Reporter()
+    program = P.Parser(tokenize(text, reporter), text, reporter).parse_program()
+    assert not reporter.has_errors
+    for limit in (P.MAX_TREE_DEPTH, 120, 40, 12):
+        assert P.first_too_deep(program, limit, pruned=True) is P.first_too_deep(program, limit)
+    for path in SEED_SHADERS:
+        src = path.read_text()
+        tree = P.Parser(tokenize(src, Reporter()), src, Reporter()).parse_program()
+        for limit in (P.MAX_TREE_DEPTH, 30, 12, 6):
+            assert P.first_too_deep(tree, limit, pruned=True) is P.first_too_deep(tree, limit)
