@@ -69,8 +69,11 @@ class Parser:
         return self.toks[min(self.i + k, len(self.toks) - 1)]
 
     def at(self, text: str) -> bool:
-        t = self.toks[self.i]
-        return t.text == text and t.kind in ("punct", "keyword")
+        """Whether the token is the operator or keyword ``text``. Only those tokens can
+        have such a text (a name is never a keyword, a string has its quotes, the end
+        of file has none), so the text alone decides; the hot paths inline it as
+        ``self.toks[self.i].text == text``."""
+        return self.toks[self.i].text == text
 
     def advance(self) -> Token:
         t = self.toks[self.i]
@@ -79,13 +82,18 @@ class Parser:
         return t
 
     def accept(self, text: str) -> Token | None:
-        if self.at(text):
-            return self.advance()
+        """The operator or keyword ``text`` when it is next (consumed), else None."""
+        t = self.toks[self.i]
+        if t.text == text:  # (not the end of file: its text is empty)
+            self.i += 1
+            return t
         return None
 
     def expect(self, text: str, what: str | None = None) -> Token:
-        if self.at(text):
-            return self.advance()
+        t = self.toks[self.i]
+        if t.text == text:
+            self.i += 1
+            return t
         self.error_expected(what or f"'{text}'")
         raise _Bail
 
@@ -94,8 +102,9 @@ class Parser:
         self.rep.report("E2005", t.span, help=help, expected=expected, found=t.describe())
 
     def span_from(self, start: Span) -> Span:
-        prev = self.toks[self.i - 1] if self.i > 0 else self.tok
-        return make_span(start.start, max(start.end, prev.span.end))
+        """From ``start`` to the end of the last token consumed."""
+        end = self.toks[self.i - 1 if self.i else 0].span.end
+        return make_span(start.start, end if end > start.end else start.end)
 
     def starts_line(self, t: Token) -> bool:
         j = t.span.start - 1
@@ -104,13 +113,18 @@ class Parser:
         return j < 0 or self.text[j] == "\n"
 
     def nest(self) -> None:
+        """One nesting level more (the caller's ``finally`` takes it off again)."""
         self.depth += 1
         if self.depth > MAX_DEPTH:
-            self.depth -= 1  # the caller's try/finally has not started yet
-            if not self.too_deep:  # once: every level past the limit would repeat it
-                self.too_deep = True
-                self.error_expected("less deeply nested code (nesting limit reached)")
-            raise _Bail
+            self.past_nesting_limit()
+
+    def past_nesting_limit(self) -> None:
+        """Report the nesting limit (once) and bail out; inlined ``nest`` calls it."""
+        self.depth -= 1  # the caller's try/finally has not started yet
+        if not self.too_deep:  # once: every level past the limit would repeat it
+            self.too_deep = True
+            self.error_expected("less deeply nested code (nesting limit reached)")
+        raise _Bail
 
     def sync_statement(self, start_index: int) -> None:
         """Skip to just after ``;``, before ``}``, or before a new line's first token."""
@@ -543,17 +557,23 @@ class Parser:
         return e
 
     # ------------------------------------------------------------------ expressions
-    def parse_expression(self) -> A.Expr:
-        return self.parse_assignment()
-
+    # The hot paths below read ``self.toks[self.i]`` and step ``self.i`` themselves
+    # instead of calling ``tok``/``at``/``accept``/``advance`` (the same checks: see
+    # ``at``; a token that is not the end of file may be stepped over): one expression
+    # passes through every one of these functions.
     def parse_assignment(self) -> A.Expr:
         """assignment := ternary [ ('='|'+='|'-='|'*='|'/=') assignment ]"""
-        self.nest()
+        self.depth += 1  # self.nest(), inlined
+        if self.depth > MAX_DEPTH:
+            self.past_nesting_limit()
         try:
-            left = self.parse_ternary()
-            t = self.tok
-            if t.kind == "punct" and t.text in ASSIGN_OPS:
-                self.advance()
+            left = self.parse_binary(0)
+            t = self.toks[self.i]
+            if t.text == "?":
+                left = self.ternary_rest(left)
+                t = self.toks[self.i]
+            if t.text in ASSIGN_OPS:
+                self.i += 1
                 if not isinstance(left, A.Name | A.Index | A.Arrow):
                     self.rep.report("E2009", left.span)
                 value = self.parse_assignment()
@@ -562,11 +582,18 @@ class Parser:
         finally:
             self.depth -= 1
 
+    parse_expression = parse_assignment
+
     def parse_ternary(self) -> A.Expr:
         """ternary := binary [ '?' assignment ':' ternary ]"""
         cond = self.parse_binary(0)
-        if not self.accept("?"):
+        if self.toks[self.i].text != "?":
             return cond
+        return self.ternary_rest(cond)
+
+    def ternary_rest(self, cond: A.Expr) -> A.Ternary:
+        """A ternary after its condition, at the ``?``."""
+        self.i += 1
         then = self.parse_assignment()
         self.expect(":")
         self.nest()  # `a ? b : c ? d : ...` recurses here
@@ -580,91 +607,103 @@ class Parser:
         """binary(level) := binary(level+1) { op(level) binary(level+1) }, parsed by
         precedence climbing (one call per operand, not one per level and operand)."""
         left = self.parse_unary()
+        toks, levels = self.toks, _BINARY_LEVEL
         while True:
-            t = self.toks[self.i]
-            op_level = _BINARY_LEVEL.get(t.text, -1) if t.kind == "punct" else -1
+            op = toks[self.i].text
+            op_level = levels.get(op, -1)
             if op_level < level:
                 return left
-            self.advance()
+            self.i += 1
             right = self.parse_binary(op_level + 1)
-            left = A.Binary(left.span.to(right.span), op=t.text, left=left, right=right)
+            left = A.Binary(left.span.to(right.span), op=op, left=left, right=right)
 
     def parse_unary(self) -> A.Expr:
-        """unary := ('-'|'!'|'+') unary | cast"""
-        t = self.tok
-        if t.kind == "punct" and t.text in ("-", "!", "+"):
-            self.advance()
+        """unary := ('-'|'!'|'+') unary | cast | postfix"""
+        t = self.toks[self.i]
+        if t.text in _PREFIX_OPS:
+            self.i += 1
             self.nest()
             try:
                 operand = self.parse_unary()
             finally:
                 self.depth -= 1
             return A.Unary(t.span.to(operand.span), op=t.text, operand=operand)
-        return self.parse_cast()
+        if t.text in _CAST_WORDS:
+            return self.parse_cast()
+        return self.parse_postfix()
 
     def parse_cast(self) -> A.Expr:
-        """cast := TYPE [STRING] unary | postfix"""
-        t = self.tok
-        if t.kind == "keyword" and t.text in TYPE_WORDS and t.text not in ("void", "shader"):
-            self.advance()
-            space = None
-            if self.tok.kind == "string":
-                s = self.advance()
-                space = A.StringLit(s.span, value=s.value)
-            self.nest()  # `float float ... x` recurses here
-            try:
-                operand = self.parse_unary()
-            finally:
-                self.depth -= 1
-            return A.Cast(t.span.to(operand.span), type_name=t.text, space=space, operand=operand)
-        return self.parse_postfix()
+        """cast := TYPE [STRING] unary   (at the type word)"""
+        t = self.advance()
+        space = None
+        if self.toks[self.i].kind == "string":
+            s = self.advance()
+            space = A.StringLit(s.span, value=s.value)
+        self.nest()  # `float float ... x` recurses here
+        try:
+            operand = self.parse_unary()
+        finally:
+            self.depth -= 1
+        return A.Cast(t.span.to(operand.span), type_name=t.text, space=space, operand=operand)
 
     def parse_postfix(self) -> A.Expr:
         """postfix := primary { '[' expr ']' | '->' NAME [ '(' args ')' ] }"""
         e = self.parse_primary()
+        toks = self.toks
         while True:
-            if self.accept("["):
+            text = toks[self.i].text
+            if text == "[":
+                self.i += 1
                 idx = self.parse_expression()
                 self.expect("]")
                 e = A.Index(self.span_from(e.span), base=e, index=idx)
-            elif self.accept("->"):
-                member = self.tok
+            elif text == "->":
+                self.i += 1
+                member = toks[self.i]
                 if not self.is_name_token(member):
                     self.error_expected("a member name")
                     raise _Bail
-                self.advance()
-                args = self.parse_call_args() if self.at("(") else None
+                self.i += 1
+                args = self.parse_call_args() if toks[self.i].text == "(" else None
                 e = A.Arrow(self.span_from(e.span), obj=e, member=member.text, args=args)
             else:
                 return e
 
     def parse_primary(self) -> A.Expr:
         """primary := NUMBER | STRING | NAME | call | '(' expr {',' expr} ')' | '{' exprs '}'"""
-        t = self.tok
-        if t.kind == "number":
-            self.advance()
-            return A.FloatLit(t.span, value=float(t.value), text=t.text)  # type: ignore[arg-type]
-        if t.kind == "string":
-            self.advance()
-            return A.StringLit(t.span, value=str(t.value))
-        if self.is_name_token(t) and (t.kind == "ident" or self.peek().is_("punct", "(")):
-            self.advance()
-            if self.at("("):
+        t = self.toks[self.i]
+        kind = t.kind
+        if kind == "ident" or (kind == "keyword" and t.text in SHADER_WORDS
+                               and self.peek().text == "("):
+            self.i += 1
+            if self.toks[self.i].text == "(":
                 args = self.parse_call_args()
                 return A.Call(self.span_from(t.span), name=t.text, args=args, name_span=t.span)
             return A.Name(t.span, name=t.text)
-        if t.is_("punct", "("):
-            self.advance()
+        if kind == "number":
+            self.i += 1
+            return A.FloatLit(t.span, value=float(t.value), text=t.text)  # type: ignore[arg-type]
+        if kind == "string":
+            self.i += 1
+            return A.StringLit(t.span, value=str(t.value))
+        if t.text == "(":
+            self.i += 1
             items = [self.parse_expression()]
-            while self.accept(","):
+            while self.toks[self.i].text == ",":
+                self.i += 1
                 items.append(self.parse_expression())
             self.expect(")")
             if len(items) == 1:
                 return items[0]
             return A.Tuple(self.span_from(t.span), items=items)
-        if t.is_("punct", "{"):
+        if t.text == "{":
             return self.parse_array_literal()
-        if t.kind == "keyword" and t.text in SHADER_WORDS:  # a variable named `light`
+        return self.primary_keyword(t)
+
+    def primary_keyword(self, t: Token) -> A.Expr:
+        """A keyword or another token where an expression starts: a shader-type word
+        (a variable named ``light``) is a name; anything else is reported."""
+        if t.kind == "keyword" and t.text in SHADER_WORDS:
             self.advance()
             return A.Name(t.span, name=t.text)
         if t.kind == "keyword":
@@ -688,14 +727,18 @@ class Parser:
         """args := '(' [ expr { ',' expr } ] ')'"""
         self.expect("(")
         args: list[A.Expr] = []
-        if not self.at(")"):
+        toks = self.toks
+        if toks[self.i].text != ")":
             args.append(self.parse_expression())
-            while self.accept(","):
+            while toks[self.i].text == ",":
+                self.i += 1
                 args.append(self.parse_expression())
         self.expect(")")
         return args
 
 
+_PREFIX_OPS = frozenset(("-", "!", "+"))
+_CAST_WORDS = TYPE_WORDS - {"void", "shader"}  # `type ["space"] expr`
 _NAME_LIKE = frozenset(("uniform", "varying", "output", "extern", "class", "struct", "public",
                         "private", "surface", "displacement", "light", "volume", "imager",
                         "transformation"))
