@@ -13,6 +13,7 @@ from ..syntax import ast as A
 from . import builtins as B
 from .scopes import Symbol, suggest
 from .types import (
+    BY_NAME,
     ERROR,
     FLOAT,
     MATRIX,
@@ -45,6 +46,8 @@ class ExpressionsMixin:
         self.require_convertible(e, got, ty)
 
     def require_convertible(self, e: A.Expr, got: Type, want: Type) -> None:
+        if got is want:  # (the usual case: one of the shared types; saves 5 __eq__)
+            return
         if got != ERROR and want != ERROR and not can_convert(got, want):
             self.rep.report("E3005", e.span, src=str(got), dst=str(want))
 
@@ -233,7 +236,7 @@ class ExpressionsMixin:
         return elem.array_of(len(e.items))
 
     def expr_Cast(self, e: A.Cast, expected: Type | None) -> Type:
-        target = Type(e.type_name)
+        target = BY_NAME.get(e.type_name) or Type(e.type_name)  # (shared: see types.py)
         if e.space is not None:
             self.check_expr(e.space, STRING)
             self.check_space(e.space, target)

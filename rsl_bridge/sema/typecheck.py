@@ -61,6 +61,7 @@ from .expressions import ExpressionsMixin
 from .lenient import Leniency, LenientMixin, check_with_leniency
 from .scopes import FunctionSym, Scope, Symbol
 from .types import (
+    BY_NAME,
     ERROR,
     FLOAT,
     POINT,
@@ -598,6 +599,10 @@ class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
 
     # ----------------------------------------------------------------- declarations
     def typespec_type(self, ts: A.TypeSpec, array: int | None) -> Type:
+        if array is None:  # the shared constant (equal to a new one; `is` is then quick)
+            shared = BY_NAME.get(ts.base)
+            if shared is not None:
+                return shared
         if ts.base in self.structs or ts.base in ("float", "point", "vector", "normal",
                                                   "color", "matrix", "string", "void",
                                                   "shader"):

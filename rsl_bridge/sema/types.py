@@ -35,7 +35,7 @@ class Type:
 
     @property
     def element(self) -> Type:
-        return Type(self.base)
+        return BY_NAME.get(self.base) or Type(self.base)
 
     @property
     def is_triple(self) -> bool:
@@ -68,6 +68,9 @@ VOID = Type("void")
 SHADER = Type("shader")
 ERROR = Type("<error>")  # the type of an expression that already reported an error
 
+#: the scalar types by name. Types are values (frozen, compared by ``==``), so the checker
+#: hands out these shared ones where it can: an ``is`` test then settles most comparisons
+#: before the dataclass ``__eq__`` runs (``conversion_cost``).
 BY_NAME = {t.base: t for t in (FLOAT, POINT, VECTOR, NORMAL, COLOR, MATRIX, STRING, VOID, SHADER)}
 
 
@@ -76,20 +79,28 @@ def conversion_cost(src: Type, dst: Type) -> int | None:
 
     0 exact, 1 among point/vector/normal, 2 float promotion, 3 resizable/fixed array.
     """
-    if src == ERROR or dst == ERROR:
+    if src is dst:  # (a quick exact match: types are shared where they can be)
         return 0
-    if src == dst:
+    # the fields compared directly, not through Type's __eq__ and properties: the checker
+    # asks this for every argument, initialiser and assignment
+    sb, sa, db, da = src.base, src.array, dst.base, dst.array
+    if (sb == "<error>" and sa is None) or (db == "<error>" and da is None):  # == ERROR
         return 0
-    if src.is_array or dst.is_array:
-        if src.base == dst.base and src.is_array and dst.is_array:
-            if dst.array == 0 or src.array == 0:
+    if sb == db and sa == da:  # src == dst
+        return 0
+    if sa is not None or da is not None:  # an array
+        if sb == db and sa is not None and da is not None:
+            if da == 0 or sa == 0:
                 return 3
         return None
-    if src.base in POINTLIKE and dst.base in POINTLIKE:
+    if sb in POINTLIKE and db in POINTLIKE:
         return 1
-    if src.base == "float" and dst.base in (*TRIPLES, "matrix"):
+    if sb == "float" and db in _FROM_FLOAT:
         return 2
     return None
+
+
+_FROM_FLOAT = frozenset((*TRIPLES, "matrix"))
 
 
 def can_convert(src: Type, dst: Type) -> bool:
@@ -98,9 +109,9 @@ def can_convert(src: Type, dst: Type) -> bool:
 
 def binary_result(op: str, a: Type, b: Type) -> Type | None:
     """The result type of ``a op b``; None when the operator does not apply."""
-    if a == ERROR or b == ERROR:
-        return ERROR
-    if a.is_array or b.is_array:
+    if (a.base == "<error>" and a.array is None) or (b.base == "<error>" and b.array is None):
+        return ERROR  # (a or b == ERROR, without Type's __eq__: see conversion_cost)
+    if a.array is not None or b.array is not None:
         return None
     if op in ("&&", "||"):
         return FLOAT if a.is_float and b.is_float else None
