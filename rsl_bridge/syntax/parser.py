@@ -567,8 +567,18 @@ class Parser:
         if self.depth > MAX_DEPTH:
             self.past_nesting_limit()
         try:
+            toks, i = self.toks, self.i
+            first = toks[i]
+            if first.kind in _LEAF_KINDS and toks[i + 1].text in _AFTER_OPERAND:
+                # the commonest expressions, a name or a number alone (an argument, a
+                # value), made here as parse_primary makes them: no rule would add to it
+                self.i = i + 1
+                if first.kind == "ident":
+                    return A.Name(first.span, name=first.text)
+                return A.FloatLit(first.span, value=float(first.value),  # type: ignore[arg-type]
+                                  text=first.text)
             left = self.parse_binary(0)
-            t = self.toks[self.i]
+            t = toks[self.i]
             if t.text == "?":
                 left = self.ternary_rest(left)
                 t = self.toks[self.i]
@@ -630,7 +640,9 @@ class Parser:
             return A.Unary(t.span.to(operand.span), op=t.text, operand=operand)
         if t.text in _CAST_WORDS:
             return self.parse_cast()
-        return self.parse_postfix()
+        e = self.parse_primary()  # postfix := primary { '[' ... | '->' ... }
+        text = self.toks[self.i].text
+        return self.postfix_rest(e) if text == "[" or text == "->" else e
 
     def parse_cast(self) -> A.Expr:
         """cast := TYPE [STRING] unary   (at the type word)"""
@@ -646,9 +658,9 @@ class Parser:
             self.depth -= 1
         return A.Cast(t.span.to(operand.span), type_name=t.text, space=space, operand=operand)
 
-    def parse_postfix(self) -> A.Expr:
-        """postfix := primary { '[' expr ']' | '->' NAME [ '(' args ')' ] }"""
-        e = self.parse_primary()
+    def postfix_rest(self, e: A.Expr) -> A.Expr:
+        """postfix := primary { '[' expr ']' | '->' NAME [ '(' args ')' ] }, after the
+        primary ``e``."""
         toks = self.toks
         while True:
             text = toks[self.i].text
@@ -738,6 +750,9 @@ class Parser:
 
 
 _PREFIX_OPS = frozenset(("-", "!", "+"))
+#: tokens that end an expression: after a name, nothing of an expression follows
+_AFTER_OPERAND = frozenset((",", ")", ";", "]", "}", ":"))
+_LEAF_KINDS = frozenset(("ident", "number"))  # (never the last token: the end of file is)
 _CAST_WORDS = TYPE_WORDS - {"void", "shader"}  # `type ["space"] expr`
 _NAME_LIKE = frozenset(("uniform", "varying", "output", "extern", "class", "struct", "public",
                         "private", "surface", "displacement", "light", "volume", "imager",
