@@ -103,7 +103,8 @@ class ExpressionsMixin:
         if sym.only_in is not None and self.ctx.light_loop != sym.only_in:
             if not (sym.only_in == "illuminance" and self.ctx.light_loop == "gather"):
                 self.rep.report("E3008", e.span, name=e.name, where=LIGHT_LOOPS[sym.only_in])
-        self.note_global(sym, write=False)
+        if sym.kind == "global" and self.ctx.shader is not None:  # note_global, inlined
+            self.ctx.shader.globals_read.add(sym.name)
         return sym
 
     def report_undeclared(self, e: A.Name, outer: Symbol | None = None) -> None:
