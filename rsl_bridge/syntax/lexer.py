@@ -84,7 +84,8 @@ def tokenize(text: str, reporter: Reporter) -> list[Token]:
 
     Well-formed text (the usual case) takes ``_tokenize_clean``: one ``findall`` over the
     whole text, no per-token match objects. Anything it would have to report (a stray
-    character, an unterminated comment or string, an escape, a number suffix or tail)
+    character, an unterminated comment or string, an unknown escape, a number suffix or
+    tail)
     sends the whole text to ``_tokenize_checked``, which reports as it goes."""
     tokens = _tokenize_clean(text)
     return tokens if tokens is not None else _tokenize_checked(text, reporter)
@@ -101,7 +102,7 @@ _CLEAN_RE = re.compile(
     ([A-Za-z_][A-Za-z_0-9]*)
   | ((?>(?:\d+\.\d*|\.\d+|\d+)(?:[eE][+-]?\d+)?)(?![A-Za-z_\x80-\U0010ffff]))
   | (->|\+=|-=|\*=|/=|==|!=|<=|>=|&&|\|\||/(?!\*)|[-+*.^=<>!?:;,(){}\[\]])
-  | ("[^"\\\n]*")
+  | ("(?:[^"\\\n]|\\[nt\\"rbf'])*")
   | ([\s\S])
     )?
     """,
@@ -127,7 +128,9 @@ def _tokenize_clean(text: str) -> list[Token] | None:
             append(Token("number", number, span(start, pos), float(number)))
         elif string:
             pos = start + len(string)
-            append(Token("string", string, span(start, pos), string[1:-1]))
+            body = string[1:-1]
+            value = _ESCAPE_RE.sub(_unescape, body) if "\\" in body else body
+            append(Token("string", string, span(start, pos), value))
         elif bad:
             return None
         else:  # only white space and comments: the end of the text
@@ -137,6 +140,14 @@ def _tokenize_clean(text: str) -> list[Token] | None:
         return None
     tokens.append(Token("eof", "", Span(n, n)))
     return tokens
+
+
+# a known escape in a string (the clean path's strings have no other)
+_ESCAPE_RE = re.compile(r"\\(.)")
+
+
+def _unescape(m: re.Match[str]) -> str:
+    return _ESCAPES[m[1]]
 
 
 def _tokenize_checked(text: str, reporter: Reporter) -> list[Token]:
