@@ -111,30 +111,42 @@ _CLEAN_RE = re.compile(
 
 
 def _tokenize_clean(text: str) -> list[Token] | None:
-    """The tokens of text that needs no diagnostic; None when it would need one."""
+    """The tokens of text that needs no diagnostic; None when it would need one.
+
+    Each token and its span are made as ``object.__new__`` and field stores, not through
+    ``Token(...)`` and ``Span(...)``: no Python-level call per token (a tenth of the
+    lexer's time; all four fields of both are set)."""
     tokens: list[Token] = []
-    append, word_kind, span = tokens.append, _WORD_KIND.get, span_maker()
+    append, word_kind = tokens.append, _WORD_KIND.get
+    new, set_start, set_end = object.__new__, Span.start.__set__, Span.end.__set__
     pos = 0
     for skip, ident, number, punct, string, bad in _CLEAN_RE.findall(text):
         start = pos + len(skip)
         if ident:
             pos = start + len(ident)
-            append(Token(word_kind(ident, "ident"), ident, span(start, pos)))
+            kind, word, value = word_kind(ident, "ident"), ident, None
         elif punct:
             pos = start + len(punct)
-            append(Token("punct", punct, span(start, pos)))
+            kind, word, value = "punct", punct, None
         elif number:
             pos = start + len(number)
-            append(Token("number", number, span(start, pos), float(number)))
+            kind, word, value = "number", number, float(number)
         elif string:
             pos = start + len(string)
             body = string[1:-1]
+            kind, word = "string", string
             value = _ESCAPE_RE.sub(_unescape, body) if "\\" in body else body
-            append(Token("string", string, span(start, pos), value))
         elif bad:
             return None
         else:  # only white space and comments: the end of the text
             pos = start
+            continue
+        span = new(Span)  # Span(start, pos)
+        set_start(span, start)
+        set_end(span, pos)
+        tok = new(Token)  # Token(kind, word, span, value)
+        tok.kind, tok.text, tok.span, tok.value = kind, word, span, value
+        append(tok)
     n = len(text)
     if pos != n:  # pragma: no cover - findall covers the text; a safety net
         return None
