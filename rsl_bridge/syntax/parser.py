@@ -16,7 +16,7 @@ from __future__ import annotations
 import sys
 
 from ..diagnostics import Reporter
-from ..source import Span, make_span
+from ..source import Span
 from . import ast as A
 from .lexer import Token
 
@@ -44,6 +44,18 @@ MAX_DEPTH = 200  # nesting limit: deeper input is reported, never a RecursionErr
 MAX_TREE_DEPTH = 256
 MAX_ARRAY_SIZE = 4096  # elements of one array (the reference evaluator keeps one per point)
 _FRAMES_PER_LEVEL = 20  # Python frames one nesting level may take (measured: at most ~17)
+
+
+_new, _set_start, _set_end = object.__new__, Span.start.__set__, Span.end.__set__
+
+
+def _cover(a: Span, b: Span) -> Span:
+    """``a.to(b)``, the span covering both, made in place (one call, not two: the
+    expression rules make one per operator)."""
+    span = _new(Span)
+    _set_start(span, a.start if a.start < b.start else b.start)
+    _set_end(span, a.end if a.end > b.end else b.end)
+    return span
 
 
 class _Bail(Exception):
@@ -104,7 +116,10 @@ class Parser:
     def span_from(self, start: Span) -> Span:
         """From ``start`` to the end of the last token consumed."""
         end = self.toks[self.i - 1 if self.i else 0].span.end
-        return make_span(start.start, end if end > start.end else start.end)
+        span = _new(Span)  # make_span(start.start, max(end, start.end)), no call
+        _set_start(span, start.start)
+        _set_end(span, end if end > start.end else start.end)
+        return span
 
     def starts_line(self, t: Token) -> bool:
         j = t.span.start - 1
@@ -587,7 +602,7 @@ class Parser:
                 if not isinstance(left, A.Name | A.Index | A.Arrow):
                     self.rep.report("E2009", left.span)
                 value = self.parse_assignment()
-                return A.Assign(left.span.to(value.span), op=t.text, target=left, value=value)
+                return A.Assign(_cover(left.span, value.span), op=t.text, target=left, value=value)
             return left
         finally:
             self.depth -= 1
@@ -611,7 +626,7 @@ class Parser:
             other = self.parse_ternary()
         finally:
             self.depth -= 1
-        return A.Ternary(cond.span.to(other.span), cond=cond, then=then, other=other)
+        return A.Ternary(_cover(cond.span, other.span), cond=cond, then=then, other=other)
 
     def parse_binary(self, level: int) -> A.Expr:
         """binary(level) := binary(level+1) { op(level) binary(level+1) }, parsed by
@@ -625,7 +640,7 @@ class Parser:
                 return left
             self.i += 1
             right = self.parse_binary(op_level + 1)
-            left = A.Binary(left.span.to(right.span), op=op, left=left, right=right)
+            left = A.Binary(_cover(left.span, right.span), op=op, left=left, right=right)
 
     def parse_unary(self) -> A.Expr:
         """unary := ('-'|'!'|'+') unary | cast | postfix"""
@@ -637,7 +652,7 @@ class Parser:
                 operand = self.parse_unary()
             finally:
                 self.depth -= 1
-            return A.Unary(t.span.to(operand.span), op=t.text, operand=operand)
+            return A.Unary(_cover(t.span, operand.span), op=t.text, operand=operand)
         if t.text in _CAST_WORDS:
             return self.parse_cast()
         e = self.parse_primary()  # postfix := primary { '[' ... | '->' ... }
@@ -656,7 +671,7 @@ class Parser:
             operand = self.parse_unary()
         finally:
             self.depth -= 1
-        return A.Cast(t.span.to(operand.span), type_name=t.text, space=space, operand=operand)
+        return A.Cast(_cover(t.span, operand.span), type_name=t.text, space=space, operand=operand)
 
     def postfix_rest(self, e: A.Expr) -> A.Expr:
         """postfix := primary { '[' expr ']' | '->' NAME [ '(' args ')' ] }, after the
