@@ -1280,14 +1280,15 @@ def test_the_tree_depth_check_skips_only_subtrees_too_short_to_be_too_deep(text:
 
 _LEX_SNIPPETS = ['printf("%f\\n", x);', '"a\\tb\\\\c\\"d"', '"bad \\q"', '"cont\\\nx"',
                  '"open', "/* open", "a /*c*/ b // d\n.5 1. 1e3 1e 1.5e 0.5f 1.5.3 x.y",
-                 "a->b += c /= d /*/ e */ f", "\r", "é", "1é", "$", "a /= b / c /* x */"]
+                 "a->b += c /= d /*/ e */ f", "\r", "é", "1é", "$", "a /= b / c /* x */",
+                 "x.5f", "a.5q", ".5e", "a. 5", "1.e3f"]
 
 
 @pytest.mark.parametrize("path", SEED_SHADERS, ids=lambda p: p.name)
 def test_the_clean_lexer_gives_the_checked_lexers_tokens(path: Path) -> None:
-    """``tokenize``'s findall path (lexer._tokenize_clean) gives the per-token lexer's
-    tokens exactly, and gives up (None) on every text the per-token lexer reports on,
-    for each seed shader with each snippet spliced in at a few places."""
+    """``tokenize`` (lexer._tokenize_clean's findall, the per-token lexer from the first
+    place that needs a diagnostic) gives the per-token lexer's tokens and diagnostics
+    exactly, for each seed shader with each snippet spliced in at a few places."""
     from rsl_bridge.syntax import lexer as L
 
     text = path.read_text()
@@ -1295,11 +1296,9 @@ def test_the_clean_lexer_gives_the_checked_lexers_tokens(path: Path) -> None:
     texts = [text] + [text[:k] + " " + s + " " + text[k:] for s in _LEX_SNIPPETS
                       for k in (rng.randrange(len(text) + 1), len(text))]
     for t in texts:
-        reporter = Reporter()
-        checked = L._tokenize_checked(t, reporter)
-        clean = L._tokenize_clean(t)
-        if reporter.items:
-            assert clean is None, t
-        elif clean is not None:
-            assert clean == checked
-    assert L._tokenize_clean(text) is not None  # (the seed shaders need no diagnostic)
+        checked, fast = Reporter(), Reporter()
+        assert tokenize(t, fast) == L._tokenize_checked(t, checked), t
+        assert fast.items == checked.items
+        if checked.items:
+            assert L._tokenize_clean(t)[1] is not None
+    assert L._tokenize_clean(text)[1] is None  # (the seed shaders need no diagnostic)

@@ -83,17 +83,20 @@ def tokenize(text: str, reporter: Reporter) -> list[Token]:
     """The tokens of ``text`` (see the module docstring), ending with one ``eof``.
 
     Well-formed text (the usual case) takes ``_tokenize_clean``: one ``findall`` over the
-    whole text, no per-token match objects. Anything it would have to report (a stray
-    character, an unterminated comment or string, an unknown escape, a number suffix or
-    tail)
-    sends the whole text to ``_tokenize_checked``, which reports as it goes."""
-    tokens = _tokenize_clean(text)
-    return tokens if tokens is not None else _tokenize_checked(text, reporter)
+    whole text, no per-token match objects. From the first thing it would have to report
+    (a stray character, an unterminated comment or string, an unknown escape, a number
+    suffix or tail) ``_tokenize_checked`` goes on, which reports as it goes: it would
+    have stood at that token's start too, having reported nothing before it."""
+    tokens, stop = _tokenize_clean(text)
+    if stop is not None:
+        _tokenize_checked(text, reporter, tokens, stop)
+    return tokens
 
 
 # The fast path's pattern: per match the skipped white space and comments, then one token
 # kind's group, in ``_TOKEN_RE``'s order. ``bad`` takes what the clean path does not handle
-# (an unterminated ``/*`` is not the operator ``/``); the number is atomic, so a letter
+# (an unterminated ``/*`` is not the operator ``/``, nor ``.`` that of ``.5f``: no token
+# is made that the per-token lexer would not make); the number is atomic, so a letter
 # after it fails the match instead of backtracking to a shorter number.
 _CLEAN_RE = re.compile(
     r"""
@@ -101,7 +104,7 @@ _CLEAN_RE = re.compile(
     (?:
     ([A-Za-z_][A-Za-z_0-9]*)
   | ((?>(?:\d+\.\d*|\.\d+|\d+)(?:[eE][+-]?\d+)?)(?![A-Za-z_\x80-\U0010ffff]))
-  | (->|\+=|-=|\*=|/=|==|!=|<=|>=|&&|\|\||/(?!\*)|[-+*.^=<>!?:;,(){}\[\]])
+  | (->|\+=|-=|\*=|/=|==|!=|<=|>=|&&|\|\||/(?!\*)|\.(?!\d)|[-+*^=<>!?:;,(){}\[\]])
   | ("(?:[^"\\\n]|\\[nt\\"rbf'])*")
   | ([\s\S])
     )?
@@ -110,8 +113,9 @@ _CLEAN_RE = re.compile(
 )
 
 
-def _tokenize_clean(text: str) -> list[Token] | None:
-    """The tokens of text that needs no diagnostic; None when it would need one.
+def _tokenize_clean(text: str) -> tuple[list[Token], int | None]:
+    """The tokens of ``text`` and None; for text that needs a diagnostic, the tokens
+    before the first such place and the end of the last of them (no ``eof`` then).
 
     Each token and its span are made as ``object.__new__`` and field stores, not through
     ``Token(...)`` and ``Span(...)``: no Python-level call per token (a tenth of the
@@ -137,7 +141,7 @@ def _tokenize_clean(text: str) -> list[Token] | None:
             kind, word = "string", string
             value = _ESCAPE_RE.sub(_unescape, body) if "\\" in body else body
         elif bad:
-            return None
+            return tokens, pos
         else:  # only white space and comments: the end of the text
             pos = start
             continue
@@ -149,9 +153,9 @@ def _tokenize_clean(text: str) -> list[Token] | None:
         append(tok)
     n = len(text)
     if pos != n:  # pragma: no cover - findall covers the text; a safety net
-        return None
+        return tokens[:0], 0
     tokens.append(Token("eof", "", Span(n, n)))
-    return tokens
+    return tokens, None
 
 
 # a known escape in a string (the clean path's strings have no other)
@@ -162,12 +166,14 @@ def _unescape(m: re.Match[str]) -> str:
     return _ESCAPES[m[1]]
 
 
-def _tokenize_checked(text: str, reporter: Reporter) -> list[Token]:
-    """``tokenize`` with every diagnostic: one ``_TOKEN_RE`` match per token."""
-    tokens: list[Token] = []
+def _tokenize_checked(text: str, reporter: Reporter, tokens: list[Token] | None = None,
+                      pos: int = 0) -> list[Token]:
+    """``tokenize`` with every diagnostic: one ``_TOKEN_RE`` match per token, from ``pos``
+    on (the end of the last of ``tokens``, which it appends to)."""
+    tokens = [] if tokens is None else tokens
     append, match, word_kind = tokens.append, _TOKEN_RE.match, _WORD_KIND.get
     span = span_maker()  # Span(start, end), faster: one per token
-    pos, n = 0, len(text)
+    n = len(text)
     while pos < n:
         m = match(text, pos)
         kind = m.lastgroup  # None: only white space and comments, then no token
