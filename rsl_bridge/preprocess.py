@@ -699,9 +699,29 @@ def preprocess(
     env = os.environ.get(env_var, "")
     env_dirs = [Path(p) for p in env.split(os.pathsep) if p]
     pp = _Preprocessor(reporter, [Path(p) for p in include_dirs], env_dirs)
-    for name, value in {**PREDEFINED, **defines}.items():  # -D silently overrides
-        _define_text(pp, "<command line>" if name in defines else "<built-in>", name, value)
+    if defines:
+        for name, value in {**PREDEFINED, **defines}.items():  # -D silently overrides
+            _define_text(pp, "<command line>" if name in defines else "<built-in>", name,
+                         value)
+    else:  # the usual case: the predefined macros, parsed once (macros are not changed)
+        pp.macros.update(_predefined_macros())
     return pp.run(main)
+
+
+_PREDEFINED_MACROS: dict[tuple[tuple[str, str], ...], dict[str, _Macro]] = {}
+
+
+def _predefined_macros() -> dict[str, _Macro]:
+    """The macros of ``PREDEFINED`` as ``_define_text`` makes them (valid: no diagnostic),
+    made once for its current contents."""
+    key = tuple(PREDEFINED.items())
+    got = _PREDEFINED_MACROS.get(key)
+    if got is None:
+        pp = _Preprocessor(Reporter(), [], [])
+        for name, value in PREDEFINED.items():
+            _define_text(pp, "<built-in>", name, value)
+        got = _PREDEFINED_MACROS[key] = {name: pp.macros[name] for name in PREDEFINED}
+    return got
 
 
 #: include-path prefixes of headers that a renderer shipped with its RSL compiler, which
