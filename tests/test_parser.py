@@ -1242,3 +1242,63 @@ def test_stray_semicolons_in_a_parameter_list_W2003() -> None:
     assert [g.declarators[0].name for g in shader.params] == ["a", "c"]
     parse_ok("surface f(float a = 1;) { Ci = a; }")  # one trailing ';' was always fine
     assert "E2007" in codes("surface f(float a = 1; ,) { Ci = a; }")
+
+
+def _unary_chain(n: int) -> str:
+    """A shader whose one expression is ``n`` unary minuses deep: one token per level,
+    the deepest tree a number of tokens can make."""
+    return "surface a() { Ci = " + "- " * n + "1; }\n"
+
+
+@pytest.mark.parametrize("text", [
+    *(_unary_chain(k) for k in (150, 190, 198)),  # (199: past the parser's nesting limit)
+    *("surface a() { float x = 0; Ci = " + "x+" * k + "x; }\n" for k in (120, 124, 126, 128,
+                                                                       250, 255, 260)),
+    *("surface a() { float x = 0; Ci = " + "x+" * k + "- " * 198 + "x; }\n"
+      for k in (20, 30, 40, 70)),
+    "surface a() { float x[2]; Ci = x" + "[0]" * 1 + "; }\n",
+    "surface a() { float x = 0; if (x == 0) Ci = 0;"
+    + "".join(f" else if (x == {i}) Ci = {i};" for i in range(1, 260)) + " }\n"],
+    ids=lambda t: str(len(t)))
+def test_the_tree_depth_check_skips_only_subtrees_too_short_to_be_too_deep(text: str) -> None:
+    """``parse`` walks only the subtrees with a span long enough to hold a node past the
+    bound (``first_too_deep(..., pruned=True)``): the node it finds is the one a walk of
+    the whole tree finds, at and around the bound."""
+    from rsl_bridge.syntax import parser as P
+
+    reporter = Reporter()
+    program = P.Parser(tokenize(text, reporter), text, reporter).parse_program()
+    assert not reporter.has_errors
+    for limit in (P.MAX_TREE_DEPTH, 120, 40, 12):
+        assert P.first_too_deep(program, limit, pruned=True) is P.first_too_deep(program, limit)
+    for path in SEED_SHADERS:
+        src = path.read_text()
+        tree = P.Parser(tokenize(src, Reporter()), src, Reporter()).parse_program()
+        for limit in (P.MAX_TREE_DEPTH, 30, 12, 6):
+            assert P.first_too_deep(tree, limit, pruned=True) is P.first_too_deep(tree, limit)
+
+
+_LEX_SNIPPETS = ['printf("%f\\n", x);', '"a\\tb\\\\c\\"d"', '"bad \\q"', '"cont\\\nx"',
+                 '"open', "/* open", "a /*c*/ b // d\n.5 1. 1e3 1e 1.5e 0.5f 1.5.3 x.y",
+                 "a->b += c /= d /*/ e */ f", "\r", "é", "1é", "$", "a /= b / c /* x */",
+                 "x.5f", "a.5q", ".5e", "a. 5", "1.e3f"]
+
+
+@pytest.mark.parametrize("path", SEED_SHADERS, ids=lambda p: p.name)
+def test_the_clean_lexer_gives_the_checked_lexers_tokens(path: Path) -> None:
+    """``tokenize`` (lexer._tokenize_clean's findall, the per-token lexer from the first
+    place that needs a diagnostic) gives the per-token lexer's tokens and diagnostics
+    exactly, for each seed shader with each snippet spliced in at a few places."""
+    from rsl_bridge.syntax import lexer as L
+
+    text = path.read_text()
+    rng = random.Random(path.name)
+    texts = [text] + [text[:k] + " " + s + " " + text[k:] for s in _LEX_SNIPPETS
+                      for k in (rng.randrange(len(text) + 1), len(text))]
+    for t in texts:
+        checked, fast = Reporter(), Reporter()
+        assert tokenize(t, fast) == L._tokenize_checked(t, checked), t
+        assert fast.items == checked.items
+        if checked.items:
+            assert L._tokenize_clean(t)[1] is not None
+    assert L._tokenize_clean(text)[1] is None  # (the seed shaders need no diagnostic)

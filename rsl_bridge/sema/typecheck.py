@@ -61,6 +61,7 @@ from .expressions import ExpressionsMixin
 from .lenient import Leniency, LenientMixin, check_with_leniency
 from .scopes import FunctionSym, Scope, Symbol
 from .types import (
+    BY_NAME,
     ERROR,
     FLOAT,
     POINT,
@@ -319,15 +320,20 @@ class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
                 info.globals_written.add(name)
 
     def declare_globals(self, kind: str) -> None:
-        """The globals of shader kind ``kind``, each a new Symbol with the next uid (as
-        ``new_symbol`` makes them), copied from a template: every shader declares ~30."""
-        names, new = self.scope.names, object.__new__
-        for name, proto in _global_protos(kind):
-            sym = new(Symbol)
-            attrs = sym.__dict__
-            attrs.update(proto)
-            attrs["uid"] = next(_UIDS)
-            names.setdefault(name, sym)  # Scope.declare: the first of a name stays
+        """The globals of shader kind ``kind``, each a Symbol with the next uid (as
+        ``new_symbol`` numbers them) copied from a template. Every shader declares ~30
+        and uses a few: each is made when first looked up (``Scope.declare_lazy``),
+        with the uid it would have had had it been made here."""
+        global _UIDS
+        protos = _global_protos(kind)
+        first = next(_UIDS)
+        _UIDS = itertools.count(first + len(protos))
+        scope = self.scope
+        if scope.lazy is None and not scope.names:  # a new scope (always, so far)
+            scope.lazy = {name: (proto, first + k) for k, (name, proto) in enumerate(protos)}
+            return
+        for k, (name, proto) in enumerate(protos):  # pragma: no cover - see above
+            scope.declare_lazy(name, proto, first + k)
 
     def declare_params(self, groups: list[A.VarDecl], kind: str) -> list[Symbol]:
         out: list[Symbol] = []
@@ -593,6 +599,10 @@ class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
 
     # ----------------------------------------------------------------- declarations
     def typespec_type(self, ts: A.TypeSpec, array: int | None) -> Type:
+        if array is None:  # the shared constant (equal to a new one; `is` is then quick)
+            shared = BY_NAME.get(ts.base)
+            if shared is not None:
+                return shared
         if ts.base in self.structs or ts.base in ("float", "point", "vector", "normal",
                                                   "color", "matrix", "string", "void",
                                                   "shader"):
@@ -614,9 +624,10 @@ class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
                 varying = ts.detail == "varying"
             else:
                 varying = ts.detail != "uniform" or self.declared_promoted(d)
-            sym = self.new_symbol(d.name, kind, ty, varying=varying, output=ts.output,
-                                  span=d.name_span, node=d, default=d.init,
-                                  owner=self.ctx.function or self.ctx.shader)
+            # (new_symbol's Symbol, made here: its **kw passing costs more than the rest)
+            sym = Symbol(d.name, kind, ty, varying=varying, output=ts.output,
+                         span=d.name_span, node=d, default=d.init,
+                         owner=self.ctx.function or self.ctx.shader, uid=next(_UIDS))
             if d.init is not None:
                 init_ty = self.check_init(d.init, ty, d.name)
                 if not varying and d.init.varying and init_ty != ERROR \

@@ -51,6 +51,9 @@ _ESCAPES = {"n": "\n", "t": "\t", "\\": "\\", '"': '"', "r": "\r", "b": "\b", "f
 
 @dataclass(slots=True)
 class Token:
+    """One token (a slots dataclass: the parser reads its fields faster than a named
+    tuple's)."""
+
     kind: str  # "ident" | "keyword" | "number" | "string" | "punct" | "eof"
     text: str
     span: Span
@@ -69,44 +72,142 @@ class Token:
         return f"'{self.text}'"
 
 
+#: the first characters after a number that make it malformed or suffixed (a slow path
+#: checks them: ``_float_suffix``, ``_check_number_tail``); other letters are non-ASCII
+_NUMBER_TAIL = frozenset("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ_")
+#: an identifier's kind: keywords map to "keyword", anything else is "ident"
+_WORD_KIND = dict.fromkeys(KEYWORDS, "keyword")
+
+
 def tokenize(text: str, reporter: Reporter) -> list[Token]:
+    """The tokens of ``text`` (see the module docstring), ending with one ``eof``.
+
+    Well-formed text (the usual case) takes ``_tokenize_clean``: one ``findall`` over the
+    whole text, no per-token match objects. From the first thing it would have to report
+    (a stray character, an unterminated comment or string, an unknown escape, a number
+    suffix or tail) ``_tokenize_checked`` goes on, which reports as it goes: it would
+    have stood at that token's start too, having reported nothing before it."""
+    tokens, stop = _tokenize_clean(text)
+    if stop is not None:
+        _tokenize_checked(text, reporter, tokens, stop)
+    return tokens
+
+
+# The fast path's pattern: per match the skipped white space and comments, then one token
+# kind's group, in ``_TOKEN_RE``'s order. ``bad`` takes what the clean path does not handle
+# (an unterminated ``/*`` is not the operator ``/``, nor ``.`` that of ``.5f``: no token
+# is made that the per-token lexer would not make); the number is atomic, so a letter
+# after it fails the match instead of backtracking to a shorter number.
+_CLEAN_RE = re.compile(
+    r"""
+    ((?:[ \t\f\v\n]+|//[^\n]*|/\*[\s\S]*?\*/)*)
+    (?:
+    ([A-Za-z_][A-Za-z_0-9]*)
+  | ((?>(?:\d+\.\d*|\.\d+|\d+)(?:[eE][+-]?\d+)?)(?![A-Za-z_\x80-\U0010ffff]))
+  | (->|\+=|-=|\*=|/=|==|!=|<=|>=|&&|\|\||/(?!\*)|\.(?!\d)|[-+*^=<>!?:;,(){}\[\]])
+  | ("(?:[^"\\\n]|\\[nt\\"rbf'])*")
+  | ([\s\S])
+    )?
+    """,
+    re.VERBOSE,
+)
+
+
+def _tokenize_clean(text: str) -> tuple[list[Token], int | None]:
+    """The tokens of ``text`` and None; for text that needs a diagnostic, the tokens
+    before the first such place and the end of the last of them (no ``eof`` then).
+
+    Each token and its span are made as ``object.__new__`` and field stores, not through
+    ``Token(...)`` and ``Span(...)``: no Python-level call per token (a tenth of the
+    lexer's time; all four fields of both are set)."""
     tokens: list[Token] = []
-    append, match, keywords = tokens.append, _TOKEN_RE.match, KEYWORDS
+    append, word_kind = tokens.append, _WORD_KIND.get
+    new, set_start, set_end = object.__new__, Span.start.__set__, Span.end.__set__
+    pos = 0
+    for skip, ident, number, punct, string, bad in _CLEAN_RE.findall(text):
+        start = pos + len(skip)
+        if ident:
+            pos = start + len(ident)
+            kind, word, value = word_kind(ident, "ident"), ident, None
+        elif punct:
+            pos = start + len(punct)
+            kind, word, value = "punct", punct, None
+        elif number:
+            pos = start + len(number)
+            kind, word, value = "number", number, float(number)
+        elif string:
+            pos = start + len(string)
+            body = string[1:-1]
+            kind, word = "string", string
+            value = _ESCAPE_RE.sub(_unescape, body) if "\\" in body else body
+        elif bad:
+            return tokens, pos
+        else:  # only white space and comments: the end of the text
+            pos = start
+            continue
+        span = new(Span)  # Span(start, pos)
+        set_start(span, start)
+        set_end(span, pos)
+        tok = new(Token)  # Token(kind, word, span, value)
+        tok.kind, tok.text, tok.span, tok.value = kind, word, span, value
+        append(tok)
+    n = len(text)
+    if pos != n:  # pragma: no cover - findall covers the text; a safety net
+        return tokens[:0], 0
+    tokens.append(Token("eof", "", Span(n, n)))
+    return tokens, None
+
+
+# a known escape in a string (the clean path's strings have no other)
+_ESCAPE_RE = re.compile(r"\\(.)")
+
+
+def _unescape(m: re.Match[str]) -> str:
+    return _ESCAPES[m[1]]
+
+
+def _tokenize_checked(text: str, reporter: Reporter, tokens: list[Token] | None = None,
+                      pos: int = 0) -> list[Token]:
+    """``tokenize`` with every diagnostic: one ``_TOKEN_RE`` match per token, from ``pos``
+    on (the end of the last of ``tokens``, which it appends to)."""
+    tokens = [] if tokens is None else tokens
+    append, match, word_kind = tokens.append, _TOKEN_RE.match, _WORD_KIND.get
     span = span_maker()  # Span(start, end), faster: one per token
-    pos, n = 0, len(text)
+    n = len(text)
     while pos < n:
         m = match(text, pos)
         kind = m.lastgroup  # None: only white space and comments, then no token
         end = m.end()
-        if kind is None:
+        if kind == "ident":
+            word = m[kind]
+            append(Token(word_kind(word, "ident"), word, span(end - len(word), end)))
+        elif kind == "punct":
+            word = m[kind]
+            append(Token("punct", word, span(end - len(word), end)))
+        elif kind == "number":
+            word = m[kind]
+            start = end - len(word)
+            if end < n and (text[end] in _NUMBER_TAIL or text[end] > "\x7f"):
+                end = _float_suffix(text, end, word, reporter)
+                sp = span(start, end)
+                _check_number_tail(text, end, word, sp, reporter)
+            else:
+                sp = span(start, end)
+            append(Token("number", word, sp, float(word)))
+        elif kind is None:
             if end < n:  # a character no token starts with
                 reporter.report("E2001", Span(end, end + 1), char=text[end])
                 end += 1
-            pos = end
-            continue
-        pos = m.start(kind)
-        if kind == "ident":
-            word = m.group(kind)
-            append(Token("keyword" if word in keywords else "ident", word, span(pos, end)))
-        elif kind == "punct":
-            append(Token("punct", m.group(kind), span(pos, end)))
-        elif kind == "number":
-            word = m.group(kind)
-            end = _float_suffix(text, end, word, reporter)
-            sp = span(pos, end)
-            _check_number_tail(text, end, word, sp, reporter)
-            append(Token("number", word, sp, float(word)))
         elif kind == "block_comment":
+            start = m.start(kind)
             close = text.find("*/", end)
             if close < 0:
-                reporter.report("E2003", Span(pos, pos + 2))
-                pos = n
+                reporter.report("E2003", Span(start, start + 2))
+                end = n
             else:
-                pos = close + 2
-            continue
+                end = close + 2
         else:  # string
-            pos = _lex_string(text, pos, tokens, reporter)
-            continue
+            end = _lex_string(text, m.start(kind), tokens, reporter)
         pos = end
     tokens.append(Token("eof", "", Span(n, n)))
     return tokens
