@@ -23,7 +23,7 @@ This module imports nothing from the package: any stage may import it.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from .records import record
 
 #: The renderer the shaders run in, as ``rendererinfo("renderer")`` names it.
 RENDERER = "rsl_bridge/Cycles"
@@ -32,7 +32,7 @@ VERSION = (0, 1, 0, 0)
 VERSION_STRING = "0.1.0"
 
 
-@dataclass(frozen=True)
+@record(frozen=True)
 class Answer:
     type: str  # "float", "string", "matrix" or "float[N]"
     doc: str

@@ -15,7 +15,7 @@ This module imports neither bpy nor OpenImageIO, nor any back end.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import field
 from functools import lru_cache
 from pathlib import Path
 
@@ -26,6 +26,7 @@ from .ir.lower import Definitions, lower
 from .kinds import DEFAULT_MODE, KIND_PRIORITY
 from .preprocess import PreprocessResult, preprocess
 from .profiles import DEFAULT_PROFILE
+from .records import record
 from .rig import Light, Rig, RigError, default_rig
 from .sema.coshaders import CoShader, light_entry
 from .sema.typecheck import BUILTIN_UIDS, Checked, builtin_uids, check, last_symbol_uid
@@ -35,7 +36,7 @@ from .syntax.lexer import tokenize
 from .syntax.parser import parse
 
 
-@dataclass
+@record
 class Options:
     include_dirs: Sequence[Path] = ()
     defines: Mapping[str, str] = field(default_factory=dict)
@@ -60,7 +61,7 @@ class Options:
     rig: Rig | None = None
 
 
-@dataclass
+@record
 class FrontEnd:
     """Everything the front end produced; ``ok`` is False when it reported errors."""
 
@@ -202,7 +203,7 @@ def _check_data_file(name: str) -> FrontEnd:
     return fe
 
 
-@dataclass
+@record
 class BuiltinIR:
     """The checked ``ir/stdlib.sl`` (lowering's definitions), the standard light shaders
     lowered, and the largest symbol uid they hold (their uids are typecheck.BUILTIN_UIDS

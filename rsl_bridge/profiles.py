@@ -22,10 +22,10 @@ Not modelled (every profile gives the RISpec meaning; docs/compat.md says so):
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from .records import record
 
 
-@dataclass(frozen=True)
+@record(frozen=True)
 class Profile:
     name: str
     #: ``specular()``'s exponent is ``specular_exponent / roughness``

@@ -74,11 +74,11 @@ from __future__ import annotations
 
 import math
 import re
-from dataclasses import dataclass, field, replace
+from dataclasses import field, replace
 from pathlib import Path
 from typing import Any, Literal
 
-from .records import node
+from .records import node, record
 from .rigspaces import coordsys_toml, read_coordsys
 from .source import read_input_bytes
 
@@ -98,7 +98,7 @@ class RigError(Exception):
         super().__init__(f"{where}: {message}")
 
 
-@dataclass(frozen=True)
+@record(frozen=True)
 class ParamSpec:
     """One parameter of a standard light: its RSL type and default value."""
 
@@ -661,7 +661,7 @@ def from_blender_world(color: Any, strength: float = 1.0, name: str = "world") -
     return Light(name, "ambientlight", params)
 
 
-@dataclass(frozen=True)
+@record(frozen=True)
 class BlenderLightSettings:
     """What a Blender light (or the world, kind 'WORLD') needs to stand in for an RSL light.
 

@@ -26,10 +26,10 @@ import os
 import stat
 from collections.abc import Iterator
 from contextvars import ContextVar
-from dataclasses import dataclass, field
+from dataclasses import field
 from pathlib import Path
 
-from .records import node
+from .records import node, record
 
 #: Inputs (shaders, includes, light rigs) larger than this many bytes are refused.
 DEFAULT_MAX_INPUT_SIZE = 4 * 1024 * 1024
@@ -145,7 +145,7 @@ class SourceFile:
         return self.text[start:] if end < 0 else self.text[start:end]
 
 
-@dataclass(frozen=True, slots=True)
+@record(frozen=True, slots=True)
 class Span:
     """Half-open character range [start, end) in the preprocessed buffer."""
 
@@ -175,7 +175,7 @@ def span_maker():
 make_span = span_maker()
 
 
-@dataclass(frozen=True, slots=True)
+@record(frozen=True, slots=True)
 class Location:
     """A resolved position in an original file."""
 
@@ -188,7 +188,7 @@ class Location:
         return self.file.line_col(self.offset)
 
 
-@dataclass(frozen=True, slots=True)
+@record(frozen=True, slots=True)
 class Segment:
     """Output range [out_start, out_end) came from ``file`` at ``src_start``.
 

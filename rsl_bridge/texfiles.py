@@ -37,10 +37,10 @@ from __future__ import annotations
 import os
 import struct
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
 from pathlib import Path
 
 from .diagnostics import Reporter
+from .records import record
 from .syntax import ast as A
 
 TEXTURE_CALLS = ("texture", "environment")
@@ -56,7 +56,7 @@ class TextureFileError(Exception):
     """A texture file that cannot be used (the message says why)."""
 
 
-@dataclass(frozen=True)
+@record(frozen=True)
 class TextureUse:
     """A texture file a shader names: ``name`` as written (the key of ``remap``), ``path`` the
     usable file found (None: not found or not an image), ``param`` the shader parameter
@@ -68,7 +68,7 @@ class TextureUse:
     call: str
 
 
-@dataclass(frozen=True)
+@record(frozen=True)
 class Header:
     format: str
     channels: int | None  # None: the format's header was not read

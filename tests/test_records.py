@@ -1,15 +1,18 @@
-"""records.node makes the classes dataclasses.dataclass makes: the same repr, equality,
-hashing and fields, for the syntax tree's and the IR's kinds of class (issue 16: the
-lighter node classes must not change what they do)."""
+"""records.record (and records.node) makes the classes dataclasses.dataclass makes: the
+same repr, equality, hashing, fields, __init__, frozenness and pickling, for every kind of
+record class the project declares (issue 16: the lighter classes must not change what
+they do)."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields
+import copy
+import pickle
+from dataclasses import FrozenInstanceError, dataclass, field, fields, is_dataclass, replace
 
 import pytest
 
 from rsl_bridge.ir import nodes as N
-from rsl_bridge.records import node
+from rsl_bridge.records import node, record
 from rsl_bridge.sema.types import Type
 from rsl_bridge.source import Span
 from rsl_bridge.syntax import ast as A
@@ -68,3 +71,96 @@ def test_project_nodes_keep_their_behaviour():
     assert c1 != c2 and c1 == c1  # the IR compares by identity (eq=False)
     assert repr(c1) == "Const(ty=Type(base='float', array=None), varying=False, value=1.0)"
     hash(c1)
+
+
+def _frozen_pair(**kw):
+    """The same frozen class made by dataclass and by record."""
+    made = []
+    for deco in (dataclass, record):
+        @deco(frozen=True, **kw)
+        class Point:
+            x: float
+            y: float = 0.0
+            tag: str = field(default="", compare=False)
+
+        made.append(Point)
+    return made
+
+
+@pytest.mark.parametrize("kw", [{}, {"slots": True}])
+def test_frozen_record_behaves_as_dataclass(kw):
+    dp, rp = _frozen_pair(**kw)
+    d, r = dp(1.0, 2.0, "a"), rp(1.0, 2.0, "a")
+    assert repr(r) == repr(d).replace(dp.__qualname__, rp.__qualname__)
+    assert hash(r) == hash(d) and r == rp(1.0, 2.0, "b") and r != rp(1.0, 3.0)
+    assert hash(rp(5.0, tag="x")) == hash(dp(5.0, tag="y"))
+    for obj in (d, r):
+        with pytest.raises(FrozenInstanceError):
+            obj.x = 3.0
+        with pytest.raises(FrozenInstanceError):
+            del obj.y
+    assert replace(r, y=7.0) == rp(1.0, 7.0) and is_dataclass(r)
+    assert copy.deepcopy(r) == r and copy.copy(r).tag == "a"  # pickling's state protocol
+    assert hasattr(rp, "__slots__") == hasattr(dp, "__slots__")
+    assert rp.__match_args__ == dp.__match_args__ == ("x", "y", "tag")
+
+
+def test_init_of_record_is_dataclasses_init():
+    made = []
+    for deco in (dataclass, record):
+        @deco(slots=True)
+        class Leaf:
+            name: str
+            kids: list = field(default_factory=list)
+            count: int = field(default=3, init=False)
+            made: list = field(default_factory=list, init=False)
+
+        @deco
+        class Checked:
+            text: str
+            size: int = 0
+
+            def __post_init__(self):
+                self.size = len(self.text)
+
+        made.append((Leaf, Checked))
+    (dleaf, dchk), (rleaf, rchk) = made
+    for leaf in (dleaf, rleaf):
+        a, b = leaf("a"), leaf("b", kids=[1])
+        assert (a.name, a.kids, a.count, a.made, b.kids) == ("a", [], 3, [], [1])
+        assert a.kids is not leaf("c").kids  # a fresh list per instance
+        with pytest.raises(TypeError):
+            leaf("a", [], 4)  # count is not a parameter
+        with pytest.raises(TypeError):
+            leaf()
+    assert rchk("abc").size == dchk("abc").size == 3
+    assert rleaf.__init__.__qualname__ == "test_init_of_record_is_dataclasses_init.<locals>" \
+        ".Leaf.__init__"
+
+
+def test_record_refuses_what_dataclass_refuses():
+    for deco in (dataclass, record):
+        with pytest.raises(TypeError, match="non-default argument"):
+            @deco
+            class Bad:
+                a: int = 0
+                b: int
+
+        with pytest.raises(ValueError, match="mutable default"):
+            @deco
+            class Mutable:
+                a: list = []  # noqa: RUF012
+
+        with pytest.raises(TypeError, match="frozen"):
+            @deco
+            class Thawed(_frozen_pair()[0] if deco is dataclass else _frozen_pair()[1]):
+                z: int = 0
+
+
+def test_project_frozen_records_hash_and_pickle():
+    t = Type("float", 3)
+    assert hash(t) == hash(Type("float", 3)) and {t: 1}[Type("float", 3)] == 1
+    with pytest.raises(FrozenInstanceError):
+        t.base = "color"
+    s = Span(2, 5)
+    assert pickle.loads(pickle.dumps(s)) == s and repr(s) == "Span(start=2, end=5)"

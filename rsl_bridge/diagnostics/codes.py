@@ -15,10 +15,10 @@ checks that every code is unique and triggered by at least one test.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from ..records import record
 
 
-@dataclass(frozen=True)
+@record(frozen=True)
 class Code:
     code: str
     template: str

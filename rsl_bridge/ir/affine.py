@@ -37,15 +37,15 @@ Imports only ``ir`` nodes and walks; runs no front end.
 from __future__ import annotations
 
 import copy
-from dataclasses import dataclass
 
+from ..records import record
 from ..sema.types import COLOR
 from . import nodes as N
 from .atmosphere import merge_functions
 from .walk import assigned_vars, exprs_of, has_return, walk_expr, walk_stmts
 
 
-@dataclass(frozen=True)
+@record(frozen=True)
 class AffineFold:
     """The locals holding the folded atmosphere's results (see the module docstring)."""
 

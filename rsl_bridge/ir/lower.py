@@ -17,11 +17,11 @@ nested inside an expression, or recursion (OSL has no recursion).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import field
 
 from ..diagnostics import Reporter
 from ..profiles import get_profile
-from ..records import method_of
+from ..records import method_of, record
 from ..sema import builtins as B
 from ..sema.classrun import STAGE_METHODS, formal_global, run_order
 from ..sema.scopes import FunctionSym, Symbol
@@ -39,7 +39,7 @@ _STMT_FNS: dict = {}
 _EXPR_FNS: dict = {}
 
 
-@dataclass(frozen=True)
+@record(frozen=True)
 class Definitions:
     """The RSL definitions of the ``lowered`` built-ins (``ir/stdlib.sl``), checked:
     the functions by name and the source map of their file."""

@@ -25,9 +25,9 @@ An entry (:class:`Impl`) is one of
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
 from typing import Any, Literal
 
+from ..records import record
 from ..sema import builtins as B
 from . import arrays as ARR
 from . import calls as C
@@ -43,7 +43,7 @@ class RegistryError(RuntimeError):
     """The registry and the builtin table disagree."""
 
 
-@dataclass(frozen=True)
+@record(frozen=True)
 class Impl:
     how: How
     osl: str = ""

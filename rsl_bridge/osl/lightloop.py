@@ -27,12 +27,12 @@ A mixin of ``writer.Writer``. What it writes (docs/design.md, "Lighting modes"):
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Any
 
 from ..ir import nodes as N
 from ..ir.lights import SAMPLE_PARAM, LightShader, reaching, socket_params
 from ..ir.walk import exprs_of, walk_expr, walk_stmts
+from ..records import record
 from .messages import query_field, surface_answer, surface_queries
 from .names import comment, safe
 
@@ -45,7 +45,7 @@ def zero_of(ty: Any) -> str:
 CACHE_MARK = "// @rsl-light-cache"  # replaced by the cached lights' runs (never output)
 
 
-@dataclass
+@record
 class Loop:
     """The illuminance loop being written: its index variable and the lights it visits."""
 

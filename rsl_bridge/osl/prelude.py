@@ -30,8 +30,9 @@ import functools
 import heapq
 import re
 from collections.abc import Iterable, Mapping
-from dataclasses import dataclass
 from pathlib import Path
+
+from ..records import record
 
 __all__ = [
     "PRELUDE_DIR",
@@ -85,7 +86,7 @@ class UnknownHelperError(PreludeError, KeyError):
         return str(self.args[0]) if self.args else ""
 
 
-@dataclass(frozen=True)
+@record(frozen=True)
 class Helper:
     """One helper block.
 

@@ -51,9 +51,9 @@ from __future__ import annotations
 import math
 import re
 from collections.abc import Callable
-from dataclasses import dataclass
 from typing import Literal
 
+from ..records import record
 from .types import BY_NAME, COLOR, FLOAT, NORMAL, POINT, SHADER, VECTOR, Type
 
 Varying = Literal["args", "varying", "uniform"]
@@ -65,7 +65,7 @@ VARYING_RULES = ("args", "varying", "uniform")
 VARIADIC_KINDS = (None, "repeat", "args", "pairs")
 
 
-@dataclass(frozen=True, slots=True)
+@record(frozen=True, slots=True)
 class Param:
     name: str
     type: Type
@@ -75,7 +75,7 @@ class Param:
         return f"{'output ' if self.output else ''}{self.type} {self.name}"
 
 
-@dataclass(frozen=True, slots=True)
+@record(frozen=True, slots=True)
 class Signature:
     name: str
     ret: Type
@@ -119,7 +119,7 @@ class Signature:
         return f"{self.ret} {self.name}({', '.join(params)})"
 
 
-@dataclass(frozen=True, slots=True)
+@record(frozen=True, slots=True)
 class GlobalVar:
     type: Type
     varying: bool

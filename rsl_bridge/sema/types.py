@@ -10,7 +10,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from ..records import record
 
 TRIPLES = ("point", "vector", "normal", "color")
 POINTLIKE = ("point", "vector", "normal")
@@ -19,7 +19,7 @@ POINTLIKE = ("point", "vector", "normal")
 RESIZABLE_BOUND = 64
 
 
-@dataclass(frozen=True, slots=True)
+@record(frozen=True, slots=True)
 class Type:
     base: str
     array: int | None = None  # None scalar; 0 resizable; n fixed length

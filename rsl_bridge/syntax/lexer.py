@@ -11,9 +11,9 @@ which real shaders carry and aqsl accepted, is dropped with warning W2001.
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
 
 from ..diagnostics import Reporter
+from ..records import record
 from ..source import Span, span_maker
 
 KEYWORDS = frozenset(
@@ -49,7 +49,7 @@ _TOKEN_RE = re.compile(
 _ESCAPES = {"n": "\n", "t": "\t", "\\": "\\", '"': '"', "r": "\r", "b": "\b", "f": "\f", "'": "'"}
 
 
-@dataclass(slots=True)
+@record(slots=True)
 class Token:
     kind: str  # "ident" | "keyword" | "number" | "string" | "punct" | "eof"
     text: str
