@@ -11,7 +11,9 @@ STAMP  := $(VENV)/.installed
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
-	$(PY) -m pip install -q -e '.[blender,images,dev]'
+	# compat: the checkout as a plain path line in a .pth file, not setuptools' import-hook
+	# finder, which every Python start of the venv would import (about 12 ms each)
+	$(PY) -m pip install -q -e '.[blender,images,dev]' --config-settings editable_mode=compat
 	touch $(STAMP)
 
 venv: $(STAMP)

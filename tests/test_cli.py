@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import random
 import subprocess
 import sys
@@ -140,6 +141,35 @@ def test_translation_path_imports_neither_bpy_nor_openimageio() -> None:
                           cwd=REPO)
     assert proc.returncode == 0, proc.stderr
 
+
+# What translating plastic must not import (issue 16, rsl2osl cold start): the other
+# tools' packages and the standard modules only they need. A module listed here that
+# the translation path starts importing costs every rsl2osl start.
+NOT_ON_THE_TRANSLATION_PATH = (
+    "numpy", "bpy", "OpenImageIO", "rsl_bridge.blender", "rsl_bridge.reference",
+    "rsl_bridge.batch", "rsl_bridge.osl.physical", "rsl_bridge.osl.medium",
+    "rsl_bridge.ir.fogmap", "rsl_bridge.diagnostics.render", "rsl_bridge.cli_render",
+    "json", "subprocess", "shutil", "tempfile", "hashlib", "tomllib", "logging",
+)
+
+
+@pytest.mark.parametrize("cache", ["empty", "warm", "off"])
+def test_translation_path_leaves_other_modules_unimported(cache: str, tmp_path: Path) -> None:
+    out = tmp_path / "plastic.osl"
+    code = ("import sys; from rsl_bridge.cli import rsl2osl_main; "
+            f"rc = rsl2osl_main([{str(SEED / 'plastic.sl')!r}, '-o', {str(out)!r}]); "
+            "print(rc); print(' '.join(sorted(sys.modules)))")
+    env = {**os.environ, "RSL_BRIDGE_CACHE": "off" if cache == "off" else str(tmp_path)}
+    for _ in range(2 if cache == "warm" else 1):  # "warm": the second run reads the cache
+        proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                              cwd=REPO, env=env)
+    rc, modules = proc.stdout.splitlines()[-2:]
+    assert rc == "0" and out.stat().st_size > 1000, proc.stderr
+    loaded = modules.split()
+    bad = [m for m in loaded if any(m == n or m.startswith(n + ".")
+                                    for n in NOT_ON_THE_TRANSLATION_PATH)]
+    assert not bad, bad
+    assert "rsl_bridge.osl.writer" in loaded  # (it did translate, in this process)
 
 def _mutants(rng: random.Random) -> list[str]:
     texts = [p.read_text() for p in SEED_SHADERS]
