@@ -12,7 +12,6 @@ from __future__ import annotations
 import os
 import re
 import sys
-from dataclasses import field
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -35,7 +34,7 @@ from .pipeline import (
     with_atmosphere,
     with_rig_coshaders,
 )
-from .records import node
+from .records import field, node
 from .rig import Rig
 from .source import SourceFile, SourceMap
 from .texfiles import TextureUse, resolve_textures

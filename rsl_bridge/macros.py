@@ -11,10 +11,9 @@ import operator
 import re
 from collections import deque
 from collections.abc import Callable, Sequence
-from dataclasses import field
 from typing import Any, NamedTuple
 
-from .records import node
+from .records import field, node
 
 MAX_EXPANSION_TOKENS = 200_000
 

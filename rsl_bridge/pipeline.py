@@ -15,7 +15,6 @@ This module imports neither bpy nor OpenImageIO, nor any back end.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import field
 from functools import lru_cache
 from pathlib import Path
 
@@ -26,7 +25,7 @@ from .ir.lower import Definitions, lower
 from .kinds import DEFAULT_MODE, KIND_PRIORITY
 from .preprocess import PreprocessResult, preprocess
 from .profiles import DEFAULT_PROFILE
-from .records import record
+from .records import field, record, replace
 from .rig import Light, Rig, RigError, default_rig
 from .sema.coshaders import CoShader, light_entry
 from .sema.typecheck import BUILTIN_UIDS, Checked, builtin_uids, check, last_symbol_uid
@@ -130,8 +129,6 @@ def with_rig_coshaders(options: Options, lights: object) -> Options:
     its co-shaders (its ``[coshaders]``) added, those of ``options`` winning, and the rig
     itself as ``Options.rig`` (getlights()). A rig file that does not read adds neither
     (``load_rig`` reports it when the rig is loaded)."""
-    from dataclasses import replace
-
     rig = lights if isinstance(lights, Rig) else default_rig() if lights is None else None
     if isinstance(lights, str | Path):
         try:

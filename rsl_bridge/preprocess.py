@@ -44,7 +44,6 @@ import bisect
 import os
 import re
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import field
 from functools import lru_cache
 from pathlib import Path
 from types import MappingProxyType
@@ -75,7 +74,7 @@ from .macros import (
     _Tok,
     _tokens,
 )
-from .records import node
+from .records import field, node
 from .source import Segment, SourceFile, SourceMap
 
 PREDEFINED: dict[str, str] = {"RSL_BRIDGE": "1"}

@@ -1,45 +1,46 @@
 """Record classes that cost less to create at import: :func:`record` (and :func:`node`).
 
 Contract: ``@record(...)`` takes the arguments of ``dataclasses.dataclass`` that the
-project uses (``init``, ``repr``, ``eq``, ``frozen``, ``slots``) and makes the same class
-with the same behaviour: the same fields (``dataclasses.fields``, ``replace``,
-``is_dataclass`` and pickling work as on a dataclass), the same ``__init__`` (defaults,
-``default_factory``, ``init=False`` fields, ``__post_init__``), ``__repr__`` (the fields
-with ``repr=True`` under the class's qualified name, ``...`` for a recursive one),
-``__eq__`` (the tuples of ``compare=True`` fields of instances of exactly the same class,
-``NotImplemented`` otherwise), ``__hash__`` (an ``eq`` class that is not frozen is
-unhashable, a frozen one hashes its compared fields), ``__match_args__`` and, for a
-frozen class, ``FrozenInstanceError`` on assignment; a class's own methods are kept. A
-class without a docstring gets a short one instead of the text dataclasses computes
-with ``inspect.signature``. tests/test_records.py checks this against dataclasses.
+project uses (``init``, ``repr``, ``eq``, ``frozen``, ``slots``), and :func:`field`,
+:func:`fields` and :func:`replace` those of dataclasses' functions; the class made is a
+dataclass with the same behaviour: the same ``__init__`` (defaults, ``default_factory``,
+``init=False`` fields, ``__post_init__``), ``__repr__`` (the fields with ``repr=True``
+under the class's qualified name, ``...`` for a recursive one), ``__eq__`` (the tuples of
+``compare=True`` fields of instances of exactly the same class, ``NotImplemented``
+otherwise), ``__hash__`` (an ``eq`` class that is not frozen is unhashable, a frozen one
+hashes its compared fields), ``__match_args__``, ``__slots__``, pickling and, for a frozen
+class, ``FrozenInstanceError`` on assignment; a class's own methods are kept.
+``dataclasses.fields``, ``replace``, ``is_dataclass`` and ``asdict`` work on it too: its
+``__dataclass_fields__`` are made (importing dataclasses) the first time anything reads
+them. A class without a docstring gets a short one instead of the text dataclasses
+computes with ``inspect.signature``. tests/test_records.py checks all this against
+dataclasses.
 
 Why: ``dataclass`` compiles generated source (``exec``) for every method of every class,
-and ``rsl2osl`` imports about 115 record classes: most of what it spent on start-up
-before translating anything (bench/translate_speed.py, cold start). Here ``__repr__``,
+and importing it imports ``inspect`` (with ``ast``, ``dis``, ``tokenize``); ``rsl2osl``
+imports about 115 record classes, which was most of what it spent on start-up before
+translating anything (bench/translate_speed.py, cold start). Here ``__repr__``,
 ``__eq__`` and ``__hash__`` are shared functions (or closures) that read each class's
 field names once, and the one generated method, ``__init__``, is compiled on the
 class's first instantiation (a translation makes instances of about half the classes).
-The fields are real ``dataclasses.Field`` objects, registered the way dataclasses
-registers them (Python 3.11, which the package requires).
+The project's own code uses this module's ``fields``/``replace``, never dataclasses',
+so the translation path does not import dataclasses (tests/test_cli.py checks).
 """
 
 from __future__ import annotations
 
 import _thread
-import dataclasses
 import re
-import types
 from operator import attrgetter
 from typing import Any
 
-MISSING = dataclasses.MISSING
-_FIELD = dataclasses._FIELD  # type: ignore[attr-defined]  # dataclasses' own markers
-_FIELD_CLASSVAR = dataclasses._FIELD_CLASSVAR  # type: ignore[attr-defined]
-_CLASSVAR_RE = re.compile(r"\s*(?:typing\s*\.\s*)?ClassVar\b")
 
-_REPR_FIELDS: dict[type, tuple[str, ...]] = {}
-_EQ_FIELDS: dict[type, tuple[str, ...]] = {}
-_REPR_RUNNING: set[tuple[int, int]] = set()
+class _Missing:
+    def __repr__(self) -> str:
+        return "MISSING"
+
+
+MISSING: Any = _Missing()  # no default (dataclasses.MISSING, for these records)
 
 
 class _HasDefaultFactory:
@@ -48,12 +49,82 @@ class _HasDefaultFactory:
 
 
 _HAS_DEFAULT_FACTORY = _HasDefaultFactory()
+_CLASSVAR_RE = re.compile(r"\s*(?:typing\s*\.\s*)?ClassVar\b")
+
+
+class FrozenInstanceError(AttributeError):
+    """Assignment to a field of a frozen record (dataclasses' error of that name)."""
+
+
+class Field:
+    """One field of a record: ``dataclasses.Field``'s attributes."""
+
+    __slots__ = ("name", "type", "default", "default_factory", "init", "repr", "hash",
+                 "compare", "metadata", "kw_only", "classvar")
+
+    def __init__(self, default: Any, default_factory: Any, init: bool, repr: bool,
+                 hash: bool | None, compare: bool, metadata: Any, kw_only: Any) -> None:
+        self.name: str = ""
+        self.type: Any = None
+        self.default, self.default_factory = default, default_factory
+        self.init, self.repr, self.hash, self.compare = init, repr, hash, compare
+        self.metadata, self.kw_only = metadata, kw_only
+        self.classvar = False
+
+    def __repr__(self) -> str:
+        return (f"Field(name={self.name!r},type={self.type!r},default={self.default!r},"
+                f"default_factory={self.default_factory!r},init={self.init!r},"
+                f"repr={self.repr!r},hash={self.hash!r},compare={self.compare!r})")
+
+
+def field(*, default: Any = MISSING, default_factory: Any = MISSING, init: bool = True,
+          repr: bool = True, hash: bool | None = None, compare: bool = True,
+          metadata: Any = None, kw_only: Any = MISSING) -> Any:
+    """``dataclasses.field`` for a record class."""
+    if default is not MISSING and default_factory is not MISSING:
+        raise ValueError("cannot specify both default and default_factory")
+    return Field(default, default_factory, init, repr, hash, compare, metadata, kw_only)
+
+
+def _record_fields(class_or_instance: Any) -> dict[str, Field]:
+    cls = class_or_instance if isinstance(class_or_instance, type) else type(class_or_instance)
+    got = cls.__dict__.get("__record_fields__")
+    if got is None:
+        got = getattr(cls, "__record_fields__", None)
+    if got is None:
+        raise TypeError("must be called with a record type or instance")
+    return got
+
+
+def fields(class_or_instance: Any) -> tuple[Field, ...]:
+    """The fields of a record class or instance, in order (``dataclasses.fields``)."""
+    return tuple(f for f in _record_fields(class_or_instance).values() if not f.classvar)
+
+
+def replace(obj: Any, /, **changes: Any) -> Any:
+    """A copy of the record ``obj`` with ``changes`` (``dataclasses.replace``)."""
+    for f in fields(obj):
+        if not f.init:
+            if f.name in changes:
+                raise ValueError(f"field {f.name} is declared with init=False, it cannot "
+                                 "be specified with replace()")
+        elif f.name not in changes:
+            changes[f.name] = getattr(obj, f.name)
+    return obj.__class__(**changes)
+
+
+# ----------------------------------------------------------------------- shared methods
+
+_REPR_FIELDS: dict[type, tuple[str, ...]] = {}
+_EQ_FIELDS: dict[type, tuple[str, ...]] = {}
+_STATE_FIELDS: dict[type, tuple[str, ...]] = {}
+_REPR_RUNNING: set[tuple[int, int]] = set()
 
 
 def _names(cache: dict[type, tuple[str, ...]], cls: type, flag: str) -> tuple[str, ...]:
     got = cache.get(cls)
     if got is None:
-        got = cache[cls] = tuple(f.name for f in dataclasses.fields(cls) if getattr(f, flag))
+        got = cache[cls] = tuple(f.name for f in fields(cls) if getattr(f, flag))
     return got
 
 
@@ -78,6 +149,22 @@ def _eq(self: Any, other: Any) -> Any:
     return NotImplemented
 
 
+def _field_names(cls: type) -> tuple[str, ...]:
+    got = _STATE_FIELDS.get(cls)
+    if got is None:
+        got = _STATE_FIELDS[cls] = tuple(f.name for f in fields(cls))
+    return got
+
+
+def _getstate(self: Any) -> list[Any]:  # a frozen slotted record's pickled state
+    return [getattr(self, n) for n in _field_names(self.__class__)]
+
+
+def _setstate(self: Any, state: list[Any]) -> None:
+    for name, value in zip(_field_names(self.__class__), state, strict=False):
+        object.__setattr__(self, name, value)
+
+
 def _hash_of(names: tuple[str, ...]):
     """``__hash__`` hashing the tuple of the fields ``names`` (as dataclasses does)."""
     if not names:
@@ -90,16 +177,15 @@ def _hash_of(names: tuple[str, ...]):
 
 def _frozen_methods(cls: type, names: frozenset[str]) -> None:
     """dataclasses' ``__setattr__``/``__delattr__`` of a frozen class."""
-    error = dataclasses.FrozenInstanceError
 
     def __setattr__(self: Any, name: str, value: Any) -> None:
         if type(self) is cls or name in names:
-            raise error(f"cannot assign to field {name!r}")
+            raise FrozenInstanceError(f"cannot assign to field {name!r}")
         super(cls, self).__setattr__(name, value)
 
     def __delattr__(self: Any, name: str) -> None:
         if type(self) is cls or name in names:
-            raise error(f"cannot delete field {name!r}")
+            raise FrozenInstanceError(f"cannot delete field {name!r}")
         super(cls, self).__delattr__(name)
 
     for fn in (__setattr__, __delattr__):
@@ -113,18 +199,17 @@ def _frozen_methods(cls: type, names: frozenset[str]) -> None:
 # ----------------------------------------------------------------------- fields
 
 
-def _field(cls: type, name: str, annotation: Any) -> dataclasses.Field:
+def _field(cls: type, name: str, annotation: Any) -> Field:
     default = getattr(cls, name, MISSING)
-    if isinstance(default, dataclasses.Field):
+    if isinstance(default, Field):
         f = default
     else:
-        if isinstance(default, types.MemberDescriptorType):  # a slot of a base class
+        if type(default).__name__ == "member_descriptor":  # a slot of a base class
             default = MISSING
-        f = dataclasses.field(default=default)
+        f = field(default=default)
     f.name, f.type = name, annotation
-    f._field_type = _FIELD  # type: ignore[attr-defined]
     if isinstance(annotation, str) and _CLASSVAR_RE.match(annotation):
-        f._field_type = _FIELD_CLASSVAR  # type: ignore[attr-defined]
+        f.classvar = True
         if f.default_factory is not MISSING:
             raise TypeError(f"field {name} cannot have a default factory")
     elif f.default is not MISSING and f.default.__class__.__hash__ is None:
@@ -135,37 +220,64 @@ def _field(cls: type, name: str, annotation: Any) -> dataclasses.Field:
     return f
 
 
-def _collect_fields(cls: type) -> dict[str, dataclasses.Field]:
+def _collect_fields(cls: type) -> dict[str, Field]:
     """The class's fields, the bases' first, as dataclasses orders them; a field's
     ``field(...)`` class attribute becomes its plain default (or goes)."""
-    fields: dict[str, dataclasses.Field] = {}
+    found: dict[str, Field] = {}
     for base in cls.__mro__[-1:0:-1]:
-        for f in getattr(base, "__dataclass_fields__", {}).values():
-            fields[f.name] = f
+        found.update(base.__dict__.get("__record_fields__", {}))
     annotations = cls.__dict__.get("__annotations__", {})
     for name, annotation in annotations.items():
-        f = fields[name] = _field(cls, name, annotation)
-        if isinstance(getattr(cls, name, None), dataclasses.Field):
+        f = found[name] = _field(cls, name, annotation)
+        if isinstance(cls.__dict__.get(name), Field):
             if f.default is MISSING:
                 delattr(cls, name)
             else:
                 setattr(cls, name, f.default)
     for name, value in cls.__dict__.items():
-        if isinstance(value, dataclasses.Field) and name not in annotations:
+        if isinstance(value, Field) and name not in annotations:
             raise TypeError(f"{name!r} is a field but has no type annotation")
-    return fields
+    return found
+
+
+class _DataclassView:
+    """``__dataclass_fields__``/``__dataclass_params__`` of a record class, made with
+    dataclasses' own objects the first time they are read (dataclasses.fields, replace,
+    is_dataclass, asdict then work on records), then put in place of this object."""
+
+    def __init__(self, attr: str, params: tuple[bool, ...]) -> None:
+        self.attr, self.params = attr, params
+
+    def __get__(self, obj: Any, owner: type) -> Any:
+        import dataclasses
+
+        real = {}
+        for f in owner.__record_fields__.values():
+            d = dataclasses.field(
+                default=dataclasses.MISSING if f.default is MISSING else f.default,
+                default_factory=(dataclasses.MISSING if f.default_factory is MISSING
+                                 else f.default_factory),
+                init=f.init, repr=f.repr, hash=f.hash, compare=f.compare,
+                metadata=f.metadata, kw_only=f.kw_only)
+            d.name, d.type = f.name, f.type
+            d._field_type = (dataclasses._FIELD_CLASSVAR if f.classvar  # type: ignore
+                             else dataclasses._FIELD)  # type: ignore[attr-defined]
+            real[f.name] = d
+        type.__setattr__(owner, "__dataclass_fields__", real)
+        type.__setattr__(owner, "__dataclass_params__",
+                         dataclasses._DataclassParams(*self.params))  # type: ignore
+        return getattr(owner, self.attr)
 
 
 # ----------------------------------------------------------------------- __init__
 
 
-def _init_source(cls: type, fields: list[dataclasses.Field], frozen: bool,
-                 space: dict[str, Any]) -> str:
-    """The source of dataclasses' ``__init__`` for ``fields``; the defaults and factories
-    it names are put in ``space`` (its globals)."""
+def _init_source(cls: type, plain: list[Field], frozen: bool, space: dict[str, Any]) -> str:
+    """The source of dataclasses' ``__init__`` for the fields ``plain``; the defaults and
+    factories it names are put in ``space`` (its globals)."""
     params, body = ["self"], []
     slots = "__slots__" in cls.__dict__
-    for f in fields:
+    for f in plain:
         dflt = f"__dflt_{f.name}__"
         if f.default_factory is not MISSING:
             space[dflt] = f.default_factory
@@ -192,9 +304,9 @@ def _init_source(cls: type, fields: list[dataclasses.Field], frozen: bool,
     return f"def __init__({', '.join(params)}):\n{lines}\n"
 
 
-def _check_defaults(cls: type, fields: list[dataclasses.Field]) -> None:
+def _check_defaults(plain: list[Field]) -> None:
     seen_default = False
-    for f in fields:
+    for f in plain:
         if f.init:
             if f.default is MISSING and f.default_factory is MISSING:
                 if seen_default:
@@ -205,11 +317,10 @@ def _check_defaults(cls: type, fields: list[dataclasses.Field]) -> None:
 
 
 def _compile_init(cls: type, frozen: bool):
-    fields = [f for f in cls.__dataclass_fields__.values() if f._field_type is _FIELD]
     space: dict[str, Any] = {"__HAS_DEFAULT_FACTORY__": _HAS_DEFAULT_FACTORY,
                              "__setattr__": object.__setattr__,
                              "__name__": cls.__module__}
-    exec(_init_source(cls, fields, frozen, space), space)  # noqa: S102
+    exec(_init_source(cls, list(fields(cls)), frozen, space), space)  # noqa: S102
     fn = space["__init__"]
     fn.__qualname__ = f"{cls.__qualname__}.__init__"
     return fn
@@ -230,8 +341,7 @@ def _lazy_init(cls: type, frozen: bool) -> None:
 # ----------------------------------------------------------------------- the decorator
 
 
-def _hash_method(cls: type, fields: dict[str, dataclasses.Field], eq: bool,
-                 frozen: bool) -> None:
+def _hash_method(cls: type, plain: list[Field], eq: bool, frozen: bool) -> None:
     """dataclasses' ``__hash__`` rule for ``unsafe_hash=False``."""
     own = cls.__dict__.get("__hash__", MISSING)
     explicit = not (own is MISSING or (own is None and "__eq__" in cls.__dict__))
@@ -240,41 +350,67 @@ def _hash_method(cls: type, fields: dict[str, dataclasses.Field], eq: bool,
     if not frozen:
         cls.__hash__ = None  # type: ignore[assignment]
         return
-    names = tuple(f.name for f in fields.values() if f._field_type is _FIELD
-                  and (f.compare if f.hash is None else f.hash))
+    names = tuple(f.name for f in plain if (f.compare if f.hash is None else f.hash))
     fn = _hash_of(names)
     fn.__qualname__ = f"{cls.__qualname__}.__hash__"
     cls.__hash__ = fn  # type: ignore[assignment]
 
 
-def _make(cls: type, init: bool, repr: bool, eq: bool, frozen: bool, slots: bool) -> type:
+def _slots_of(cls: type) -> tuple[str, ...]:
+    slots = cls.__dict__.get("__slots__", ())
+    return (slots,) if isinstance(slots, str) else tuple(slots)
+
+
+def _with_slots(cls: type, names: list[str], frozen: bool) -> type:
+    """The class made again with ``__slots__`` for the fields (as dataclasses does)."""
+    body = dict(cls.__dict__)
+    inherited = {s for base in cls.__mro__[1:-1] for s in _slots_of(base)}
+    body["__slots__"] = tuple(n for n in names if n not in inherited)
+    for name in (*names, "__dict__", "__weakref__"):
+        body.pop(name, None)
+    new = type(cls)(cls.__name__, cls.__bases__, body)
+    new.__qualname__ = cls.__qualname__
+    if frozen:  # the default state protocol would assign through __setattr__
+        for name, fn in (("__getstate__", _getstate), ("__setstate__", _setstate)):
+            if name not in body:
+                setattr(new, name, fn)
+    return new
+
+
+def _check_frozen_bases(cls: type, frozen: bool) -> None:
     for base in cls.__mro__[1:]:
-        params = base.__dict__.get("__dataclass_params__")
-        if params is not None and params.frozen != frozen:
+        base_frozen = base.__dict__.get("__record_frozen__")
+        if base_frozen is not None and base_frozen != frozen:
             raise TypeError("cannot inherit frozen dataclass from a non-frozen one"
                             if frozen else
                             "cannot inherit non-frozen dataclass from a frozen one")
-    fields = _collect_fields(cls)
+
+
+def _make(cls: type, init: bool, repr: bool, eq: bool, frozen: bool, slots: bool) -> type:
+    _check_frozen_bases(cls, frozen)
+    found = _collect_fields(cls)
     own = set(cls.__dict__)
-    cls.__dataclass_fields__ = fields  # type: ignore[attr-defined]
-    cls.__dataclass_params__ = dataclasses._DataclassParams(  # type: ignore[attr-defined]
-        init, repr, eq, False, False, frozen)
+    cls.__record_fields__ = found  # type: ignore[attr-defined]
+    cls.__record_frozen__ = frozen  # type: ignore[attr-defined]
+    params = (init, repr, eq, False, False, frozen)
+    for attr in ("__dataclass_fields__", "__dataclass_params__"):
+        setattr(cls, attr, _DataclassView(attr, params))
     if not cls.__dict__.get("__doc__"):
         cls.__doc__ = f"The {cls.__name__} record."
-    plain = [f for f in fields.values() if f._field_type is _FIELD]
+    plain = [f for f in found.values() if not f.classvar]
     if init:
-        _check_defaults(cls, plain)
+        _check_defaults(plain)
     if repr and "__repr__" not in own:
         cls.__repr__ = _repr  # type: ignore[assignment]
     if eq and "__eq__" not in own:
         cls.__eq__ = _eq  # type: ignore[assignment]
-    _hash_method(cls, fields, eq, frozen)
+    _hash_method(cls, plain, eq, frozen)
     if "__match_args__" not in own:
         cls.__match_args__ = tuple(f.name for f in plain if f.init)  # type: ignore
     if slots:
-        cls = dataclasses._add_slots(cls, frozen, False)  # type: ignore[attr-defined]
+        cls = _with_slots(cls, [f.name for f in plain], frozen)
     if frozen:
-        _frozen_methods(cls, frozenset(f.name for f in fields.values()))
+        _frozen_methods(cls, frozenset(found))
     if init and "__init__" not in own:
         _lazy_init(cls, frozen)
     return cls

@@ -74,11 +74,10 @@ from __future__ import annotations
 
 import math
 import re
-from dataclasses import field, replace
 from pathlib import Path
 from typing import Any, Literal
 
-from .records import node, record
+from .records import field, node, record, replace
 from .rigspaces import coordsys_toml, read_coordsys
 from .source import read_input_bytes
 

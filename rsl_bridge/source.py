@@ -26,10 +26,9 @@ import os
 import stat
 from collections.abc import Iterator
 from contextvars import ContextVar
-from dataclasses import field
 from pathlib import Path
 
-from .records import node, record
+from .records import field, node, record
 
 #: Inputs (shaders, includes, light rigs) larger than this many bytes are refused.
 DEFAULT_MAX_INPUT_SIZE = 4 * 1024 * 1024

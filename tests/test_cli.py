@@ -150,6 +150,7 @@ NOT_ON_THE_TRANSLATION_PATH = (
     "rsl_bridge.batch", "rsl_bridge.osl.physical", "rsl_bridge.osl.medium",
     "rsl_bridge.ir.fogmap", "rsl_bridge.diagnostics.render", "rsl_bridge.cli_render",
     "json", "subprocess", "shutil", "tempfile", "hashlib", "tomllib", "logging",
+    "dataclasses", "inspect",  # (the record classes are records.record's)
 )
 
 

@@ -6,11 +6,13 @@ they do)."""
 from __future__ import annotations
 
 import copy
+import dataclasses
 import pickle
-from dataclasses import FrozenInstanceError, dataclass, field, fields, is_dataclass, replace
+from dataclasses import dataclass, fields, is_dataclass, replace
 
 import pytest
 
+from rsl_bridge import records
 from rsl_bridge.ir import nodes as N
 from rsl_bridge.records import node, record
 from rsl_bridge.sema.types import Type
@@ -22,6 +24,8 @@ def _pair(**kw):
     """The same two-level class family made by dataclass and by node."""
     made = []
     for deco in (dataclass, node):
+        field = dataclasses.field if deco is dataclass else records.field
+
         @deco(**kw)
         class Base:
             span: int
@@ -46,6 +50,8 @@ def test_node_behaves_as_dataclass(kw):
     assert (n1 == nleaf(1, "b")) == (d1 == dleaf(1, "b"))
     assert n1.__eq__(3) is NotImplemented or kw.get("eq") is False
     assert [f.name for f in fields(nleaf)] == [f.name for f in fields(dleaf)]
+    assert [(f.name, f.init, f.repr, f.compare) for f in records.fields(nleaf)] == \
+        [(f.name, f.init, f.repr, f.compare) for f in fields(dleaf)]
     assert hasattr(nleaf, "__slots__") == hasattr(dleaf, "__slots__")
     assert (nleaf.__hash__ is None) == (dleaf.__hash__ is None)
     assert nleaf.__match_args__ == dleaf.__match_args__
@@ -66,6 +72,11 @@ def test_project_nodes_keep_their_behaviour():
     assert repr(a) == "Name(span=Span(start=0, end=1), name='x')"
     with pytest.raises(TypeError):
         hash(a)  # an eq dataclass that is not frozen is unhashable
+    # dataclasses' functions read the fields they make on first use
+    assert [f.name for f in fields(a) if f.init] == ["span", "name"] and is_dataclass(A.Name)
+    assert [f.name for f in fields(a)] == [f.name for f in records.fields(A.Name)]
+    got = dataclasses.asdict(a)
+    assert got["span"] == {"start": 0, "end": 1} and got["name"] == "x"
     f = Type("float")
     c1, c2 = N.Const(f, False, 1.0), N.Const(f, False, 1.0)
     assert c1 != c2 and c1 == c1  # the IR compares by identity (eq=False)
@@ -77,6 +88,8 @@ def _frozen_pair(**kw):
     """The same frozen class made by dataclass and by record."""
     made = []
     for deco in (dataclass, record):
+        field = dataclasses.field if deco is dataclass else records.field
+
         @deco(frozen=True, **kw)
         class Point:
             x: float
@@ -94,12 +107,14 @@ def test_frozen_record_behaves_as_dataclass(kw):
     assert repr(r) == repr(d).replace(dp.__qualname__, rp.__qualname__)
     assert hash(r) == hash(d) and r == rp(1.0, 2.0, "b") and r != rp(1.0, 3.0)
     assert hash(rp(5.0, tag="x")) == hash(dp(5.0, tag="y"))
-    for obj in (d, r):
-        with pytest.raises(FrozenInstanceError):
+    for obj, error in ((d, dataclasses.FrozenInstanceError),
+                       (r, records.FrozenInstanceError)):
+        with pytest.raises(error):
             obj.x = 3.0
-        with pytest.raises(FrozenInstanceError):
+        with pytest.raises(error):
             del obj.y
-    assert replace(r, y=7.0) == rp(1.0, 7.0) and is_dataclass(r)
+    assert replace(r, y=7.0) == rp(1.0, 7.0) and is_dataclass(r)  # dataclasses' functions
+    assert records.replace(r, y=7.0) == rp(1.0, 7.0)  # and the project's own
     assert copy.deepcopy(r) == r and copy.copy(r).tag == "a"  # pickling's state protocol
     assert hasattr(rp, "__slots__") == hasattr(dp, "__slots__")
     assert rp.__match_args__ == dp.__match_args__ == ("x", "y", "tag")
@@ -108,6 +123,8 @@ def test_frozen_record_behaves_as_dataclass(kw):
 def test_init_of_record_is_dataclasses_init():
     made = []
     for deco in (dataclass, record):
+        field = dataclasses.field if deco is dataclass else records.field
+
         @deco(slots=True)
         class Leaf:
             name: str
@@ -160,7 +177,7 @@ def test_record_refuses_what_dataclass_refuses():
 def test_project_frozen_records_hash_and_pickle():
     t = Type("float", 3)
     assert hash(t) == hash(Type("float", 3)) and {t: 1}[Type("float", 3)] == 1
-    with pytest.raises(FrozenInstanceError):
+    with pytest.raises(AttributeError):  # records.FrozenInstanceError
         t.base = "color"
     s = Span(2, 5)
     assert pickle.loads(pickle.dumps(s)) == s and repr(s) == "Span(start=2, end=5)"

@@ -8,9 +8,7 @@ the driver stops before the next stage once one holds an error.
 
 from __future__ import annotations
 
-from dataclasses import field
-
-from ..records import node
+from ..records import field, node
 from ..source import SourceFile, Span
 from .codes import REGISTRY, Code
 

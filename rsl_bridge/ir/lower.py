@@ -17,11 +17,9 @@ nested inside an expression, or recursion (OSL has no recursion).
 
 from __future__ import annotations
 
-from dataclasses import field
-
 from ..diagnostics import Reporter
 from ..profiles import get_profile
-from ..records import method_of, record
+from ..records import field, method_of, record
 from ..sema import builtins as B
 from ..sema.classrun import STAGE_METHODS, formal_global, run_order
 from ..sema.scopes import FunctionSym, Symbol

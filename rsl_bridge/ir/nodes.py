@@ -21,10 +21,9 @@ Non-goals: no optimisation beyond constant folding of literals; no knowledge of 
 
 from __future__ import annotations
 
-from dataclasses import field
 from typing import Any
 
-from ..records import node
+from ..records import field, node
 from ..sema.types import Type
 
 

@@ -118,7 +118,7 @@ _FIELDS: dict[type, tuple[tuple[str, ...], tuple[str, ...]]] = {}
 def _fields(cls: type) -> tuple[tuple[str, ...], tuple[str, ...]]:
     got = _FIELDS.get(cls)
     if got is None:
-        declared = getattr(cls, "__dataclass_fields__", None)
+        declared = getattr(cls, "__record_fields__", None)  # records.record
 
         def has(name: str) -> bool:
             return declared is None or name in declared or hasattr(cls, name)

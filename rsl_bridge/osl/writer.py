@@ -25,7 +25,6 @@ from __future__ import annotations
 import os
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from dataclasses import field
 from typing import TYPE_CHECKING
 
 from ..diagnostics import Reporter
@@ -33,7 +32,7 @@ from ..ir import nodes as N
 from ..ir.coordsys import function_uses_named
 from ..ir.lights import LightShader
 from ..ir.walk import assigned_vars, captured_vars, has_return, walk_stmts
-from ..records import method_of, record
+from ..records import field, method_of, record
 from ..sema.types import Type
 from . import arrays, coordsys, tracecalls
 from .builtins import OSL

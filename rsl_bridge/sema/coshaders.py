@@ -32,11 +32,10 @@ Imports only the syntax tree and sema; runs no front end.
 
 from __future__ import annotations
 
-from dataclasses import field
 from types import SimpleNamespace
 from typing import Any
 
-from ..records import node
+from ..records import field, node
 from ..syntax import ast as A
 from .calls import _match_cost
 from .scopes import FunctionSym, Symbol

@@ -23,12 +23,10 @@ Decisions are made before lowering and recorded where later stages read them:
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Callable
-from dataclasses import field
 
 from ..diagnostics import Reporter
-from ..records import node
+from ..records import field, node, replace
 from ..source import Span
 from ..syntax import ast as A
 from . import builtins as B
@@ -200,8 +198,8 @@ class LenientMixin:
         if e.name in COMPONENT_CALLS and arg_types and arg_types[0].is_pointlike:
             for sig in sigs:
                 if sig.params and sig.params[0].type == COLOR:
-                    first = dataclasses.replace(sig.params[0], type=arg_types[0])
-                    cand = dataclasses.replace(sig, params=(first, *sig.params[1:]))
+                    first = replace(sig.params[0], type=arg_types[0])
+                    cand = replace(sig, params=(first, *sig.params[1:]))
                     if _fits(cand, arg_types):
                         self.rep.report("W3006", span, name=e.name, type=str(arg_types[0]))
                         return cand
@@ -209,9 +207,9 @@ class LenientMixin:
         if slots is not None and any(arg_types[i].base == "color" for i in slots
                                      if i < len(arg_types)):
             for sig in sigs:
-                params = tuple(dataclasses.replace(p, type=COLOR) if i in slots else p
+                params = tuple(replace(p, type=COLOR) if i in slots else p
                                for i, p in enumerate(sig.params))
-                cand = dataclasses.replace(sig, ret=COLOR, params=params)
+                cand = replace(sig, ret=COLOR, params=params)
                 if sig.ret in (COLOR, FLOAT) and _fits(cand, arg_types):
                     self.rep.report("W3007", span, name=e.name)
                     return cand

@@ -8,10 +8,9 @@ locals except through ``extern`` (RISpec 3.2 section 11.4).
 
 from __future__ import annotations
 
-from dataclasses import field
 from typing import Any
 
-from ..records import node
+from ..records import field, node
 from ..source import Span
 from .types import Type
 

@@ -46,11 +46,10 @@ from __future__ import annotations
 import itertools
 from collections.abc import Iterator
 from contextlib import contextmanager
-from dataclasses import field, fields
 
 from ..diagnostics import Reporter
 from ..kinds import CLASS_METHOD_KINDS
-from ..records import method_of, node
+from ..records import field, fields, method_of, node
 from ..source import Span
 from ..syntax import ast as A
 from . import builtins as B

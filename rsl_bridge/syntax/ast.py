@@ -13,11 +13,10 @@ the RSL 2.0 notes (shader objects, co-shaders, structs, resizable arrays).
 
 from __future__ import annotations
 
-from dataclasses import field
 from typing import Any
 
 from ..kinds import DECLARED_KINDS
-from ..records import node
+from ..records import field, fields, node
 from ..source import Span
 
 SHADER_KINDS = DECLARED_KINDS  # the keywords that declare a shader (the parser reads it)
@@ -370,8 +369,6 @@ def node_fields(cls: type) -> tuple[str, ...]:
     """The names of a node class's child fields (every init field but the span)."""
     got = _FIELD_CACHE.get(cls)
     if got is None:
-        from dataclasses import fields as dc_fields
-
-        got = tuple(f.name for f in dc_fields(cls) if f.name != "span" and f.init)
+        got = tuple(f.name for f in fields(cls) if f.name != "span" and f.init)
         _FIELD_CACHE[cls] = got
     return got

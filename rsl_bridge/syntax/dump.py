@@ -27,9 +27,10 @@ from __future__ import annotations
 import json
 import re
 from collections.abc import Callable
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from typing import Any
 
+from ..records import fields
 from . import ast as A
 from .parser import BINARY_LEVELS
 
