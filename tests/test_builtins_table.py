@@ -115,6 +115,19 @@ def test_overloads_differ_in_parameters_or_return() -> None:
         assert len({s.key for s in sigs}) == len(sigs)
 
 
+def test_the_lazily_parsed_table_agrees_with_its_lookups() -> None:
+    """BUILTINS, overloads() and is_lowered() read one table (sema/builtins.py parses a
+    name's prototypes on its first lookup): the same signatures, in the same order."""
+    by_name: dict[str, list] = {}
+    for s in B.BUILTINS:
+        by_name.setdefault(s.name, []).append(s)
+    assert list(by_name) == B.all_names()
+    for name, sigs in by_name.items():
+        got = B.overloads(name)
+        assert len(got) == len(sigs) and all(a is b for a, b in zip(got, sigs, strict=True))
+        assert B.is_lowered(name) == sigs[0].lowered
+
+
 def _valid(t: Type) -> bool:
     return t.base in BY_NAME and (t.array is None or t.array >= 0)
 

@@ -188,7 +188,7 @@ def check(registry: dict[str, Impl], names: list[str], side: str) -> None:
         raise RegistryError(f"the {side} registry and sema/builtins.py disagree: missing "
                             f"{missing or 'none'}, not in the table {extra or 'none'}")
     for name in names:
-        if B.overloads(name)[0].lowered != (registry[name].how == "lowered"):
+        if B.is_lowered(name) != (registry[name].how == "lowered"):
             raise RegistryError(f"{side}: '{name}' is lowered in one and not the other")
 
 

@@ -10,7 +10,10 @@ Contract
 - ``BUILTINS`` is a tuple of ``Signature`` in overload-priority order, as oslc's
   ``builtin_func_args[]``: when argument costs and the expected return type leave a tie,
   the earlier signature wins (so ``float`` variants come first: RSL's default for
-  ``noise``/``texture``/``random`` in an ambiguous context is float).
+  ``noise``/``texture``/``random`` in an ambiguous context is float). The prototypes
+  are parsed when first needed (a name's on its first lookup, all on the first read of
+  ``BUILTINS``): a malformed one raises ValueError then (tests/test_builtins_table.py
+  reads them all).
 - sources: RenderMan Interface Specification 3.2 chapter 15 (section numbers in
   ``Signature.section``), chapter 12 tables 12.1-12.5 for the globals, the seed course
   notes; RSL 2.0 (PRMan 13.5+) extras are marked ``section="rsl2"``, functions of later
@@ -193,7 +196,12 @@ def parse_prototype(proto: str, **props) -> Signature:
     return Signature(m.group(2), _type(m.group(1)), params, variadic, **props)
 
 
-_TABLE: list[Signature] = []
+# The table's entries in table order, as written: (name, prototype, doc, section, props).
+# A name's signatures are parsed the first time it is looked up (:func:`overloads`):
+# a translation looks up a few dozen of the ~470, and parsing them all cost every
+# ``rsl2osl`` start a few milliseconds. ``BUILTINS`` (every signature) parses the rest.
+_ENTRIES: list[tuple[str, str, str, str, dict]] = []
+_ENTRIES_BY_NAME: dict[str, list[tuple[str, str, str, str, dict]]] = {}
 
 
 def _in(section: str) -> Callable[..., None]:
@@ -202,10 +210,11 @@ def _in(section: str) -> Callable[..., None]:
     def add(proto: str, doc: str, *, types: tuple[str, ...] = ("",), **props) -> None:
         for t in types:
             props_t = {k: (v.format(T=t) if isinstance(v, str) else v) for k, v in props.items()}
-            sig = parse_prototype(
-                proto.format(T=t), doc=doc.format(T=t), section=section, **props_t
-            )
-            _TABLE.append(sig)
+            text = proto.format(T=t)
+            entry = (text[:text.find("(")].split()[-1], text, doc.format(T=t), section,
+                     props_t)
+            _ENTRIES.append(entry)
+            _ENTRIES_BY_NAME.setdefault(entry[0], []).append(entry)
 
     return add
 
@@ -658,25 +667,50 @@ _r(
     varying="uniform",
 )
 
-BUILTINS: tuple[Signature, ...] = tuple(_TABLE)
+_PARSED: dict[str, tuple[Signature, ...]] = {}
+BUILTINS: tuple[Signature, ...]  # (made by the module's __getattr__ when first read)
 
-_BY_NAME: dict[str, tuple[Signature, ...]] = {}
-for _sig in BUILTINS:
-    _BY_NAME[_sig.name] = (*_BY_NAME.get(_sig.name, ()), _sig)
+
+def _signatures(name: str) -> tuple[Signature, ...]:
+    got = _PARSED.get(name)
+    if got is None:
+        got = _PARSED[name] = tuple(
+            parse_prototype(text, doc=doc, section=section, **props)
+            for _name, text, doc, section, props in _ENTRIES_BY_NAME.get(name, ()))
+    return got
+
+
+def __getattr__(attr: str) -> tuple[Signature, ...]:
+    """``BUILTINS``: every signature in table order, parsed on first use."""
+    if attr != "BUILTINS":
+        raise AttributeError(f"module {__name__!r} has no attribute {attr!r}")
+    seen: dict[str, int] = {}
+    table = []
+    for name, *_ in _ENTRIES:
+        i = seen[name] = seen.get(name, -1) + 1
+        table.append(_signatures(name)[i])
+    globals()["BUILTINS"] = got = tuple(table)
+    return got
 
 
 def overloads(name: str) -> list[Signature]:
     """The signatures of builtin ``name`` in priority order (empty when not a builtin)."""
-    return list(_BY_NAME.get(name, ()))
+    return list(_signatures(name))
 
 
 def is_builtin(name: str) -> bool:
-    return name in _BY_NAME
+    return name in _ENTRIES_BY_NAME
 
 
 def all_names() -> list[str]:
     """Every builtin function name, in table order (for "did you mean" suggestions)."""
-    return list(_BY_NAME)
+    return list(_ENTRIES_BY_NAME)
+
+
+def is_lowered(name: str) -> bool:
+    """Whether lowering replaces builtin ``name`` (its first signature's ``lowered``),
+    without parsing its prototypes (the back ends' registries check it at import)."""
+    return bool(_ENTRIES_BY_NAME[name][0][4].get("lowered", False))
 
 
 # --- Constants (RISpec 15.1) ----------------------------------------------------------------
