@@ -21,8 +21,9 @@ and importing it imports ``inspect`` (with ``ast``, ``dis``, ``tokenize``); ``rs
 imports about 115 record classes, which was most of what it spent on start-up before
 translating anything (bench/translate_speed.py, cold start). Here ``__repr__``,
 ``__eq__`` and ``__hash__`` are shared functions (or closures) that read each class's
-field names once, and the one generated method, ``__init__``, is compiled on the
-class's first instantiation (a translation makes instances of about half the classes).
+field names once, and the one generated method, ``__init__``, is made on the class's
+first instantiation (a translation makes instances of about half the classes), from a
+code object cached in the user's cache folder (see "the code cache" below).
 The project's own code uses this module's ``fields``/``replace``, never dataclasses',
 so the translation path does not import dataclasses (tests/test_cli.py checks).
 """
@@ -30,8 +31,14 @@ so the translation path does not import dataclasses (tests/test_cli.py checks).
 from __future__ import annotations
 
 import _thread
+import atexit
+import contextlib
+import marshal
+import os
 import re
+import sys
 from operator import attrgetter
+from pathlib import Path
 from typing import Any
 
 
@@ -320,7 +327,8 @@ def _compile_init(cls: type, frozen: bool):
     space: dict[str, Any] = {"__HAS_DEFAULT_FACTORY__": _HAS_DEFAULT_FACTORY,
                              "__setattr__": object.__setattr__,
                              "__name__": cls.__module__}
-    exec(_init_source(cls, list(fields(cls)), frozen, space), space)  # noqa: S102
+    source = _init_source(cls, list(fields(cls)), frozen, space)
+    exec(_init_code(source), space)  # noqa: S102
     fn = space["__init__"]
     fn.__qualname__ = f"{cls.__qualname__}.__init__"
     return fn
@@ -336,6 +344,73 @@ def _lazy_init(cls: type, frozen: bool) -> None:
 
     __init__.__qualname__ = f"{cls.__qualname__}.__init__"
     cls.__init__ = __init__  # type: ignore[misc]
+
+
+# ----------------------------------------------------------------------- the code cache
+# The compiled __init__ of every record class a process made, by its source text, kept
+# in the user's cache folder (defcache.cache_dir: where the built-in definitions are
+# cached, ``RSL_BRIDGE_CACHE=off`` turns both off) as one marshal file per Python: an
+# ``rsl2osl`` start then compiles none (compiling them cost it ~4 ms). Keyed by the
+# exact source, an entry can never be wrong for a class; a damaged or foreign file is
+# not used; the file is written (atomically) at exit when the process compiled new ones.
+
+_CODE_FORMAT = f"rsl_bridge-record-inits-1 {sys.version}"
+_CODE_LIMIT = 2000  # entries; past it the file is rewritten with this process's only
+_codes: dict[str, Any] | None = None  # (None: the file not read yet)
+_code_path: Path | None = None
+_new_codes = 0
+
+
+def _read_codes(path: Path | None) -> dict[str, Any]:
+    if path is None:
+        return {}
+    try:
+        found = marshal.loads(path.read_bytes())
+    except (OSError, ValueError, EOFError, TypeError):
+        return {}
+    if (isinstance(found, tuple) and len(found) == 2 and found[0] == _CODE_FORMAT
+            and isinstance(found[1], dict)):
+        return found[1]
+    return {}
+
+
+def _write_codes() -> None:
+    if _code_path is None or _codes is None:
+        return
+    merged = {**_read_codes(_code_path), **_codes}  # another process's entries stay
+    if len(merged) > _CODE_LIMIT:
+        merged = _codes
+    tmp = _code_path.with_name(f".{_code_path.name}.{os.getpid()}.tmp")
+    try:
+        _code_path.parent.mkdir(parents=True, exist_ok=True)
+        tmp.write_bytes(marshal.dumps((_CODE_FORMAT, merged)))
+        os.replace(tmp, _code_path)
+    except OSError:  # only the cache is lost
+        with contextlib.suppress(OSError):
+            tmp.unlink()
+
+
+def _init_code(source: str):
+    """The code object of ``source`` (an ``__init__``'s definition): from the cache file,
+    else compiled now (and the file written at exit)."""
+    global _codes, _code_path, _new_codes
+    if _codes is None:
+        from .defcache import cache_dir
+
+        try:
+            folder = cache_dir()
+        except RuntimeError:  # no home folder
+            folder = None
+        if folder is not None:
+            _code_path = folder / f"record-inits-{sys.implementation.cache_tag}.marshal"
+        _codes = _read_codes(_code_path)
+    code = _codes.get(source)
+    if code is None:
+        code = _codes[source] = compile(source, "<record __init__>", "exec")
+        if not _new_codes and _code_path is not None:
+            atexit.register(_write_codes)
+        _new_codes += 1
+    return code
 
 
 # ----------------------------------------------------------------------- the decorator

@@ -7,8 +7,12 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import os
 import pickle
+import subprocess
+import sys
 from dataclasses import dataclass, fields, is_dataclass, replace
+from pathlib import Path
 
 import pytest
 
@@ -18,6 +22,8 @@ from rsl_bridge.records import node, record
 from rsl_bridge.sema.types import Type
 from rsl_bridge.source import Span
 from rsl_bridge.syntax import ast as A
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def _pair(**kw):
@@ -181,3 +187,31 @@ def test_project_frozen_records_hash_and_pickle():
         t.base = "color"
     s = Span(2, 5)
     assert pickle.loads(pickle.dumps(s)) == s and repr(s) == "Span(start=2, end=5)"
+
+
+def _child(code: str, cache: Path | str) -> str:
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          cwd=ROOT, env={**os.environ, "RSL_BRIDGE_CACHE": str(cache)})
+    assert proc.returncode == 0, proc.stderr
+    return proc.stdout.strip()
+
+
+# a child that makes syntax-tree and IR records and says how many __init__ it compiled
+_MAKES = ("from rsl_bridge import records; from rsl_bridge.syntax import ast as A; "
+          "from rsl_bridge.source import Span; from rsl_bridge.ir import nodes as N; "
+          "from rsl_bridge.sema.types import Type; "
+          "n = A.Name(Span(0, 1), 'x'); c = N.Const(Type('float'), False, 1.0); "
+          "assert (n.name, c.value, n == A.Name(Span(0, 1), 'x')) == ('x', 1.0, True); "
+          "print(records._new_codes)")
+
+
+def test_compiled_inits_are_cached_by_source(tmp_path: Path) -> None:
+    """The first process compiles the records' __init__ and writes them at exit; the
+    next one compiles none; a damaged file is not used (they are compiled again)."""
+    assert int(_child(_MAKES, tmp_path)) > 0
+    (cached,) = tmp_path.glob("record-inits-*.marshal")
+    assert _child(_MAKES, tmp_path) == "0"
+    cached.write_bytes(b"\x00garbage")
+    assert int(_child(_MAKES, tmp_path)) > 0
+    assert _child(_MAKES, tmp_path) == "0"  # (rewritten whole)
+    assert _child(_MAKES, "off") != "0" and not list(tmp_path.glob(".*tmp"))
