@@ -19,12 +19,14 @@ regular files or are over the size limit are refused (E0001, E0005); at most
 ``--max-errors`` errors (and as many warnings) are printed, then E0007 (W0001).
 The translation path imports neither bpy nor OpenImageIO (``--compile`` runs Cycles' OSL
 compiler in a child process). A run pauses Python's cyclic garbage collector (start-up
-time; it is resumed after the run, for callers in the same process).
+time; it is resumed after the run, for callers in the same process), and the process's
+exit skips the final collections (``gc.freeze`` at exit).
 """
 
 from __future__ import annotations
 
 import argparse
+import atexit
 import contextlib
 import contextvars
 import gc
@@ -397,7 +399,23 @@ def guarded(fn, argv: list[str] | None, prog: str) -> int:
         return EXIT_INTERNAL
 
 
+def _no_collection_at_exit() -> None:
+    """Let the interpreter's exit skip its garbage collections (``gc.freeze`` at exit,
+    registered once per process): the objects left are freed with the process either
+    way, and the collections over the pipeline's modules and tables cost an ``rsl2osl``
+    run ~7 ms CPU (bench/translate_speed.py, cold start). It only acts at exit, so a
+    long-lived caller collects as usual until then."""
+    global _EXIT_FREEZE_REGISTERED
+    if not _EXIT_FREEZE_REGISTERED:
+        atexit.register(gc.freeze)
+        _EXIT_FREEZE_REGISTERED = True
+
+
+_EXIT_FREEZE_REGISTERED = False
+
+
 def rsl2osl_main(argv: list[str] | None = None) -> int:
+    _no_collection_at_exit()
     return guarded(run_rsl2osl, argv, "rsl2osl")
 
 

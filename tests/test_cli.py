@@ -172,6 +172,20 @@ def test_translation_path_leaves_other_modules_unimported(cache: str, tmp_path: 
     assert not bad, bad
     assert "rsl_bridge.osl.writer" in loaded  # (it did translate, in this process)
 
+
+def test_the_exit_skips_the_collections_only_at_exit(tmp_path: Path) -> None:
+    """rsl2osl_main has the process's exit freeze the objects left (no final garbage
+    collections, cold start); until the exit, the collector runs as usual."""
+    code = ("import atexit, gc; "
+            "atexit.register(lambda: print('at exit', gc.get_freeze_count() > 0)); "
+            "from rsl_bridge.cli import rsl2osl_main; "
+            f"rc = rsl2osl_main([{str(SEED / 'plastic.sl')!r}, "
+            f"'-o', {str(tmp_path / 'p.osl')!r}]); "
+            "print('after the run', rc, gc.isenabled(), gc.get_freeze_count())")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          cwd=REPO)
+    assert proc.stdout.splitlines() == ["after the run 0 True 0", "at exit True"], proc.stderr
+
 def _mutants(rng: random.Random) -> list[str]:
     texts = [p.read_text() for p in SEED_SHADERS]
     out: list[str] = []
