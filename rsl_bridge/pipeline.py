@@ -147,11 +147,13 @@ def load_coshaders(options: Options, reporter: Reporter, lights: bool = False
     sees; E3035 when they lead back to it); E0001 unreadable, E3031 without a class.
     With ``lights`` (the material calls getlights()) or when a co-shader's file calls
     it, the light handles of ``options.rig`` follow (``light_handles``)."""
-    from .coshader_files import CoshaderLoader
-
     if not lights:  # a co-shader's own getlights() needs them too
         lights = any("getlights" in _text(path) for path in options.coshaders.values())
     handles = light_handles(options, len(options.coshaders) + 1) if lights else []
+    if not options.coshaders:  # the usual case: no co-shader files to load
+        return handles
+    from .coshader_files import CoshaderLoader
+
     loader = CoshaderLoader(options, reporter, handles)
     for handle in options.coshaders:
         loader.load(handle, ())

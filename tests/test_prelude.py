@@ -627,3 +627,17 @@ def test_render_random_is_uniform_and_sequenced(rendered) -> None:
     r1, r2, seq = _pixel(rendered, 17)
     assert 0.0 <= r1 < 1.0 and 0.0 <= r2 < 1.0 and r1 != r2
     assert seq == 2.0
+
+
+@pytest.mark.parametrize("text", [
+    "float rsl_a(float x)", "rsl_a (", "rsl_a\n(", "foo(rsl_a ( ", "(rsl_a(",  # found
+    "xrsl_a(", "rsl_ab(", "2rsl_a(", "_rsl_a(", "\u00e9rsl_a(", "rsl_a", "rsl_a x (",
+    "rsl_arsl_a(",  # not a whole word, or no parenthesis
+])
+def test_a_helper_block_defines_its_name_as_the_word_pattern_says(text: str) -> None:
+    """The check that a block defines its helper (str.find, no regex per name) agrees
+    with the word pattern ``\\bNAME\\s*\\(`` it stands for."""
+    from rsl_bridge.osl.prelude import _calls_or_defines
+
+    words = set(re.findall(r"\b([A-Za-z_]\w*)\s*\(", text))
+    assert _calls_or_defines(text, "rsl_a") == ("rsl_a" in words)

@@ -71,7 +71,7 @@ _MARKER = re.compile(
         \s*$""",
     re.VERBOSE,
 )
-_CALLED = re.compile(r"\b([A-Za-z_]\w*)\s*\(")  # NAME( at a word boundary
+_OPEN_PAREN = re.compile(r"\s*\(")
 _IDENT = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 
 
@@ -119,7 +119,7 @@ def _parse_text(text: str, source: str, start_order: int) -> list[Helper]:
     lines = text.splitlines()
     markers: list[tuple[int, str, tuple[str, ...]]] = []
     for idx, line in enumerate(lines):
-        if not _MARKER_START.match(line):
+        if "@helper" not in line or not _MARKER_START.match(line):  # (the cheap test first)
             continue
         m = _MARKER.match(line)
         if m is None:
@@ -144,6 +144,19 @@ def _parse_text(text: str, source: str, start_order: int) -> list[Helper]:
     return helpers
 
 
+def _calls_or_defines(body: str, name: str) -> bool:
+    """Whether ``name(`` occurs in ``body`` as a whole word (blanks allowed before the
+    parenthesis), found by ``str.find``: a regex per helper name cost a compile each at
+    every start, one pattern for all names a scan of every word of the prelude."""
+    i = body.find(name)
+    while i >= 0:
+        before = body[i - 1] if i else " "
+        if not (before.isalnum() or before == "_") and _OPEN_PAREN.match(body, i + len(name)):
+            return True
+        i = body.find(name, i + 1)
+    return False
+
+
 class Prelude:
     """A checked set of helpers with dependency-ordered emission."""
 
@@ -164,9 +177,7 @@ class Prelude:
                     f"{where}: helper {h.name!r} already defined at {first.source}:{first.line}"
                 )
             body = h.text.split("\n", 1)[1] if "\n" in h.text else ""
-            # the names called or defined in the body: one pattern for every helper (a
-            # pattern per helper name cost a regex compile each at every start)
-            if h.name not in set(_CALLED.findall(body)):
+            if not _calls_or_defines(body, h.name):
                 raise PreludeError(f"{where}: block {h.name!r} does not define {h.name}(...)")
             for r in h.requires:
                 if not _IDENT.match(r):
