@@ -9,7 +9,8 @@ revision ("before", default: where this branch left main).
   times and of CPU times (``time.process_time``, less moved by other work on the
   machine);
 - cold start: ``rsl2osl tests/seed/plastic.sl -o OUT`` as the console script runs it,
-  wall time, median of 10, the two checkouts taking turns; bytecode compiled (as an
+  wall time, median of 10 (and the median CPU time of the process, user + system), the
+  two checkouts taking turns; bytecode compiled (as an
   installed package has it), the built-in definitions cache warm (its own folder per
   checkout), empty (a fresh folder each run) and off; ``python -c pass`` for scale;
 - reload: in one bpy process per checkout, each seed shader imported into its own
@@ -139,12 +140,23 @@ def run_child(kind: str, tree: Path) -> dict:
 # ----------------------------------------------------------------- cold start
 
 
-def _wall(cmd: list[str], env: dict, cwd: Path) -> float:
+_CPU: dict[str, list[float]] = {}  # label -> the children's CPU times (user + system)
+
+
+def _wall(cmd: list[str], env: dict, cwd: Path, label: str = "") -> float:
+    """Wall time of running ``cmd``; its CPU time (less moved by the machine's load) is
+    appended to ``_CPU[label]``."""
     t0 = time.perf_counter()
-    proc = subprocess.run(cmd, env=env, cwd=cwd, capture_output=True, text=True)
+    proc = subprocess.Popen(cmd, env=env, cwd=cwd, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.PIPE)
+    err = proc.stderr.read()
+    _, status, usage = os.wait4(proc.pid, 0)
     dt = time.perf_counter() - t0
+    proc.returncode = os.waitstatus_to_exitcode(status)
+    proc.stderr.close()
     if proc.returncode != 0:
-        raise RuntimeError(f"{cmd} failed: {proc.stderr[-2000:]}")
+        raise RuntimeError(f"{cmd} failed: {err[-2000:].decode(errors='replace')}")
+    _CPU.setdefault(label, []).append(usage.ru_utime + usage.ru_stime)
     return dt
 
 
@@ -165,13 +177,14 @@ def cold_start(trees: dict[str, Path], rounds: int, work: Path) -> dict:
               {**env, "RSL_BRIDGE_CACHE": env.get("RSL_BRIDGE_CACHE", "off")}, tree)
     for r in range(rounds):
         times["python_pass"].append(_wall([sys.executable, "-c", "pass"], dict(os.environ),
-                                          ROOT))
+                                          ROOT, "python_pass"))
         for label, tree, env, fresh in variants:
             if fresh is not None:
                 env = {**env, "RSL_BRIDGE_CACHE": str(fresh / str(r))}
             cmd = [sys.executable, "-c", CLI, f"{SEED}/plastic.sl", "-o", str(work / "x.osl")]
-            times[label].append(_wall(cmd, env, tree))
+            times[label].append(_wall(cmd, env, tree, label))
     return {k: {"median_s": round(statistics.median(v), 4), "min_s": round(min(v), 4),
+                "cpu_median_s": round(statistics.median(_CPU[k][-len(v):]), 4),
                 "runs_s": [round(x, 4) for x in v]} for k, v in times.items()}
 
 
@@ -219,7 +232,8 @@ def summarise(ratios: dict, reload: dict) -> dict:
 
 
 def _cold(row: dict) -> str:
-    return f"{row['median_s']} ({row['min_s']})"
+    cpu = f", CPU {row['cpu_median_s']}" if "cpu_median_s" in row else ""
+    return f"{row['median_s']} ({row['min_s']}{cpu})"
 
 
 def markdown(result: dict) -> str:
@@ -238,7 +252,7 @@ def markdown(result: dict) -> str:
              lambda s, c: f"{s['ratio_min']}-{s['ratio_max']}"),
             ("translate ms, median", "", lambda s, c: s["translate_ms_median"]),
             ("OSL compile ms, median", "", lambda s, c: s["compile_ms_median"]),
-            ("rsl2osl plastic cold start s, median (min), cache warm", "<= 0.1",
+            ("rsl2osl plastic cold start s, median (min, CPU median), cache warm", "<= 0.1",
              lambda s, c: _cold(c[""])),
             ("... cache off", "", lambda s, c: _cold(c["_cache_off"])),
             ("... cache empty (first run)", "", lambda s, c: _cold(c["_cache_empty"])),
