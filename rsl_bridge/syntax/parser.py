@@ -16,9 +16,10 @@ from __future__ import annotations
 import sys
 
 from ..diagnostics import Reporter
-from ..source import Span, make_span
+from ..source import Span
 from . import ast as A
 from .lexer import Token
+from .treedepth import first_too_deep
 
 TYPE_WORDS = frozenset(("float", "point", "vector", "normal", "color", "matrix", "string",
                         "void", "shader"))
@@ -46,6 +47,18 @@ MAX_ARRAY_SIZE = 4096  # elements of one array (the reference evaluator keeps on
 _FRAMES_PER_LEVEL = 20  # Python frames one nesting level may take (measured: at most ~17)
 
 
+_new, _set_start, _set_end = object.__new__, Span.start.__set__, Span.end.__set__
+
+
+def _cover(a: Span, b: Span) -> Span:
+    """``a.to(b)``, the span covering both, made in place (one call, not two: the
+    expression rules make one per operator)."""
+    span = _new(Span)
+    _set_start(span, a.start if a.start < b.start else b.start)
+    _set_end(span, a.end if a.end > b.end else b.end)
+    return span
+
+
 class _Bail(Exception):
     """Unwinds to the nearest recovery point after an error was reported."""
 
@@ -69,8 +82,11 @@ class Parser:
         return self.toks[min(self.i + k, len(self.toks) - 1)]
 
     def at(self, text: str) -> bool:
-        t = self.toks[self.i]
-        return t.text == text and t.kind in ("punct", "keyword")
+        """Whether the token is the operator or keyword ``text``. Only those tokens can
+        have such a text (a name is never a keyword, a string has its quotes, the end
+        of file has none), so the text alone decides; the hot paths inline it as
+        ``self.toks[self.i].text == text``."""
+        return self.toks[self.i].text == text
 
     def advance(self) -> Token:
         t = self.toks[self.i]
@@ -79,13 +95,18 @@ class Parser:
         return t
 
     def accept(self, text: str) -> Token | None:
-        if self.at(text):
-            return self.advance()
+        """The operator or keyword ``text`` when it is next (consumed), else None."""
+        t = self.toks[self.i]
+        if t.text == text:  # (not the end of file: its text is empty)
+            self.i += 1
+            return t
         return None
 
     def expect(self, text: str, what: str | None = None) -> Token:
-        if self.at(text):
-            return self.advance()
+        t = self.toks[self.i]
+        if t.text == text:
+            self.i += 1
+            return t
         self.error_expected(what or f"'{text}'")
         raise _Bail
 
@@ -94,8 +115,12 @@ class Parser:
         self.rep.report("E2005", t.span, help=help, expected=expected, found=t.describe())
 
     def span_from(self, start: Span) -> Span:
-        prev = self.toks[self.i - 1] if self.i > 0 else self.tok
-        return make_span(start.start, max(start.end, prev.span.end))
+        """From ``start`` to the end of the last token consumed."""
+        end = self.toks[self.i - 1 if self.i else 0].span.end
+        span = _new(Span)  # make_span(start.start, max(end, start.end)), no call
+        _set_start(span, start.start)
+        _set_end(span, end if end > start.end else start.end)
+        return span
 
     def starts_line(self, t: Token) -> bool:
         j = t.span.start - 1
@@ -104,13 +129,18 @@ class Parser:
         return j < 0 or self.text[j] == "\n"
 
     def nest(self) -> None:
+        """One nesting level more (the caller's ``finally`` takes it off again)."""
         self.depth += 1
         if self.depth > MAX_DEPTH:
-            self.depth -= 1  # the caller's try/finally has not started yet
-            if not self.too_deep:  # once: every level past the limit would repeat it
-                self.too_deep = True
-                self.error_expected("less deeply nested code (nesting limit reached)")
-            raise _Bail
+            self.past_nesting_limit()
+
+    def past_nesting_limit(self) -> None:
+        """Report the nesting limit (once) and bail out; inlined ``nest`` calls it."""
+        self.depth -= 1  # the caller's try/finally has not started yet
+        if not self.too_deep:  # once: every level past the limit would repeat it
+            self.too_deep = True
+            self.error_expected("less deeply nested code (nesting limit reached)")
+        raise _Bail
 
     def sync_statement(self, start_index: int) -> None:
         """Skip to just after ``;``, before ``}``, or before a new line's first token."""
@@ -543,30 +573,53 @@ class Parser:
         return e
 
     # ------------------------------------------------------------------ expressions
-    def parse_expression(self) -> A.Expr:
-        return self.parse_assignment()
-
+    # The hot paths below read ``self.toks[self.i]`` and step ``self.i`` themselves
+    # instead of calling ``tok``/``at``/``accept``/``advance`` (the same checks: see
+    # ``at``; a token that is not the end of file may be stepped over): one expression
+    # passes through every one of these functions.
     def parse_assignment(self) -> A.Expr:
         """assignment := ternary [ ('='|'+='|'-='|'*='|'/=') assignment ]"""
-        self.nest()
+        self.depth += 1  # self.nest(), inlined
+        if self.depth > MAX_DEPTH:
+            self.past_nesting_limit()
         try:
-            left = self.parse_ternary()
-            t = self.tok
-            if t.kind == "punct" and t.text in ASSIGN_OPS:
-                self.advance()
+            toks, i = self.toks, self.i
+            first = toks[i]
+            if first.kind in _LEAF_KINDS and toks[i + 1].text in _AFTER_OPERAND:
+                # the commonest expressions, a name or a number alone (an argument, a
+                # value), made here as parse_primary makes them: no rule would add to it
+                self.i = i + 1
+                if first.kind == "ident":
+                    return A.Name(first.span, name=first.text)
+                return A.FloatLit(first.span, value=float(first.value),  # type: ignore[arg-type]
+                                  text=first.text)
+            left = self.parse_binary(0)
+            t = toks[self.i]
+            if t.text == "?":
+                left = self.ternary_rest(left)
+                t = self.toks[self.i]
+            if t.text in ASSIGN_OPS:
+                self.i += 1
                 if not isinstance(left, A.Name | A.Index | A.Arrow):
                     self.rep.report("E2009", left.span)
                 value = self.parse_assignment()
-                return A.Assign(left.span.to(value.span), op=t.text, target=left, value=value)
+                return A.Assign(_cover(left.span, value.span), op=t.text, target=left, value=value)
             return left
         finally:
             self.depth -= 1
 
+    parse_expression = parse_assignment
+
     def parse_ternary(self) -> A.Expr:
         """ternary := binary [ '?' assignment ':' ternary ]"""
         cond = self.parse_binary(0)
-        if not self.accept("?"):
+        if self.toks[self.i].text != "?":
             return cond
+        return self.ternary_rest(cond)
+
+    def ternary_rest(self, cond: A.Expr) -> A.Ternary:
+        """A ternary after its condition, at the ``?``."""
+        self.i += 1
         then = self.parse_assignment()
         self.expect(":")
         self.nest()  # `a ? b : c ? d : ...` recurses here
@@ -574,97 +627,111 @@ class Parser:
             other = self.parse_ternary()
         finally:
             self.depth -= 1
-        return A.Ternary(cond.span.to(other.span), cond=cond, then=then, other=other)
+        return A.Ternary(_cover(cond.span, other.span), cond=cond, then=then, other=other)
 
     def parse_binary(self, level: int) -> A.Expr:
         """binary(level) := binary(level+1) { op(level) binary(level+1) }, parsed by
         precedence climbing (one call per operand, not one per level and operand)."""
         left = self.parse_unary()
+        toks, levels = self.toks, _BINARY_LEVEL
         while True:
-            t = self.toks[self.i]
-            op_level = _BINARY_LEVEL.get(t.text, -1) if t.kind == "punct" else -1
+            op = toks[self.i].text
+            op_level = levels.get(op, -1)
             if op_level < level:
                 return left
-            self.advance()
+            self.i += 1
             right = self.parse_binary(op_level + 1)
-            left = A.Binary(left.span.to(right.span), op=t.text, left=left, right=right)
+            left = A.Binary(_cover(left.span, right.span), op=op, left=left, right=right)
 
     def parse_unary(self) -> A.Expr:
-        """unary := ('-'|'!'|'+') unary | cast"""
-        t = self.tok
-        if t.kind == "punct" and t.text in ("-", "!", "+"):
-            self.advance()
+        """unary := ('-'|'!'|'+') unary | cast | postfix"""
+        t = self.toks[self.i]
+        if t.text in _PREFIX_OPS:
+            self.i += 1
             self.nest()
             try:
                 operand = self.parse_unary()
             finally:
                 self.depth -= 1
-            return A.Unary(t.span.to(operand.span), op=t.text, operand=operand)
-        return self.parse_cast()
+            return A.Unary(_cover(t.span, operand.span), op=t.text, operand=operand)
+        if t.text in _CAST_WORDS:
+            return self.parse_cast()
+        e = self.parse_primary()  # postfix := primary { '[' ... | '->' ... }
+        text = self.toks[self.i].text
+        return self.postfix_rest(e) if text == "[" or text == "->" else e
 
     def parse_cast(self) -> A.Expr:
-        """cast := TYPE [STRING] unary | postfix"""
-        t = self.tok
-        if t.kind == "keyword" and t.text in TYPE_WORDS and t.text not in ("void", "shader"):
-            self.advance()
-            space = None
-            if self.tok.kind == "string":
-                s = self.advance()
-                space = A.StringLit(s.span, value=s.value)
-            self.nest()  # `float float ... x` recurses here
-            try:
-                operand = self.parse_unary()
-            finally:
-                self.depth -= 1
-            return A.Cast(t.span.to(operand.span), type_name=t.text, space=space, operand=operand)
-        return self.parse_postfix()
+        """cast := TYPE [STRING] unary   (at the type word)"""
+        t = self.advance()
+        space = None
+        if self.toks[self.i].kind == "string":
+            s = self.advance()
+            space = A.StringLit(s.span, value=s.value)
+        self.nest()  # `float float ... x` recurses here
+        try:
+            operand = self.parse_unary()
+        finally:
+            self.depth -= 1
+        return A.Cast(_cover(t.span, operand.span), type_name=t.text, space=space, operand=operand)
 
-    def parse_postfix(self) -> A.Expr:
-        """postfix := primary { '[' expr ']' | '->' NAME [ '(' args ')' ] }"""
-        e = self.parse_primary()
+    def postfix_rest(self, e: A.Expr) -> A.Expr:
+        """postfix := primary { '[' expr ']' | '->' NAME [ '(' args ')' ] }, after the
+        primary ``e``."""
+        toks = self.toks
         while True:
-            if self.accept("["):
+            text = toks[self.i].text
+            if text == "[":
+                self.i += 1
                 idx = self.parse_expression()
                 self.expect("]")
                 e = A.Index(self.span_from(e.span), base=e, index=idx)
-            elif self.accept("->"):
-                member = self.tok
+            elif text == "->":
+                self.i += 1
+                member = toks[self.i]
                 if not self.is_name_token(member):
                     self.error_expected("a member name")
                     raise _Bail
-                self.advance()
-                args = self.parse_call_args() if self.at("(") else None
+                self.i += 1
+                args = self.parse_call_args() if toks[self.i].text == "(" else None
                 e = A.Arrow(self.span_from(e.span), obj=e, member=member.text, args=args)
             else:
                 return e
 
     def parse_primary(self) -> A.Expr:
         """primary := NUMBER | STRING | NAME | call | '(' expr {',' expr} ')' | '{' exprs '}'"""
-        t = self.tok
-        if t.kind == "number":
-            self.advance()
-            return A.FloatLit(t.span, value=float(t.value), text=t.text)  # type: ignore[arg-type]
-        if t.kind == "string":
-            self.advance()
-            return A.StringLit(t.span, value=str(t.value))
-        if self.is_name_token(t) and (t.kind == "ident" or self.peek().is_("punct", "(")):
-            self.advance()
-            if self.at("("):
+        t = self.toks[self.i]
+        kind = t.kind
+        if kind == "ident" or (kind == "keyword" and t.text in SHADER_WORDS
+                               and self.peek().text == "("):
+            self.i += 1
+            if self.toks[self.i].text == "(":
                 args = self.parse_call_args()
                 return A.Call(self.span_from(t.span), name=t.text, args=args, name_span=t.span)
             return A.Name(t.span, name=t.text)
-        if t.is_("punct", "("):
-            self.advance()
+        if kind == "number":
+            self.i += 1
+            return A.FloatLit(t.span, value=float(t.value), text=t.text)  # type: ignore[arg-type]
+        if kind == "string":
+            self.i += 1
+            return A.StringLit(t.span, value=str(t.value))
+        if t.text == "(":
+            self.i += 1
             items = [self.parse_expression()]
-            while self.accept(","):
+            while self.toks[self.i].text == ",":
+                self.i += 1
                 items.append(self.parse_expression())
             self.expect(")")
             if len(items) == 1:
                 return items[0]
             return A.Tuple(self.span_from(t.span), items=items)
-        if t.is_("punct", "{"):
+        if t.text == "{":
             return self.parse_array_literal()
-        if t.kind == "keyword" and t.text in SHADER_WORDS:  # a variable named `light`
+        return self.primary_keyword(t)
+
+    def primary_keyword(self, t: Token) -> A.Expr:
+        """A keyword or another token where an expression starts: a shader-type word
+        (a variable named ``light``) is a name; anything else is reported."""
+        if t.kind == "keyword" and t.text in SHADER_WORDS:
             self.advance()
             return A.Name(t.span, name=t.text)
         if t.kind == "keyword":
@@ -688,14 +755,21 @@ class Parser:
         """args := '(' [ expr { ',' expr } ] ')'"""
         self.expect("(")
         args: list[A.Expr] = []
-        if not self.at(")"):
+        toks = self.toks
+        if toks[self.i].text != ")":
             args.append(self.parse_expression())
-            while self.accept(","):
+            while toks[self.i].text == ",":
+                self.i += 1
                 args.append(self.parse_expression())
         self.expect(")")
         return args
 
 
+_PREFIX_OPS = frozenset(("-", "!", "+"))
+#: tokens that end an expression: after a name, nothing of an expression follows
+_AFTER_OPERAND = frozenset((",", ")", ";", "]", "}", ":"))
+_LEAF_KINDS = frozenset(("ident", "number"))  # (never the last token: the end of file is)
+_CAST_WORDS = TYPE_WORDS - {"void", "shader"}  # `type ["space"] expr`
 _NAME_LIKE = frozenset(("uniform", "varying", "output", "extern", "class", "struct", "public",
                         "private", "surface", "displacement", "light", "volume", "imager",
                         "transformation"))
@@ -725,31 +799,7 @@ def parse(tokens: list[Token], text: str, reporter: Reporter) -> A.Program:
     finally:
         sys.setrecursionlimit(old)
     if not reporter.has_errors:
-        too_deep = first_too_deep(program, MAX_TREE_DEPTH)
+        too_deep = first_too_deep(program, MAX_TREE_DEPTH, pruned=True)
         if too_deep is not None:
             reporter.report("E2014", too_deep.span, limit=MAX_TREE_DEPTH)
     return program
-
-
-def first_too_deep(root: A.Node, limit: int) -> A.Node | None:
-    """The first node (in source order) more than ``limit`` levels below ``root``, found
-    without recursion; None when the tree is at most ``limit`` deep. (Node fields hold a
-    node, a list of nodes or plain data: ``ast`` has no lists of lists.)"""
-    node_type, fields_of, known = A.Node, A.node_fields, A.field_cache()
-    stack: list[tuple[A.Node, int]] = [(root, 0)]
-    push, pop = stack.append, stack.pop
-    while stack:
-        node, depth = pop()
-        if depth > limit:
-            return node
-        depth += 1
-        names = known.get(type(node))
-        for name in reversed(names if names is not None else fields_of(type(node))):
-            kid = getattr(node, name)
-            if isinstance(kid, node_type):
-                push((kid, depth))
-            elif isinstance(kid, list):
-                for item in reversed(kid):
-                    if isinstance(item, node_type):
-                        push((item, depth))
-    return None
