@@ -25,9 +25,9 @@ An entry (:class:`Impl`) is one of
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
 from typing import Any, Literal
 
+from ..records import record
 from ..sema import builtins as B
 from . import arrays as ARR
 from . import calls as C
@@ -43,7 +43,7 @@ class RegistryError(RuntimeError):
     """The registry and the builtin table disagree."""
 
 
-@dataclass(frozen=True)
+@record(frozen=True)
 class Impl:
     how: How
     osl: str = ""
@@ -188,7 +188,7 @@ def check(registry: dict[str, Impl], names: list[str], side: str) -> None:
         raise RegistryError(f"the {side} registry and sema/builtins.py disagree: missing "
                             f"{missing or 'none'}, not in the table {extra or 'none'}")
     for name in names:
-        if B.overloads(name)[0].lowered != (registry[name].how == "lowered"):
+        if B.is_lowered(name) != (registry[name].how == "lowered"):
             raise RegistryError(f"{side}: '{name}' is lowered in one and not the other")
 
 
