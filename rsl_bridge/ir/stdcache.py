@@ -27,10 +27,10 @@ A template is never handed out itself: whatever later passes change in a shader'
 from __future__ import annotations
 
 import copy
-from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from ..diagnostics import Reporter
+from ..records import record
 from ..sema.scopes import FunctionSym
 from . import nodes as N
 from .walk import copy_tree, copy_var
@@ -41,7 +41,7 @@ if TYPE_CHECKING:
 
 
 
-@dataclass
+@record
 class Template:
     """One definition lowered alone (``fn``) for one shader kind and profile; ``globals``:
     the global Vars its lowering made, in the order it made them; ``usable``: False when
