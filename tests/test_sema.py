@@ -560,6 +560,13 @@ def test_wrong_overload_E3004_lists_candidates() -> None:
     assert codes("float f(float x) { return x; }\n" + surface("Ci = f(Cs);")) == ["E3004"]
 
 
+def test_E3004_shows_a_name_value_list_as_such() -> None:
+    # a built-in taking only "name", value pairs once printed as `getlights(, ...)`
+    (d,) = check(surface('shader ls[] = getlights("category");')).diagnostics
+    assert d.code == "E3004"
+    assert d.help_text == 'candidates: shader[] getlights(..."name", value)'
+
+
 def test_unknown_function_E3003() -> None:
     fe = check(surface("float a = noize(P);"))
     (d,) = fe.diagnostics

@@ -217,7 +217,9 @@ def _match_cost(params, variadic: bool, arg_types: list[Type], any_length: bool)
 def _signature_text(cand) -> str:
     params, variadic, ret = _shape(cand)
     name = cand.name
-    inner = ", ".join(("output " if o else "") + str(t) for t, o in params)
-    if variadic:
-        inner += ", ..."
-    return f"{ret} {name}({inner})"
+    parts = [("output " if o else "") + str(t) for t, o in params]
+    if variadic == "pairs":  # getlights("category", c), texture(..., "blur", b)
+        parts.append('..."name", value')
+    elif variadic:
+        parts.append("...")
+    return f"{ret} {name}({', '.join(parts)})"
