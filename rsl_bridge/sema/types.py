@@ -24,6 +24,18 @@ class Type:
     base: str
     array: int | None = None  # None scalar; 0 resizable; n fixed length
 
+    # Types are compared tens of thousands of times per translation: these two say what
+    # the record's generic tuple comparison and hash say, with no tuples built
+    def __eq__(self, other: object) -> bool:
+        if self is other:
+            return True
+        if other.__class__ is not Type:
+            return NotImplemented  # type: ignore[return-value]
+        return self.base == other.base and self.array == other.array  # type: ignore[attr-defined]
+
+    def __hash__(self) -> int:
+        return hash((self.base, self.array))
+
     def __str__(self) -> str:
         if self.array is None:
             return self.base
