@@ -27,13 +27,13 @@ A mixin of ``writer.Writer``. What it writes (docs/design.md, "Lighting modes"):
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Any
 
 from ..ir import nodes as N
 from ..ir.lights import SAMPLE_PARAM, LightShader, reaching, socket_params
-from ..ir.walk import exprs_of, walk_expr, walk_stmts
-from .messages import query_field, surface_answer, surface_queries
+from ..ir.walk import expressions, walk_stmts
+from ..records import record
+from .messages import query_field, surface_answer
 from .names import comment, safe
 
 
@@ -45,7 +45,7 @@ def zero_of(ty: Any) -> str:
 CACHE_MARK = "// @rsl-light-cache"  # replaced by the cached lights' runs (never output)
 
 
-@dataclass
+@record
 class Loop:
     """The illuminance loop being written: its index variable and the lights it visits."""
 
@@ -99,7 +99,7 @@ class LightLoopMixin:
         """The surface's answers to its lights' surface() queries (osl/messages.py)."""
         seen: set[str] = set()
         for u in self.lights:
-            for name, ty in surface_queries(u.shader):
+            for name, ty in self.queries(u.shader):
                 value, has = query_field(name, ty)
                 if value in seen:
                     continue
@@ -172,7 +172,7 @@ class LightLoopMixin:
                    Cl: str = "Cl") -> str:
         """The call of ``u``'s light function at ``ps`` setting ``L`` and ``Cl``;
         ``sample``: the point index of a sampled light."""
-        asks = [f"lights.{f}" for name, ty in surface_queries(u.shader)
+        asks = [f"lights.{f}" for name, ty in self.queries(u.shader)
                 for f in query_field(name, ty)]
         params = [f"(float){sample}" if p.var.name == SAMPLE_PARAM
                   else f"lights.{u.prefix}{safe(p.var.name)}" for p in u.shader.params]
@@ -183,7 +183,7 @@ class LightLoopMixin:
         """A light shader on its own: the surface shows the light that arrives at each of
         its points (Cl with Ps = P); its parameters are the shader's sockets."""
         sh = self.sh
-        asks = [x for _name, ty in surface_queries(sh) for x in (zero_of(ty), "0")]
+        asks = [x for _name, ty in self.queries(sh) for x in (zero_of(ty), "0")]
         args = ", ".join(["P", *[self.var_name(p.var) for p in sh.params], *asks, "L", "Cl"])
         if getattr(self, "lamp", False):  # osl/lamp.py: the lamp's own emission
             self.lamp_body(args.replace("P, ", "rsl_Ps, ", 1))
@@ -414,5 +414,4 @@ def calls_random(sh: N.Shader) -> bool:
     once or once per loop then gives different numbers, so it is not cached."""
     bodies = [sh.body, *(fn.body for fn in sh.functions)]
     return any(isinstance(e, N.Call) and e.name == "random"
-               for body in bodies for st in walk_stmts(body)
-               for root in exprs_of(st) for e in walk_expr(root))
+               for body in bodies for e in expressions(body))
