@@ -442,3 +442,33 @@ def test_noise_agrees_with_cycles_osl(tmp_path: Path) -> None:
     assert err.max() < 1e-5, err
     # the comparison is not vacuous: every row varies along the image
     assert np.all(ref[:-1].std(axis=1).min(axis=-1) > 0.01)
+
+
+@pytest.mark.parametrize("dim", [1, 2, 3, 4])
+@pytest.mark.parametrize("vector", [False, True])
+@pytest.mark.parametrize("periodic", [False, True])
+def test_lattice_box_gives_the_same_bits_as_hashing_every_lane(
+        dim: int, vector: bool, periodic: bool) -> None:
+    # coherent points (few lattice cells: the box) and the per-lane hashes agree bit
+    # for bit, negative cells, periods and cell boundaries included
+    rng = np.random.default_rng(dim)
+    coords = [rng.uniform(-2.5, 2.5, 500) for _ in range(dim)]
+    coords[0][:3] = [-2.0, 0.0, 1.0]
+    periods = [rng.uniform(0.5, 3.5, 500) for _ in range(dim)] if periodic else None
+    box, _ = nz._perlin(coords, periods, vector, box=True)
+    each, _ = nz._perlin(coords, periods, vector, box=False)
+    assert np.array_equal(box, each)
+    auto, _ = nz._perlin(coords, periods, vector)
+    assert np.array_equal(auto, each)
+
+
+def test_lattice_box_is_skipped_for_scattered_or_non_finite_points() -> None:
+    far = np.array([-1e6, 0.5, 1e6])
+    assert np.array_equal(nz._perlin([far, far, far], None, False)[0],
+                          nz._perlin([far, far, far], None, False, box=False)[0])
+    with np.errstate(invalid="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        odd = np.array([np.nan, np.inf, 0.25])
+        got = nz._perlin([odd], None, False)[0]
+        assert np.array_equal(got, nz._perlin([odd], None, False, box=False)[0],
+                              equal_nan=True)

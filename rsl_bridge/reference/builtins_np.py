@@ -43,6 +43,7 @@ from . import mathlib as ml
 from . import messages as RM
 from . import noise as nz
 from . import textures
+from .lanes import binary
 from .spaces import UnknownSpace
 from .values import fl, to_triple
 
@@ -145,7 +146,7 @@ def normalize(v: np.ndarray) -> np.ndarray:
     n2 = np.einsum("ij,ij->i", v, v)
     inv = np.sqrt(n2)
     np.divide(1.0, inv, out=inv)
-    out = v * inv[:, None]
+    out = binary(np.multiply, v, inv[:, None])
     odd = ~(n2 >= _FLT_MIN)  # below float32's normal range, or NaN
     if odd.any():
         tiny = n2 < _FLT_MIN
@@ -283,8 +284,8 @@ def _mix(m, e, a):
     x, y, t = a
     if e.ty.is_triple:
         t = fl(t)
-    out = x * (1.0 - t)
-    yt = y * t
+    out = binary(np.multiply, x, 1.0 - t)
+    yt = binary(np.multiply, y, t)
     if isinstance(out, np.ndarray) and out.shape == np.broadcast_shapes(out.shape, np.shape(yt)):
         out += yt  # out is new and has the result's shape: add in place
         return out

@@ -54,6 +54,7 @@ from ..sema.types import Type
 from . import analysis, chunks, derivs
 from . import mathlib as ml
 from .builtins_np import REFERENCE, apply_space, color_to_rgb, dot, sdiv
+from .lanes import binary
 from .lighting import LightingMixin
 from .spaces import SceneInfo
 from .state import MISSING, Frame, LoopState
@@ -366,12 +367,10 @@ class Machine(LightingMixin):
         else:
             a, b = (fl(a) if lt.is_float and rt.is_triple else a), \
                    (fl(b) if rt.is_float and lt.is_triple else b)
-        if op == "+":
-            return a + b
-        if op == "-":
-            return a - b
-        if op == "*":
-            return np.matmul(a, b) if lt.base == rt.base == "matrix" else a * b
+        if op in _ARITH:
+            if lt.base == rt.base == "matrix":
+                return np.matmul(a, b) if op == "*" else _ARITH[op](a, b)
+            return binary(_ARITH[op], a, b)
         if rt.base == "matrix":  # m1 / m2 = m1 * inverse(m2)
             left = a if lt.base == "matrix" else a * np.eye(4, dtype=self.dtype)
             return self.cast(ml.mdiv(left, b))
@@ -717,6 +716,7 @@ class Machine(LightingMixin):
 
 
 _TF = Type("float")
+_ARITH = {"+": np.add, "-": np.subtract, "*": np.multiply}
 _T3 = Type("color")
 
 

@@ -55,7 +55,7 @@ hash noise then differ wholesale, as they would for any two renderers).
 
 from __future__ import annotations
 
-import itertools
+import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -253,50 +253,128 @@ def _gradient_tables() -> dict[int, np.ndarray]:
 
 _GRADIENTS = _gradient_tables()
 
+#: The lattice box of :class:`_Lattice` is used while it has at most this many points
+#: per lane.
+BOX_LIMIT = 1.0
 
-def _grad(h: NDArray[np.uint32], r: list[Array]) -> Array:
-    """Perlin gradient dot product for the hash ``h`` and remainder vector ``r``: the
-    masked hash looks up each component's coefficient (:func:`_gradient_tables`)."""
-    table = _GRADIENTS[len(r)]
-    k = (h & _U32(table.shape[1] - 1)).astype(np.intp)
-    out = table[0].take(k)
+
+def _dot(rows: Sequence[Array], index: NDArray[np.intp], r: list[Array]) -> Array:
+    """Perlin gradient dot product: ``sum_i rows[i][index] * r[i]`` in component order
+    (``rows`` the coefficient tables of :func:`_gradient_tables`, or of a lattice box)."""
+    out = rows[0].take(index)
     out *= r[0]
     tmp = np.empty_like(out)
-    for row, x in zip(table[1:], r[1:], strict=True):
-        np.multiply(row.take(k, out=tmp), x, out=tmp)
+    for row, x in zip(rows[1:], r[1:], strict=True):
+        np.multiply(row.take(index, out=tmp), x, out=tmp)
         out += tmp
     return out
 
 
+def _channel_bits(h: NDArray[np.uint32], channel: int | None) -> NDArray[np.uint32]:
+    """The hash bits a gradient uses: all of ``h`` (float noise), or byte ``channel``
+    (vector noise: one hash per corner, bytes 0, 1, 2 for x, y, z)."""
+    return h if channel is None else (h >> _U32(8 * channel)) & _U32(0xFF)
+
+
+def _gradient_index(h: NDArray[np.uint32], d: int, channel: int | None) -> NDArray[np.intp]:
+    """The column of :data:`_GRADIENTS` ``[d]`` that each hash in ``h`` picks."""
+    return (_channel_bits(h, channel) & _U32(_GRADIENTS[d].shape[1] - 1)).astype(np.intp)
+
+
+def _coefficients(h: NDArray[np.uint32], d: int, channel: int | None) -> list[Array]:
+    """Per component, the gradient coefficient of each hash in ``h``."""
+    k = _gradient_index(h, d, channel)
+    return [row.take(k) for row in _GRADIENTS[d]]
+
+
+class _Lattice:
+    """The gradients at the lattice corners of every lane, by corner.
+
+    When the lanes' lattice keys fit in a small box (coherent shading points: far fewer
+    distinct lattice points than lanes, at most :data:`BOX_LIMIT` per lane), each
+    point of the box is hashed once and its gradient coefficients kept; a corner's
+    coefficients are then a ``take`` by box index. Otherwise every corner's keys are
+    hashed per lane. Both give the same hashes (``inthash`` is elementwise), the same
+    coefficients and the same float operations, so the same bits."""
+
+    def __init__(self, keys: list[tuple[NDArray[np.int64], NDArray[np.int64]]],
+                 channels: list[int | None], box: bool | None) -> None:
+        self.keys, self.channels, self.d = keys, channels, len(keys)
+        n = keys[0][0].shape[0]
+        spans = self._spans() if box is not False else None
+        size = math.prod(s for _, s in spans) if spans else 0
+        self.box = spans is not None and (box or size <= BOX_LIMIT * n)
+        if self.box:
+            self._build(spans)
+
+    def _spans(self) -> list[tuple[int, int]] | None:
+        out = []
+        for pair in self.keys:
+            if pair[0].size == 0:
+                return None
+            lo = min(int(k.min()) for k in pair)
+            out.append((lo, max(int(k.max()) for k in pair) - lo + 1))
+        return out
+
+    def _build(self, spans: list[tuple[int, int]]) -> None:
+        strides = [math.prod(s for _, s in spans[a + 1:]) for a in range(self.d)]
+        grid = np.meshgrid(*(np.arange(lo, lo + s, dtype=np.int64) for lo, s in spans),
+                           indexing="ij")
+        h = inthash(*(g.reshape(-1) for g in grid))
+        self.rows = [_coefficients(h, self.d, ch) for ch in self.channels]
+        self.offsets = [tuple(((k - lo) * stride).astype(np.intp) for k in pair)
+                        for pair, (lo, _), stride in zip(self.keys, spans, strides,
+                                                         strict=True)]
+
+    def dots(self, corner: tuple[int, ...], rem: list[Array]) -> list[Array]:
+        """Per channel, the gradient at ``corner`` dotted with the remainder ``rem``."""
+        if self.box:
+            idx = self.offsets[0][corner[0]]
+            for offs, c in zip(self.offsets[1:], corner[1:], strict=True):
+                idx = idx + offs[c]
+            return [_dot(rows, idx, rem) for rows in self.rows]
+        h = inthash(*(_as_u32(pair[c]) for pair, c in zip(self.keys, corner, strict=True)))
+        table = _GRADIENTS[self.d]
+        return [_dot(table, _gradient_index(h, self.d, ch), rem) for ch in self.channels]
+
+
+def _corner_weights(weights: list[tuple[Array, Array]]) -> dict[tuple[int, ...], Array]:
+    """Per lattice corner, the product of its fade weights in axis order (each prefix
+    product computed once: the same float products as multiplying them in turn)."""
+    level: dict[tuple[int, ...], Array] = {(0,): weights[0][0], (1,): weights[0][1]}
+    for w in weights[1:]:
+        level = {key + (c,): prod * w[c] for key, prod in level.items() for c in (0, 1)}
+    return level
+
+
 def _perlin(
-    coords: Sequence[ArrayLike], periods: Sequence[ArrayLike] | None, vector: bool
+    coords: Sequence[ArrayLike], periods: Sequence[ArrayLike] | None, vector: bool,
+    *, box: bool | None = None,
 ) -> tuple[Array, tuple[int, ...]]:
+    """Perlin noise of the lanes (``box``: force (True) or forbid (False) the lattice
+    box of :class:`_Lattice`; None chooses by size)."""
     shape, xs, iper = _prepare(coords, periods)
     lattice = [np.floor(x) for x in xs]
     frac = [x - fl for x, fl in zip(xs, lattice, strict=True)]
     ints = [fl.astype(np.int64) for fl in lattice]
-    # per axis, per corner offset c (0 or 1): the lattice key as uint32 (wrapped by the
-    # period first), the fade weight (1 - u or u) and the remainder (f or f - 1)
-    keys: list[tuple[NDArray[np.uint32], NDArray[np.uint32]]] = []
+    # per axis, per corner offset c (0 or 1): the lattice key (wrapped by the period
+    # first), the fade weight (1 - u or u) and the remainder (f or f - 1)
+    keys: list[tuple[NDArray[np.int64], NDArray[np.int64]]] = []
     for axis, i in enumerate(ints):
         pair = (i, i + 1)
         if iper is not None:
             pair = tuple(np.mod(k, iper[axis]) for k in pair)  # imod: [0, p)
-        keys.append((_as_u32(pair[0]), _as_u32(pair[1])))
+        keys.append(pair)
     fades = [_fade(f) for f in frac]
     weights = [(1.0 - u, u) for u in fades]
     rems = [(f, f - 1) for f in frac]
+    grads = _Lattice(keys, [0, 1, 2] if vector else [None], box)
     n = xs[0].shape[0]
     accs = [np.zeros(n) for _ in range(3 if vector else 1)]
     tmp = np.empty(n)
-    for corner in itertools.product((0, 1), repeat=len(xs)):
-        h = inthash(*(k[c] for k, c in zip(keys, corner, strict=True)))
-        weight = weights[0][corner[0]].copy()
-        for w, c in zip(weights[1:], corner[1:], strict=True):
-            weight *= w[c]
+    for corner, weight in _corner_weights(weights).items():
         rem = [r[c] for r, c in zip(rems, corner, strict=True)]
-        for k, acc in enumerate(accs):
-            g = _grad((h >> _U32(8 * k)) & _U32(0xFF) if vector else h, rem)
+        for acc, g in zip(accs, grads.dots(corner, rem), strict=True):
             acc += np.multiply(weight, g, out=tmp)
     acc = np.stack(accs, -1) if vector else accs[0]
     return SCALES[len(xs)] * acc, shape

@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from ..sema.types import Type
+from .lanes import select3
 
 Value = Any  # float | np.ndarray | str | list
 Mask = np.ndarray | None
@@ -141,7 +142,10 @@ def where_mask(mask: Mask, new: Value, old: Value, ty: Type, dtype: type = np.fl
         if new == old:
             return new
         raise VaryingString("a string assigned under varying control flow")
-    out = np.where(shape_mask(mask, ty), new, old)
+    if ty.is_triple:
+        out = select3(mask, new, old)
+    else:
+        out = np.where(shape_mask(mask, ty), new, old)
     return out if out.dtype == dtype else out.astype(dtype)
 
 

@@ -1,0 +1,79 @@
+"""Elementwise arithmetic between triples and floats over lanes, without numpy's short
+inner loops.
+
+A varying triple is an ``(n, 3)`` array and a float lined up with it an ``(n, 1)`` one
+(``values.fl``); a uniform triple is ``(3,)``. numpy broadcasts ``(n, 1)`` against
+``(3,)`` or ``(n, 3)`` with an inner loop over the last axis, three elements long, and
+runs it ``n`` times: two to five times slower, per element, than the same operation on
+two ``(n, 3)`` arrays (measured with numpy 1.26 on 60,000 lanes). The functions here give
+the same values, bit for bit, with long inner loops: a float times a uniform triple is
+three column loops of ``n`` elements; a varying float against a varying triple first
+repeats the float into an ``(n, 3)`` array, which then takes the result.
+
+Contract: :func:`binary` ``(ufunc, a, b)`` returns ``ufunc(a, b)`` (numpy's broadcasting
+and type promotion, the same bits) for every pair of values; it is only faster for the
+shapes above. :func:`select3` is ``np.where(mask[:, None], new, old)`` for a triple.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+
+def repeat3(t: np.ndarray, dtype: Any = None) -> np.ndarray:
+    """``(n,)`` or ``(n, 1)`` -> a new C-contiguous ``(n, 3)`` array of its values."""
+    col = t.reshape(-1)
+    out = np.empty((col.shape[0], 3), dtype if dtype is not None else col.dtype)
+    for k in range(3):
+        out[:, k] = col
+    return out
+
+
+def _column(t: np.ndarray) -> bool:
+    return t.ndim == 2 and t.shape[1] == 1 and t.shape[0] > 1
+
+
+def _outer(ufunc: np.ufunc, t: np.ndarray, x: np.ndarray, float_left: bool) -> np.ndarray:
+    """``ufunc(t, x)`` (``float_left``) or ``ufunc(x, t)`` of a float column ``t``
+    ``(n, 1)`` and a uniform triple ``x`` ``(3,)``, one column at a time."""
+    col = t.reshape(-1)
+    out = np.empty((col.shape[0], 3), np.result_type(t, x))
+    for k in range(3):
+        xk = x[k:k + 1]  # a 1-element array: array promotion, as for the whole of x
+        if float_left:
+            ufunc(col, xk, out=out[:, k])
+        else:
+            ufunc(xk, col, out=out[:, k])
+    return out
+
+
+def _spread(ufunc: np.ufunc, t: np.ndarray, v: np.ndarray, float_left: bool) -> np.ndarray:
+    """``ufunc`` of a float column ``t`` ``(n, 1)`` and a varying triple ``v``
+    ``(n, 3)``: the float repeated into a new array that takes the result."""
+    rep = repeat3(t, np.result_type(t, v))
+    return ufunc(rep, v, out=rep) if float_left else ufunc(v, rep, out=rep)
+
+
+def binary(ufunc: np.ufunc, a: Any, b: Any) -> Any:
+    """``ufunc(a, b)``: the same values, faster where a float column meets a triple."""
+    if not (isinstance(a, np.ndarray) and isinstance(b, np.ndarray)) or a.shape == b.shape:
+        return ufunc(a, b)
+    if _column(a):
+        if b.shape == (3,):
+            return _outer(ufunc, a, b, True)
+        if b.shape == (a.shape[0], 3):
+            return _spread(ufunc, a, b, True)
+    elif _column(b):
+        if a.shape == (3,):
+            return _outer(ufunc, b, a, False)
+        if a.shape == (b.shape[0], 3):
+            return _spread(ufunc, b, a, False)
+    return ufunc(a, b)
+
+
+def select3(mask: np.ndarray, new: Any, old: Any) -> np.ndarray:
+    """``np.where(mask[:, None], new, old)`` for triples (``mask`` ``(n,)``), with the
+    mask repeated into ``(n, 3)`` first (a long inner loop)."""
+    return np.where(repeat3(mask), new, old)
