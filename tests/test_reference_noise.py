@@ -462,6 +462,16 @@ def test_lattice_box_gives_the_same_bits_as_hashing_every_lane(
     assert np.array_equal(auto, each)
 
 
+@pytest.mark.parametrize("vector", [False, True])
+def test_blocks_of_lanes_give_the_same_bits(vector: bool, monkeypatch) -> None:
+    rng = np.random.default_rng(5)
+    coords = [rng.uniform(-3.0, 3.0, 1000) for _ in range(3)]
+    whole, _ = nz._perlin(coords, None, vector)
+    monkeypatch.setattr(nz, "BLOCK", 96)  # 10 full blocks and a short one
+    for box in (True, False):
+        assert np.array_equal(nz._perlin(coords, None, vector, box=box)[0], whole)
+
+
 def test_lattice_box_is_skipped_for_scattered_or_non_finite_points() -> None:
     far = np.array([-1e6, 0.5, 1e6])
     assert np.array_equal(nz._perlin([far, far, far], None, False)[0],

@@ -257,6 +257,10 @@ _GRADIENTS = _gradient_tables()
 #: per lane.
 BOX_LIMIT = 1.0
 
+#: Lanes per block of Perlin noise: a block's temporaries stay in a core's cache (the
+#: same values, computed lane by lane).
+BLOCK = 16384
+
 
 def _dot(rows: Sequence[Array], index: NDArray[np.intp], r: list[Array]) -> Array:
     """Perlin gradient dot product: ``sum_i rows[i][index] * r[i]`` in component order
@@ -326,14 +330,16 @@ class _Lattice:
                         for pair, (lo, _), stride in zip(self.keys, spans, strides,
                                                          strict=True)]
 
-    def dots(self, corner: tuple[int, ...], rem: list[Array]) -> list[Array]:
-        """Per channel, the gradient at ``corner`` dotted with the remainder ``rem``."""
+    def dots(self, corner: tuple[int, ...], rem: list[Array], lanes: slice) -> list[Array]:
+        """Per channel, the gradient at ``corner`` dotted with the remainder ``rem``, for
+        the block ``lanes`` of the lanes."""
         if self.box:
-            idx = self.offsets[0][corner[0]]
+            idx = self.offsets[0][corner[0]][lanes]
             for offs, c in zip(self.offsets[1:], corner[1:], strict=True):
-                idx = idx + offs[c]
+                idx = idx + offs[c][lanes]
             return [_dot(rows, idx, rem) for rows in self.rows]
-        h = inthash(*(_as_u32(pair[c]) for pair, c in zip(self.keys, corner, strict=True)))
+        h = inthash(*(_as_u32(pair[c][lanes])
+                      for pair, c in zip(self.keys, corner, strict=True)))
         table = _GRADIENTS[self.d]
         return [_dot(table, _gradient_index(h, self.d, ch), rem) for ch in self.channels]
 
@@ -352,32 +358,45 @@ def _perlin(
     *, box: bool | None = None,
 ) -> tuple[Array, tuple[int, ...]]:
     """Perlin noise of the lanes (``box``: force (True) or forbid (False) the lattice
-    box of :class:`_Lattice`; None chooses by size)."""
+    box of :class:`_Lattice`; None chooses by size), :data:`BLOCK` lanes at a time."""
     shape, xs, iper = _prepare(coords, periods)
     lattice = [np.floor(x) for x in xs]
-    frac = [x - fl for x, fl in zip(xs, lattice, strict=True)]
-    ints = [fl.astype(np.int64) for fl in lattice]
-    # per axis, per corner offset c (0 or 1): the lattice key (wrapped by the period
-    # first), the fade weight (1 - u or u) and the remainder (f or f - 1)
+    # per axis, per corner offset c (0 or 1): the lattice key (wrapped by the period)
     keys: list[tuple[NDArray[np.int64], NDArray[np.int64]]] = []
-    for axis, i in enumerate(ints):
+    for axis, fl in enumerate(lattice):
+        i = fl.astype(np.int64)
         pair = (i, i + 1)
         if iper is not None:
             pair = tuple(np.mod(k, iper[axis]) for k in pair)  # imod: [0, p)
         keys.append(pair)
-    fades = [_fade(f) for f in frac]
-    weights = [(1.0 - u, u) for u in fades]
-    rems = [(f, f - 1) for f in frac]
     grads = _Lattice(keys, [0, 1, 2] if vector else [None], box)
     n = xs[0].shape[0]
-    accs = [np.zeros(n) for _ in range(3 if vector else 1)]
-    tmp = np.empty(n)
+    out = np.empty((n, 3) if vector else (n,))
+    for lo in range(0, n, BLOCK):
+        lanes = slice(lo, min(lo + BLOCK, n))
+        accs = _perlin_block([x[lanes] for x in xs], [fl[lanes] for fl in lattice],
+                             grads, lanes)
+        for k, acc in enumerate(accs):
+            (out[lanes, k] if vector else out[lanes])[...] = acc
+    return np.multiply(SCALES[len(xs)], out, out=out), shape
+
+
+def _perlin_block(xs: list[Array], lattice: list[Array], grads: _Lattice,
+                  lanes: slice) -> list[Array]:
+    """The unscaled Perlin sums (one per channel) of a block of lanes: fade weights
+    (1 - u or u) and remainders (f or f - 1) per axis and corner offset, and the
+    corners' weighted gradients added in corner order."""
+    frac = [x - fl for x, fl in zip(xs, lattice, strict=True)]
+    weights = [(1.0 - u, u) for u in (_fade(f) for f in frac)]
+    rems = [(f, f - 1) for f in frac]
+    size = frac[0].shape[0]
+    accs = [np.zeros(size) for _ in grads.channels]
+    tmp = np.empty(size)
     for corner, weight in _corner_weights(weights).items():
         rem = [r[c] for r, c in zip(rems, corner, strict=True)]
-        for acc, g in zip(accs, grads.dots(corner, rem), strict=True):
+        for acc, g in zip(accs, grads.dots(corner, rem, lanes), strict=True):
             acc += np.multiply(weight, g, out=tmp)
-    acc = np.stack(accs, -1) if vector else accs[0]
-    return SCALES[len(xs)] * acc, shape
+    return accs
 
 
 def snoise(*coords: ArrayLike, vector: bool = False) -> Result:
