@@ -484,3 +484,24 @@ def test_math_agrees_with_cycles_osl(tmp_path: Path) -> None:
     print("max error per row:", np.array2string(np.array(worst), precision=1))
     # Cycles' "XYZ" follows Blender's OCIO config, close to but not the Rec.709/D65 matrix
     assert worst[XYZ_ROW] > 1e-5
+
+
+@pytest.mark.parametrize("shape", [(3,), (7, 3), (4, 5, 3), (6, 4)])
+@pytest.mark.parametrize("dtype", [np.float64, np.float32])
+def test_sum3_is_numpys_sum_bit_for_bit(shape: tuple, dtype: type) -> None:
+    # the fast sum of triples adds in numpy's order: the same bits, signed zeros
+    # (three -0.0 sum to +0.0 in numpy), cancellation, inf and NaN included
+    rng = np.random.default_rng(len(shape))
+    x = (rng.standard_normal(shape) * 10.0 ** rng.integers(-8, 9, shape)).astype(dtype)
+    x.reshape(-1, shape[-1])[0] = -0.0
+    if shape[-1] == 3 and len(shape) > 1:
+        x.reshape(-1, 3)[1:4] = [[1.0, 1e16, -1e16], [np.inf, 1.0, -np.inf], [np.nan, 0, 1]]
+    with np.errstate(invalid="ignore"):
+        want = np.sum(x, axis=-1)
+        got = m._sum3(x)
+        kept = m._sum3(x, keepdims=True)
+        want_kept = np.sum(x, axis=-1, keepdims=True)
+    assert got.dtype == want.dtype and got.shape == want.shape
+    assert np.array_equal(got, want, equal_nan=True)
+    assert np.array_equal(np.signbit(got), np.signbit(want))
+    assert np.array_equal(kept, want_kept, equal_nan=True)

@@ -119,6 +119,18 @@ SEMANTICS: dict[str, str] = {
 }
 
 
+def _sum3(x: Array, keepdims: bool = False) -> Array:
+    """``np.sum(x, axis=-1)`` of triples, bit for bit (numpy adds the three in order to
+    +0.0; the final ``+ 0.0`` makes a sum of three -0.0 +0.0 as numpy's is), without
+    numpy's reduction loop over an axis of 3 (about 10x slower on (n, 3))."""
+    if x.shape[-1:] != (3,):
+        return np.sum(x, axis=-1, keepdims=keepdims)
+    out = x[..., 0] + x[..., 1]
+    out += x[..., 2]
+    out += x.dtype.type(0.0)
+    return out[..., None] if keepdims else out
+
+
 def _a(x: ArrayLike) -> Array:
     return np.asarray(x, dtype=np.float64)
 
@@ -374,7 +386,7 @@ def spline(
 
 
 def dot(a: ArrayLike, b: ArrayLike) -> Result:
-    return _out(np.sum(_a(a) * _a(b), axis=-1))
+    return _out(_sum3(_a(a) * _a(b)))
 
 
 def cross(a: ArrayLike, b: ArrayLike) -> Array:
@@ -382,7 +394,7 @@ def cross(a: ArrayLike, b: ArrayLike) -> Array:
 
 
 def length(v: ArrayLike) -> Result:
-    return _out(np.sqrt(np.sum(_a(v) ** 2, axis=-1)))
+    return _out(np.sqrt(_sum3(_a(v) ** 2)))
 
 
 def distance(a: ArrayLike, b: ArrayLike) -> Result:
@@ -391,7 +403,7 @@ def distance(a: ArrayLike, b: ArrayLike) -> Result:
 
 def normalize(v: ArrayLike) -> Array:
     va = _a(v)
-    n = np.sqrt(np.sum(va * va, axis=-1, keepdims=True))
+    n = np.sqrt(_sum3(va * va, keepdims=True))
     return np.where(n > 0, va / np.where(n > 0, n, 1.0), 0.0)
 
 
@@ -399,24 +411,24 @@ def ptlined(p0: ArrayLike, p1: ArrayLike, q: ArrayLike) -> Result:
     """Distance from ``q`` to the segment ``p0``-``p1`` (RSL ``ptlined``)."""
     a, b, qa = _a(p0), _a(p1), _a(q)
     d = b - a
-    dd = np.sum(d * d, axis=-1)
-    t = np.clip(_a(div(np.sum((qa - a) * d, axis=-1), dd)), 0.0, 1.0)
+    dd = _sum3(d * d)
+    t = np.clip(_a(div(_sum3((qa - a) * d), dd)), 0.0, 1.0)
     return distance(qa, a + t[..., None] * d)
 
 
 def faceforward(n: ArrayLike, i: ArrayLike, nref: ArrayLike) -> Array:
     """RSL (the seed): ``sign(-I . Nref) * N``; the zero vector where ``I . Nref == 0``."""
-    return np.sign(-np.sum(_a(i) * _a(nref), axis=-1))[..., None] * _a(n) + 0.0
+    return np.sign(-_sum3(_a(i) * _a(nref)))[..., None] * _a(n) + 0.0
 
 
 def reflect(i: ArrayLike, n: ArrayLike) -> Array:
     ia, na = _a(i), _a(n)
-    return ia - 2.0 * np.sum(na * ia, axis=-1, keepdims=True) * na
+    return ia - 2.0 * _sum3(na * ia, keepdims=True) * na
 
 
 def refract(i: ArrayLike, n: ArrayLike, eta: ArrayLike) -> Array:
     ia, na, e = _a(i), _a(n), _fl(eta)
-    c = np.sum(ia * na, axis=-1, keepdims=True)
+    c = _sum3(ia * na, keepdims=True)
     k = 1.0 - e * e * (1.0 - c * c)
     t = e * ia - (e * c + np.sqrt(np.maximum(k, 0.0))) * na
     return np.where(k < 0, 0.0, t)
@@ -434,7 +446,7 @@ def fresnel(
     """
     ia, na = _a(i), _a(n)
     e = _a(eta)
-    c = np.abs(np.sum(ia * na, axis=-1))
+    c = np.abs(_sum3(ia * na))
     c, e = np.broadcast_arrays(c, e)
     g2 = _a(div(1.0, e * e)) - 1.0 + c * c
     tir = g2 < 0
@@ -480,7 +492,7 @@ def specularbrdf(
     Colour-valued in RSL with three equal channels; returned as a float per point.
     """
     h = normalize(_a(light) + _a(v))
-    return pow(np.maximum(0.0, np.sum(_a(n) * h, axis=-1)), div(1.0, roughness))
+    return pow(np.maximum(0.0, _sum3(_a(n) * h)), div(1.0, roughness))
 
 
 def _index(i: ArrayLike, n: int) -> NDArray[np.int64]:
@@ -581,7 +593,7 @@ def yiq_to_rgb(c: ArrayLike) -> Array:
 
 def xyz_to_xyy(c: ArrayLike) -> Array:
     ca = _a(c)
-    n = np.sum(ca, axis=-1)
+    n = _sum3(ca)
     inv = np.where(n >= 1e-6, 1.0 / np.where(n >= 1e-6, n, 1.0), 0.0)
     return np.stack([ca[..., 0] * inv, ca[..., 1] * inv, ca[..., 1]], -1)
 
