@@ -391,7 +391,7 @@ def _normalize(m, e, a):
 
 @kernel("distance")
 def _distance(m, e, a):
-    return length(a[1] - a[0])
+    return length(binary(np.subtract, a[1], a[0]))
 
 
 @kernel("ptlined")
@@ -410,7 +410,7 @@ def _rotate(m, e, a):
 def _faceforward(m, e, a):
     nref = a[2] if len(a) == 3 else m.global_value("Ng")
     s = np.sign(-dot(a[1], nref))
-    return fl(s) * a[0] + 0.0
+    return binary(np.multiply, fl(s), a[0]) + 0.0
 
 
 @kernel("reflect")

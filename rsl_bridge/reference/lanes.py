@@ -5,10 +5,11 @@ A varying triple is an ``(n, 3)`` array and a float lined up with it an ``(n, 1)
 (``values.fl``); a uniform triple is ``(3,)``. numpy broadcasts ``(n, 1)`` against
 ``(3,)`` or ``(n, 3)`` with an inner loop over the last axis, three elements long, and
 runs it ``n`` times: two to five times slower, per element, than the same operation on
-two ``(n, 3)`` arrays (measured with numpy 1.26 on 60,000 lanes). The functions here give
-the same values, bit for bit, with long inner loops: a float times a uniform triple is
-three column loops of ``n`` elements; a varying float against a varying triple first
-repeats the float into an ``(n, 3)`` array, which then takes the result.
+two ``(n, 3)`` arrays (measured with numpy 1.26 on 60,000 lanes); so is a uniform triple
+``(3,)`` against a varying one. The functions here give the same values, bit for bit,
+with long inner loops: a float times a uniform triple is three column loops of ``n``
+elements; a varying float or a uniform triple against a varying triple is first
+repeated (tiled) into an ``(n, 3)`` array, which then takes the result.
 
 Contract: :func:`binary` ``(ufunc, a, b)`` returns ``ufunc(a, b)`` (numpy's broadcasting
 and type promotion, the same bits) for every pair of values; it is only faster for the
@@ -56,10 +57,22 @@ def _spread(ufunc: np.ufunc, t: np.ndarray, v: np.ndarray, float_left: bool) -> 
     return ufunc(rep, v, out=rep) if float_left else ufunc(v, rep, out=rep)
 
 
+def _rows(ufunc: np.ufunc, v: np.ndarray, x: np.ndarray, uniform_left: bool) -> np.ndarray:
+    """``ufunc`` of a varying triple ``v`` ``(n, 3)`` and a uniform one ``x`` ``(3,)``:
+    ``x`` tiled into a new ``(n, 3)`` array (a fast row copy) that takes the result."""
+    rep = np.tile(x.astype(np.result_type(v, x), copy=False), (v.shape[0], 1))
+    return ufunc(rep, v, out=rep) if uniform_left else ufunc(v, rep, out=rep)
+
+
 def binary(ufunc: np.ufunc, a: Any, b: Any) -> Any:
-    """``ufunc(a, b)``: the same values, faster where a float column meets a triple."""
+    """``ufunc(a, b)``: the same values, faster where a float column or a uniform triple
+    meets a triple over lanes."""
     if not (isinstance(a, np.ndarray) and isinstance(b, np.ndarray)) or a.shape == b.shape:
         return ufunc(a, b)
+    if a.shape == (3,) and b.ndim == 2 and b.shape[1] == 3:
+        return _rows(ufunc, b, a, True)
+    if b.shape == (3,) and a.ndim == 2 and a.shape[1] == 3:
+        return _rows(ufunc, a, b, False)
     if _column(a):
         if b.shape == (3,):
             return _outer(ufunc, a, b, True)

@@ -40,6 +40,7 @@ from ..ir.lights import SAMPLE_PARAM, LightShader, reaching, sample_count
 from ..sema.types import Type
 from . import analysis
 from .builtins_np import dot, length, normalize
+from .lanes import binary
 from .state import Frame, LoopState
 from .values import Mask, Value, coerce, fl, full, m_and, where_mask
 
@@ -146,7 +147,7 @@ class LightingMixin:
     def s_Illuminate(self, s: N.Illuminate, act: Mask) -> None:
         self.mask, self.stmt = act, s
         pos = self.eval(s.position)
-        L = self.g["Ps"] - pos
+        L = binary(np.subtract, self.g["Ps"], pos)
         self.g["L"] = L if act is None else where_mask(act, L, self.g["L"], _T3, self.dtype)
         cond: Any = True
         if s.axis is not None:

@@ -58,6 +58,8 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .lanes import binary
+
 Array = NDArray[np.float64]
 Result = float | Array
 
@@ -398,7 +400,7 @@ def length(v: ArrayLike) -> Result:
 
 
 def distance(a: ArrayLike, b: ArrayLike) -> Result:
-    return length(_a(b) - _a(a))
+    return length(binary(np.subtract, _a(b), _a(a)))
 
 
 def normalize(v: ArrayLike) -> Array:
@@ -412,8 +414,9 @@ def ptlined(p0: ArrayLike, p1: ArrayLike, q: ArrayLike) -> Result:
     a, b, qa = _a(p0), _a(p1), _a(q)
     d = b - a
     dd = _sum3(d * d)
-    t = np.clip(_a(div(_sum3((qa - a) * d), dd)), 0.0, 1.0)
-    return distance(qa, a + t[..., None] * d)
+    t = np.clip(_a(div(_sum3(binary(np.multiply, binary(np.subtract, qa, a), d)), dd)),
+                0.0, 1.0)
+    return distance(qa, binary(np.add, a, binary(np.multiply, t[..., None], d)))
 
 
 def faceforward(n: ArrayLike, i: ArrayLike, nref: ArrayLike) -> Array:
