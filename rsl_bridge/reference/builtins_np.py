@@ -386,7 +386,7 @@ def _length(m, e, a):
 
 @kernel("normalize")
 def _normalize(m, e, a):
-    return normalize(a[0])
+    return m.memo.get("normalize", normalize, a[0])
 
 
 @kernel("distance")

@@ -208,11 +208,11 @@ class LightingMixin:
                 m = _and(cur, lit, self.n)
                 if _none(m):
                     continue
-                L = -L
+                L = self.memo.get("negative", np.negative, L)
                 if u.light.casts_shadows:
                     Cl = Cl * fl(self.unshadowed(u, pos, L, m))
                 if axis is not None:
-                    m = _and(m, incone(L, axis, angle), self.n)
+                    m = _and(m, self.memo.get("incone", incone, L, axis, angle), self.n)
                     if _none(m):
                         continue
                 self.g["L"], self.g["Cl"], self.current_light = L, Cl, u

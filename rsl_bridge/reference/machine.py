@@ -56,6 +56,7 @@ from . import mathlib as ml
 from .builtins_np import REFERENCE, apply_space, color_to_rgb, dot, sdiv
 from .lanes import binary
 from .lighting import LightingMixin
+from .memo import Memo
 from .spaces import SceneInfo
 from .state import MISSING, Frame, LoopState
 from .values import (
@@ -139,6 +140,7 @@ class Machine(LightingMixin):
             statics[id(shader)] = analysis.static_exprs(shader)
         self.static = statics[id(shader)]
         self.cache: dict[int, Value] = {}
+        self.memo = Memo()  # pure functions of values (memo.py)
         self.g: dict[str, Value] = {}
         self.frame = Frame()
         self.top = self.frame
