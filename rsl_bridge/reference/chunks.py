@@ -1,9 +1,10 @@
 """A run of the reference evaluator split into chunks of shading points.
 
 numpy's elementwise work over 262,144 points streams every temporary through main
-memory (a colour is 6 MiB in float64); over ``Options.chunk`` points at a time (32,768:
-768 KiB a colour) the temporaries stay in the cores' caches, and a run is faster for
-the same arithmetic. The points are split into equal parts of at most ``Options.chunk``
+memory (a colour is 6 MiB in float64); over ``Options.chunk`` points at a time (16,384:
+384 KiB a colour) the temporaries stay in the cores' caches, and a run is faster for
+the same arithmetic (16,384 measured 5-10% faster than 32,768 on the seed shaders at
+60,438 and 262,144 points, 2-core Xeon, numpy 1.26). The points are split into equal parts of at most ``Options.chunk``
 (none tiny: numpy may pick another loop, so another order of a sum, for a handful of
 rows); each is one ``Machine`` over its slice of the inputs and of the varying
 parameters; the static analyses are made once and shared.

@@ -107,7 +107,7 @@ class Options:
     max_iterations: int = 100_000
     cache_lights: bool = True
     light_derivatives: bool = True
-    chunk: int = 32768
+    chunk: int = 16384
 
 
 class Machine(LightingMixin):
