@@ -184,9 +184,11 @@ def sdiv(a: Any, b: Any) -> Any:
     if isinstance(b, float | int):
         return a / b if b != 0 else a * 0.0
     with np.errstate(all="ignore"):
-        q = a / b
+        q = binary(np.divide, a, b)
     if isinstance(q, np.ndarray) and q.ndim:
-        np.copyto(q, 0.0, where=b == 0)  # q is new: set in place
+        zero = b == 0
+        if np.any(zero):  # q is new: set in place (skipped where no b is 0)
+            np.copyto(q, 0.0, where=zero)
         return q
     return np.where(b == 0, 0.0, q).astype(q.dtype, copy=False)
 
@@ -410,7 +412,11 @@ def _rotate(m, e, a):
 def _faceforward(m, e, a):
     nref = a[2] if len(a) == 3 else m.global_value("Ng")
     s = np.sign(-dot(a[1], nref))
-    return binary(np.multiply, fl(s), a[0]) + 0.0
+    out = binary(np.multiply, fl(s), a[0])
+    if isinstance(out, np.ndarray) and out.ndim and out is not a[0]:
+        out += 0.0  # out is new: in place (-0.0 to +0.0, as "+ 0.0" does)
+        return out
+    return out + 0.0
 
 
 @kernel("reflect")

@@ -233,10 +233,21 @@ def step(edge: ArrayLike, x: ArrayLike) -> Result:
 
 
 def smoothstep(e0: ArrayLike, e1: ArrayLike, x: ArrayLike) -> Result:
+    if isinstance(e0, float | int) and isinstance(e1, float | int):
+        return _smoothstep_uniform(float(e0), float(e1), _a(x))
     e0a, e1a, xa = np.broadcast_arrays(_a(e0), _a(e1), _a(x))
     t = _a(div(xa - e0a, e1a - e0a))
     mid = (3.0 - 2.0 * t) * t * t
     return _out(np.where(xa < e0a, 0.0, np.where(xa >= e1a, 1.0, mid)))
+
+
+def _smoothstep_uniform(e0: float, e1: float, x: Array) -> Result:
+    """smoothstep with uniform edges: the same operations on the lanes of ``x`` alone
+    (``div`` by a uniform non-zero width is a plain division; a zero width gives 0)."""
+    width = e1 - e0
+    t = (x - e0) / width if width != 0 else np.zeros(x.shape)
+    mid = (3.0 - 2.0 * t) * t * t
+    return _out(np.where(x < e0, 0.0, np.where(x >= e1, 1.0, mid)))
 
 
 def clamp(x: ArrayLike, lo: ArrayLike, hi: ArrayLike) -> Result:

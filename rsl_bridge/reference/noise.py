@@ -302,8 +302,9 @@ class _Lattice:
     coefficients and the same float operations, so the same bits."""
 
     def __init__(self, keys: list[tuple[NDArray[np.int64], NDArray[np.int64]]],
-                 channels: list[int | None], box: bool | None) -> None:
+                 channels: list[int | None], box: bool | None, periodic: bool) -> None:
         self.keys, self.channels, self.d = keys, channels, len(keys)
+        self.periodic = periodic  # else each axis's second key is the first + 1
         n = keys[0][0].shape[0]
         spans = self._spans() if box is not False else None
         size = math.prod(s for _, s in spans) if spans else 0
@@ -329,14 +330,24 @@ class _Lattice:
         self.offsets = [tuple(((k - lo) * stride).astype(np.intp) for k in pair)
                         for pair, (lo, _), stride in zip(self.keys, spans, strides,
                                                          strict=True)]
+        self.strides = strides
+        if not self.periodic:  # a corner's box index: corner 0's plus its strides
+            self.base = sum((offs[0] for offs in self.offsets[1:]), self.offsets[0][0])
+
+    def _box_index(self, corner: tuple[int, ...], lanes: slice) -> NDArray[np.intp]:
+        if not self.periodic:
+            step = sum(c * s for c, s in zip(corner, self.strides, strict=True))
+            return self.base[lanes] + step if step else self.base[lanes]
+        idx = self.offsets[0][corner[0]][lanes]
+        for offs, c in zip(self.offsets[1:], corner[1:], strict=True):
+            idx = idx + offs[c][lanes]
+        return idx
 
     def dots(self, corner: tuple[int, ...], rem: list[Array], lanes: slice) -> list[Array]:
         """Per channel, the gradient at ``corner`` dotted with the remainder ``rem``, for
         the block ``lanes`` of the lanes."""
         if self.box:
-            idx = self.offsets[0][corner[0]][lanes]
-            for offs, c in zip(self.offsets[1:], corner[1:], strict=True):
-                idx = idx + offs[c][lanes]
+            idx = self._box_index(corner, lanes)
             return [_dot(rows, idx, rem) for rows in self.rows]
         h = inthash(*(_as_u32(pair[c][lanes])
                       for pair, c in zip(self.keys, corner, strict=True)))
@@ -369,7 +380,7 @@ def _perlin(
         if iper is not None:
             pair = tuple(np.mod(k, iper[axis]) for k in pair)  # imod: [0, p)
         keys.append(pair)
-    grads = _Lattice(keys, [0, 1, 2] if vector else [None], box)
+    grads = _Lattice(keys, [0, 1, 2] if vector else [None], box, iper is not None)
     n = xs[0].shape[0]
     out = np.empty((n, 3) if vector else (n,))
     for lo in range(0, n, BLOCK):
