@@ -505,3 +505,15 @@ def test_sum3_is_numpys_sum_bit_for_bit(shape: tuple, dtype: type) -> None:
     assert np.array_equal(got, want, equal_nan=True)
     assert np.array_equal(np.signbit(got), np.signbit(want))
     assert np.array_equal(kept, want_kept, equal_nan=True)
+
+
+@pytest.mark.parametrize(("e0", "e1"), [(0.3, 0.7), (0.7, 0.3), (0.5, 0.5), (0.0, 1.0),
+                                        (-math.inf, 1.0)])
+def test_smoothstep_with_uniform_edges_is_the_general_formula(e0: float, e1: float) -> None:
+    # the uniform-edge path gives the bits of the per-lane one (edges as arrays)
+    x = np.random.default_rng(3).uniform(-1.0, 2.0, 200)
+    x[:4] = [np.nan, np.inf, -np.inf, 0.5]
+    with np.errstate(all="ignore"):
+        fast = m.smoothstep(e0, e1, x)
+        general = m.smoothstep(np.full_like(x, e0), np.full_like(x, e1), x)
+    assert np.array_equal(fast, general, equal_nan=True)
