@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from rsl_bridge.reference.lanes import binary, repeat3, select3
+from rsl_bridge.reference.lanes import binary, dot3, repeat3, select3
 
 N = 257
 RNG = np.random.default_rng(7)
@@ -45,3 +45,14 @@ def test_repeat3_and_select3() -> None:
     new, old = RNG.standard_normal((N, 3)), np.array([1.0, 2.0, 3.0])
     assert np.array_equal(select3(mask, new, old), np.where(mask[:, None], new, old))
     assert np.array_equal(select3(mask, old, new), np.where(mask[:, None], old, new))
+
+
+def test_dot3_sums_x_plus_z_then_y_and_agrees_with_einsum() -> None:
+    a, b = RNG.standard_normal((N, 3)), RNG.standard_normal((N, 3))
+    p = a * b
+    assert np.array_equal(dot3(a, b), (p[:, 0] + p[:, 2]) + p[:, 1])
+    # einsum's own order may differ on another SIMD width: agreement to rounding
+    scale = np.abs(p).sum(axis=1)
+    assert np.all(np.abs(dot3(a, b) - np.einsum("ij,ij->i", a, b)) <= 4e-16 * scale)
+    a32, b32 = a.astype(np.float32), b.astype(np.float32)
+    assert np.array_equal(dot3(a32, b32), np.einsum("ij,ij->i", a32, b32))

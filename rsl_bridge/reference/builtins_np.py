@@ -43,7 +43,7 @@ from . import mathlib as ml
 from . import messages as RM
 from . import noise as nz
 from . import textures
-from .lanes import binary
+from .lanes import binary, dot3
 from .spaces import UnknownSpace
 from .values import fl, to_triple
 
@@ -116,7 +116,7 @@ def domain(m: Any, name: str, bad: Any) -> None:
 def dot(a: np.ndarray, b: np.ndarray) -> Any:
     """Per-lane dot product of triples; a Python float when both are uniform."""
     if a.ndim == 2 and b.ndim == 2:
-        return np.einsum("ij,ij->i", a, b)
+        return dot3(a, b)
     if a.ndim == 1 and b.ndim == 1:
         return float(a @ b)
     return (a * b).sum(axis=-1)
@@ -125,7 +125,7 @@ def dot(a: np.ndarray, b: np.ndarray) -> Any:
 def length(v: np.ndarray) -> Any:
     if v.ndim == 1:
         return math.sqrt(float(v @ v))
-    return np.sqrt(np.einsum("ij,ij->i", v, v))
+    return np.sqrt(dot3(v, v))
 
 
 _FLT_MIN = float(np.finfo(np.float32).tiny)
@@ -143,7 +143,7 @@ def normalize(v: np.ndarray) -> np.ndarray:
         if n2 < _FLT_MIN:
             return _normalize32(v)
         return v / math.sqrt(n2)
-    n2 = np.einsum("ij,ij->i", v, v)
+    n2 = dot3(v, v)
     inv = np.sqrt(n2)
     np.divide(1.0, inv, out=inv)
     out = binary(np.multiply, v, inv[:, None])

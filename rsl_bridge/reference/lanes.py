@@ -13,7 +13,8 @@ repeated (tiled) into an ``(n, 3)`` array, which then takes the result.
 
 Contract: :func:`binary` ``(ufunc, a, b)`` returns ``ufunc(a, b)`` (numpy's broadcasting
 and type promotion, the same bits) for every pair of values; it is only faster for the
-shapes above. :func:`select3` is ``np.where(mask[:, None], new, old)`` for a triple.
+shapes above. :func:`select3` is ``np.where(mask[:, None], new, old)`` for a triple,
+:func:`dot3` ``np.einsum("ij,ij->i", a, b)``.
 """
 
 from __future__ import annotations
@@ -84,6 +85,19 @@ def binary(ufunc: np.ufunc, a: Any, b: Any) -> Any:
         if a.shape == (b.shape[0], 3):
             return _spread(ufunc, b, a, False)
     return ufunc(a, b)
+
+
+def dot3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Per-lane dot product of two ``(n, 3)`` arrays. In float64 summed ``(x + z) + y``:
+    the order of numpy 1.26's ``einsum("ij,ij->i")`` on x86-64 (measured bit for bit), in
+    two passes of long inner loops (2.2x faster than einsum on 15,000 lanes); other
+    dtypes (einsum's float32 order differs) by einsum itself."""
+    if a.dtype != np.float64 or b.dtype != np.float64:
+        return np.einsum("ij,ij->i", a, b)
+    prod = a * b
+    out = prod[:, 0] + prod[:, 2]
+    out += prod[:, 1]
+    return out
 
 
 def select3(mask: np.ndarray, new: Any, old: Any) -> np.ndarray:
