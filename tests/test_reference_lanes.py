@@ -56,3 +56,4 @@ def test_dot3_sums_x_plus_z_then_y_and_agrees_with_einsum() -> None:
     assert np.all(np.abs(dot3(a, b) - np.einsum("ij,ij->i", a, b)) <= 4e-16 * scale)
     a32, b32 = a.astype(np.float32), b.astype(np.float32)
     assert np.array_equal(dot3(a32, b32), np.einsum("ij,ij->i", a32, b32))
+

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from rsl_bridge.api import translate_text
 from rsl_bridge.commands import main as rsl_bridge
 from rsl_bridge.diagnostics import Reporter
 from rsl_bridge.diagnostics.render import render_all_text
@@ -598,3 +599,22 @@ def test_cli_exit_codes(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> N
     assert rsl_bridge(["reference", str(SEED / "plastic.sl"), "--scene", "moon", "-o", out]) == 2
     assert rsl_bridge(["reference", str(SEED / "plastic.sl"), "-D", "1x", "-o", out]) == 2
     assert not any(tmp_path.glob("*.png"))
+
+
+def test_a_float_promoted_to_a_triple_in_arithmetic_gives_the_same_bits() -> None:
+    # the machine takes ``s * Cs``'s promoted float as the float itself (machine.py
+    # _unconverted): the outputs equal the explicit three-component triple's
+    rng = np.random.default_rng(11)
+    n = 300
+    s = rng.uniform(-2.0, 2.0, n)
+    s[:3] = [0.0, -0.0, np.inf]
+    inputs = {"P": rng.standard_normal((n, 3)), "N": rng.standard_normal((n, 3)),
+              "s": s, "t": rng.uniform(0.0, 1.0, n)}
+    body = "Ci = s * Cs + (t - s) * color(0.5, 0.25, 2) - t * (Cs * s) + Cs * 2 - 0.5 * Cs;"
+    long = body.replace("s * Cs", "color(s, s, s) * Cs").replace(
+        "(t - s) *", "color(t - s, t - s, t - s) *")
+    outs = []
+    for text in (body, long):
+        tr = translate_text(f"surface f() {{ {text} Oi = 1; }}", "f.sl")
+        outs.append(evaluate(tr.shader, [], inputs)["Ci"])
+    assert np.array_equal(outs[0], outs[1])

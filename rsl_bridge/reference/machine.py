@@ -351,8 +351,9 @@ class Machine(LightingMixin):
         op = e.op
         if op in ("&&", "||"):
             return self.logic(e)
-        a, b = self.eval(e.left), self.eval(e.right)
-        lt, rt = e.left.ty, e.right.ty
+        left, right = _unconverted(e) if op in _ARITH else (e.left, e.right)
+        a, b = self.eval(left), self.eval(right)
+        lt, rt = left.ty, right.ty
         if op == ".":
             return dot(a, b)
         if op == "^":
@@ -720,6 +721,22 @@ class Machine(LightingMixin):
 _TF = Type("float")
 _ARITH = {"+": np.add, "-": np.subtract, "*": np.multiply}
 _T3 = Type("color")
+
+
+def _float_to_triple(e: N.Expr) -> bool:
+    return isinstance(e, N.Convert) and e.value.ty.is_float and e.ty.is_triple
+
+
+def _unconverted(e: N.Binary) -> tuple[N.Expr, N.Expr]:
+    """The operands of ``+``, ``-``, ``*`` with a float promoted to a triple (``Convert``)
+    taken as the float itself when the other operand is a triple: a float lined up with
+    a triple gives the same values as its three equal components, without the copy."""
+    left, right = e.left, e.right
+    if _float_to_triple(left) and right.ty.is_triple and not _float_to_triple(right):
+        return left.value, right
+    if _float_to_triple(right) and left.ty.is_triple and not _float_to_triple(left):
+        return left, right.value
+    return left, right
 
 
 def _root_name(e: N.Expr) -> str:
