@@ -65,7 +65,6 @@ from .values import (
     VaryingString,
     coerce,
     const,
-    finite,
     fl,
     fl_m,
     full,
@@ -197,10 +196,14 @@ class Machine(LightingMixin):
         for name in OUTPUTS.get(self.sh.kind, ("Ci", "Oi")):
             shape = (self.n,) if name == "alpha" else (self.n, 3)
             v = np.asarray(self.g.get(name, 0.0), dtype=self.dtype)
-            v = np.broadcast_to(v, shape)[:n].astype(self.out_dtype)
-            if v.ndim == 2:
-                self.nonfinite |= ~np.isfinite(v).all(axis=1)
-            out[name] = finite(np.ascontiguousarray(v))
+            v = np.ascontiguousarray(np.broadcast_to(v, shape)[:n].astype(self.out_dtype))
+            ok = np.isfinite(v)
+            lanes = ok if v.ndim == 1 else ok[:, 0] & ok[:, 1] & ok[:, 2]
+            if not lanes.all():  # values.finite(), in place on the new array
+                if v.ndim == 2:
+                    self.nonfinite |= ~lanes
+                np.copyto(v, 0.0, where=~ok)
+            out[name] = v
         return out
 
     def setup_globals(self, inputs: dict[str, Any]) -> None:
