@@ -15,7 +15,6 @@ This module imports neither bpy nor OpenImageIO, nor any back end.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
 
@@ -26,6 +25,7 @@ from .ir.lower import Definitions, lower
 from .kinds import DEFAULT_MODE, KIND_PRIORITY
 from .preprocess import PreprocessResult, preprocess
 from .profiles import DEFAULT_PROFILE
+from .records import field, record, replace
 from .rig import Light, Rig, RigError, default_rig
 from .sema.coshaders import CoShader, light_entry
 from .sema.typecheck import BUILTIN_UIDS, Checked, builtin_uids, check, last_symbol_uid
@@ -35,7 +35,7 @@ from .syntax.lexer import tokenize
 from .syntax.parser import parse
 
 
-@dataclass
+@record
 class Options:
     include_dirs: Sequence[Path] = ()
     defines: Mapping[str, str] = field(default_factory=dict)
@@ -60,7 +60,7 @@ class Options:
     rig: Rig | None = None
 
 
-@dataclass
+@record
 class FrontEnd:
     """Everything the front end produced; ``ok`` is False when it reported errors."""
 
@@ -129,8 +129,6 @@ def with_rig_coshaders(options: Options, lights: object) -> Options:
     its co-shaders (its ``[coshaders]``) added, those of ``options`` winning, and the rig
     itself as ``Options.rig`` (getlights()). A rig file that does not read adds neither
     (``load_rig`` reports it when the rig is loaded)."""
-    from dataclasses import replace
-
     rig = lights if isinstance(lights, Rig) else default_rig() if lights is None else None
     if isinstance(lights, str | Path):
         try:
@@ -149,11 +147,13 @@ def load_coshaders(options: Options, reporter: Reporter, lights: bool = False
     sees; E3035 when they lead back to it); E0001 unreadable, E3031 without a class.
     With ``lights`` (the material calls getlights()) or when a co-shader's file calls
     it, the light handles of ``options.rig`` follow (``light_handles``)."""
-    from .coshader_files import CoshaderLoader
-
     if not lights:  # a co-shader's own getlights() needs them too
         lights = any("getlights" in _text(path) for path in options.coshaders.values())
     handles = light_handles(options, len(options.coshaders) + 1) if lights else []
+    if not options.coshaders:  # the usual case: no co-shader files to load
+        return handles
+    from .coshader_files import CoshaderLoader
+
     loader = CoshaderLoader(options, reporter, handles)
     for handle in options.coshaders:
         loader.load(handle, ())
@@ -202,7 +202,7 @@ def _check_data_file(name: str) -> FrontEnd:
     return fe
 
 
-@dataclass
+@record
 class BuiltinIR:
     """The checked ``ir/stdlib.sl`` (lowering's definitions), the standard light shaders
     lowered, and the largest symbol uid they hold (their uids are typecheck.BUILTIN_UIDS

@@ -17,11 +17,9 @@ nested inside an expression, or recursion (OSL has no recursion).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-
 from ..diagnostics import Reporter
 from ..profiles import get_profile
-from ..records import method_of
+from ..records import field, method_of, record
 from ..sema import builtins as B
 from ..sema.classrun import STAGE_METHODS, formal_global, run_order
 from ..sema.scopes import FunctionSym, Symbol
@@ -30,16 +28,17 @@ from ..sema.types import ERROR, FLOAT, STRING, Type
 from ..source import SourceMap
 from ..syntax import ast as A
 from . import nodes as N
+from . import stdcache
 from .coordsys import map_lightsource
 from .coshaders import HANDLE_CALLS, CoshaderLowering, fetched_coshaders, is_coshader_call
-from .walk import exprs_of, has_return, root_var, walk_expr, walk_stmts
+from .walk import expressions, has_return, root_var, walk_stmts
 
 #: (lowering class, AST class) -> its stmt_/expr_ function (records.method_of)
 _STMT_FNS: dict = {}
 _EXPR_FNS: dict = {}
 
 
-@dataclass(frozen=True)
+@record(frozen=True)
 class Definitions:
     """The RSL definitions of the ``lowered`` built-ins (``ir/stdlib.sl``), checked:
     the functions by name and the source map of their file."""
@@ -92,7 +91,7 @@ class Lowerer(CoshaderLowering):
         return var
 
     def convert(self, e: N.Expr, ty: Type) -> N.Expr:
-        if ty == ERROR or e.ty == ty or ty is None:
+        if ty is None or e.ty is ty or ty == ERROR or e.ty == ty:  # (identity first: cheap)
             return e
         if isinstance(e, N.Const) and isinstance(e.value, float) and ty.is_triple:
             return N.Const(ty, e.varying, (e.value,) * 3)
@@ -206,12 +205,9 @@ class Lowerer(CoshaderLowering):
             sh.globals_read |= fn.globals_read
             sh.globals_written |= fn.globals_written
             sh.uses_lights |= fn.uses_lights
+        call = N.Call
         for fn in sh.functions:
-            for st in walk_stmts(fn.body):
-                for e in exprs_of(st):
-                    for sub in walk_expr(e):
-                        if isinstance(sub, N.Call):
-                            sh.builtins.add(sub.name)
+            sh.builtins.update(x.name for x in expressions(fn.body) if isinstance(x, call))
 
     # ----------------------------------------------------------------- functions
     def function(self, fsym: FunctionSym, at: A.Node) -> N.Function | None:
@@ -222,9 +218,20 @@ class Lowerer(CoshaderLowering):
         if key in self.building:
             self.rep.report("E4006", at.span, name=fsym.name)
             return None
+        is_std = self.std.functions.get(fsym.name) is fsym
+        fn = stdcache.reuse(self, fsym, at) if is_std else None  # lowered once (stdcache.py)
+        if fn is None:
+            fn = self.lower_function(fsym, at, is_std)
+        if fn is not None:
+            self.funcs[key] = fn
+        return fn
+
+    def lower_function(self, fsym: FunctionSym, at: A.Node, is_std: bool
+                       ) -> N.Function | None:
+        """Lower ``fsym``'s definition (``is_std``: one of ``ir/stdlib.sl``)."""
+        key = id(fsym)
         self.building.add(key)
         node: A.FunctionDef = fsym.node
-        is_std = self.std.functions.get(fsym.name) is fsym
         saved_smap = self.smap
         if is_std:
             self.smap = self.std.smap
@@ -250,7 +257,6 @@ class Lowerer(CoshaderLowering):
         self.current_fn = saved
         self.smap = saved_smap
         self.building.discard(key)
-        self.funcs[key] = fn
         return fn
 
     # ----------------------------------------------------------------- statements
@@ -404,7 +410,8 @@ class Lowerer(CoshaderLowering):
     def expr(self, e: A.Expr, want: Type | None) -> N.Expr:
         fn = _EXPR_FNS.get((type(self), type(e)))
         out = (fn or method_of(self, "expr_", e, _EXPR_FNS))(self, e)
-        if want is not None and want != ERROR and out.ty != want and out.ty != ERROR:
+        if want is not None and out.ty is not want and want != ERROR and out.ty != want \
+                and out.ty != ERROR:
             if out.ty.is_float and (want.is_triple or want.base == "matrix"):
                 return self.convert(out, want)
             if out.ty.is_pointlike and want.is_pointlike:

@@ -8,8 +8,11 @@ added here once (docs/design.md).
 - :func:`exprs_of`: the root expressions a statement holds (not those of nested ones).
 - :func:`children`, :func:`walk_expr`: sub-expressions, and an expression with all of
   its sub-expressions.
+- :func:`expressions`: every expression of a block (its nested statements too), in one
+  list: what an analysis that reads every node iterates.
 - :func:`calls_in`: every built-in ``Call`` of a block (not of the functions it calls);
   :func:`replace_calls` replaces some of them in place.
+- :func:`copy_tree`: a statement or expression copied, node by node (its Vars once each).
 - :func:`assigned_vars`, :func:`captured_vars`, :func:`root_var`,
   :func:`has_return`: facts the writer and the evaluator need.
 """
@@ -18,6 +21,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterator
 
+from ..sema.types import Type
 from . import nodes as N
 
 
@@ -118,12 +122,14 @@ _FIELDS: dict[type, tuple[tuple[str, ...], tuple[str, ...]]] = {}
 def _fields(cls: type) -> tuple[tuple[str, ...], tuple[str, ...]]:
     got = _FIELDS.get(cls)
     if got is None:
-        declared = getattr(cls, "__dataclass_fields__", None)
+        declared = getattr(cls, "__record_fields__", None)  # records.record
 
         def has(name: str) -> bool:
             return declared is None or name in declared or hasattr(cls, name)
 
         got = (tuple(filter(has, _SUB_FIELDS)), tuple(filter(has, _LIST_FIELDS)))
+        if cls is N.Const:  # its value is a literal, never an expression
+            got = ((), ())
         _FIELDS[cls] = got
     return got
 
@@ -168,21 +174,68 @@ def walk_expr(e: N.Expr):
                         push(s)
 
 
+def expressions(body: N.Stmt | None) -> list[N.Expr]:
+    """Every expression of ``body`` in one list: for each statement of
+    :func:`walk_stmts`, each root of :func:`exprs_of` and all of its sub-expressions in
+    :func:`walk_expr`'s order. One stack holds both: a statement pushes its nested
+    statements as :func:`walk_stmts` does, then its roots above them, so that they and
+    their sub-expressions come first (the analyses that read every node use this)."""
+    out: list[N.Expr] = []
+    if body is None:
+        return out
+    stack: list[N.Stmt | N.Expr] = [body]
+    pop, push, extend, add = stack.pop, stack.append, stack.extend, out.append
+    expr, known, leaves = N.Expr, _FIELDS, _LEAVES
+    while stack:
+        x = pop()
+        if isinstance(x, expr):
+            add(x)
+            got = known.get(type(x))
+            subs, lists = got if got is not None else _fields(type(x))
+            for name in subs:
+                sub = getattr(x, name, None)
+                if isinstance(sub, expr):
+                    push(sub)
+            for name in lists:
+                items = getattr(x, name, None)
+                if isinstance(items, list):
+                    for i in items:
+                        if isinstance(i, expr):
+                            push(i)
+            continue
+        if type(x) not in leaves:
+            _push_nested(x, stack)
+        roots = exprs_of(x)
+        if roots:
+            extend(reversed(roots))
+    return out
+
+
+def _push_nested(s: N.Stmt, stack: list) -> None:
+    """Push the statements nested in ``s`` as :func:`walk_stmts` does."""
+    if isinstance(s, N.Block):
+        stack.extend(reversed(s.stmts))
+    elif isinstance(s, N.If):
+        stack.append(s.then)
+        if s.other is not None:
+            stack.append(s.other)
+    elif isinstance(s, N.Gather):
+        if s.other is not None:
+            stack.append(s.other)
+        stack.append(s.body)
+    elif isinstance(s, _BODIED):
+        stack.append(s.body)
+        sb = s.step_block if isinstance(s, N.Loop) else None
+        if sb is not None:
+            stack.append(sb)
+
+
 def assigned_vars(body: N.Block) -> set[int]:
     """ids of the Vars a block assigns: targets of assignments and call arguments (which
     may be outputs)."""
     out: set[int] = set()
     for st in walk_stmts(body):
-        targets: list[N.Expr] = []
-        if isinstance(st, N.Assign):
-            targets.append(st.target)
-        elif isinstance(st, N.Eval) and isinstance(st.expr, _CALLS):
-            targets.extend(st.expr.args)
-        elif isinstance(st, N.Gather):
-            targets.extend(target for _, target in st.outputs)
-        elif isinstance(st, N.RunLight):
-            targets.extend((st.L, st.Cl))
-        for t in targets:
+        for t in _targets(st):
             root = root_var(t)
             if root is not None:
                 out.add(id(root))
@@ -235,16 +288,13 @@ def _acyclic(fn: N.Function) -> bool:
 
 def _captured(fn: N.Function, _seen: frozenset[int],
               memo: dict[int, list[tuple[N.Var, bool]]] | None) -> list[tuple[N.Var, bool]]:
-    own = {id(p) for p in fn.params}
-    own |= {id(st.var) for st in walk_stmts(fn.body) if isinstance(st, N.Declare)}
-    written = assigned_vars(fn.body)
+    own, written, refs = _own_written_refs(fn.body)
+    own |= {id(p) for p in fn.params}
     found: dict[int, tuple[N.Var, bool]] = {}
-    for st in walk_stmts(fn.body):
-        for e in exprs_of(st):
-            for x in walk_expr(e):
-                if isinstance(x, N.Ref) and x.var.kind != "global" and id(x.var) not in own:
-                    old = found.get(id(x.var), (x.var, False))[1]
-                    found[id(x.var)] = (x.var, old or id(x.var) in written)
+    for var in refs:
+        if var.kind != "global" and id(var) not in own:
+            old = found.get(id(var), (var, False))[1]
+            found[id(var)] = (var, old or id(var) in written)
     for callee in fn.callees:
         if id(callee) in _seen:
             continue
@@ -256,13 +306,42 @@ def _captured(fn: N.Function, _seen: frozenset[int],
     return sorted(found.values(), key=lambda vw: (vw[0].name, vw[0].uid))
 
 
+def _own_written_refs(body: N.Block) -> tuple[set[int], set[int], list[N.Var]]:
+    """In one walk of ``body``: the ids of the Vars it declares, those it assigns
+    (:func:`assigned_vars`), and the Var of each Ref, in walk order."""
+    own: set[int] = set()
+    written: set[int] = set()
+    ref = N.Ref
+    for st in walk_stmts(body):
+        if isinstance(st, N.Declare):
+            own.add(id(st.var))
+        for t in _targets(st):
+            root = root_var(t)
+            if root is not None:
+                written.add(id(root))
+    refs = [x.var for x in expressions(body) if type(x) is ref]
+    return own, written, refs
+
+
+def _targets(st: N.Stmt) -> list[N.Expr]:
+    """The lvalues a statement may assign (targets, call arguments, gather outputs)."""
+    if isinstance(st, N.Assign):
+        return [st.target]
+    if isinstance(st, N.Eval) and isinstance(st.expr, _CALLS):
+        return st.expr.args
+    if isinstance(st, N.Gather):
+        return [target for _, target in st.outputs]
+    if isinstance(st, N.RunLight):
+        return [st.L, st.Cl]
+    return []
+
+
 def calls_in(body: N.Block | None) -> Iterator[N.Call]:
     """The built-in calls of ``body`` (its own statements, not its callees')."""
-    for st in walk_stmts(body):
-        for e in exprs_of(st):
-            for x in walk_expr(e):
-                if isinstance(x, N.Call):
-                    yield x
+    call = N.Call
+    for x in expressions(body):
+        if isinstance(x, call):
+            yield x
 
 
 def has_return(body: N.Block) -> bool:
@@ -303,3 +382,43 @@ def replace_calls(body: N.Block,
                 sub = getattr(st, name, None)
                 if isinstance(sub, N.Expr):
                     setattr(st, name, visit(sub))
+
+
+_NODES = (N.Expr, N.Stmt)
+#: field values a copy shares as they are (immutable): names, lines, flags, types
+_PLAIN = frozenset((str, int, float, bool, type(None), Type))
+
+
+def copy_var(v: N.Var, copies: dict[int, N.Var]) -> N.Var:
+    """``copies[id(v)]``, else a new Var like ``v`` (remembered there)."""
+    got = copies.get(id(v))
+    if got is None:
+        got = copies[id(v)] = N.Var(v.name, v.ty, v.kind, v.varying, v.output, v.uid)
+    return got
+
+
+def copy_tree(x: N.Stmt | N.Expr, copies: dict[int, N.Var]) -> N.Stmt | N.Expr:
+    """A copy of the statement or expression ``x``: every nested statement and expression
+    new, each Var replaced by :func:`copy_var` (``copies`` holds those already decided:
+    the caller's own Vars, for instance), other field values (types, names, a call's
+    signature) shared. A Function reached (a user call) is not copied: TypeError."""
+    new = object.__new__(type(x))
+    fields = new.__dict__
+    plain = _PLAIN
+    for name, value in x.__dict__.items():
+        fields[name] = value if type(value) in plain else _copy_value(value, copies)
+    return new
+
+
+def _copy_value(v: object, copies: dict[int, N.Var]) -> object:
+    if isinstance(v, _NODES):
+        return copy_tree(v, copies)
+    if isinstance(v, N.Var):
+        return copy_var(v, copies)
+    if isinstance(v, list):
+        return [_copy_value(i, copies) for i in v]
+    if isinstance(v, tuple):  # a Gather's (name, lvalue) outputs; a constant's value
+        return tuple(_copy_value(i, copies) for i in v)
+    if isinstance(v, N.Function):
+        raise TypeError(f"copy_tree reached the function {v.name}()")
+    return v

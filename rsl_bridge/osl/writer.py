@@ -25,7 +25,6 @@ from __future__ import annotations
 import os
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 from ..diagnostics import Reporter
@@ -33,7 +32,7 @@ from ..ir import nodes as N
 from ..ir.coordsys import function_uses_named
 from ..ir.lights import LightShader
 from ..ir.walk import assigned_vars, captured_vars, has_return, walk_stmts
-from ..records import method_of
+from ..records import field, method_of, record
 from ..sema.types import Type
 from . import arrays, coordsys, tracecalls
 from .builtins import OSL
@@ -64,7 +63,7 @@ class WriteError(Exception):
     pass
 
 
-@dataclass
+@record
 class _Section:
     """Where the writer is: the lines of the section, the function or light being
     written, the indentation and the last RSL line commented."""
@@ -101,6 +100,7 @@ class Writer(LightLoopMixin):
         self.closure_of: dict[int, list[str]] = {}  # var id -> its closure locals
         self.closure_decls = 0  # where body_section declares the closures of nested blocks
         self.captured: dict[int, list[tuple[N.Var, bool]]] = {}  # walk.captured_vars memo
+        self.asked: dict[int, list[tuple[str, Type]]] = {}  # light id -> surface_queries
         self.at = _Section()
         self.spaces: dict[str, tuple[float, ...]] = {}  # the rig's named coordinate systems
         self.named_spaces: list[str] = []  # those the shader uses (osl/coordsys.py)
@@ -146,6 +146,14 @@ class Writer(LightLoopMixin):
 
     def literal(self, value: object, ty: Type) -> str:
         return const_text(value, ty)
+
+    def queries(self, light: N.Shader) -> list[tuple[str, Type]]:
+        """``messages.surface_queries(light)``, found once per writer (the IR does not
+        change while it is written)."""
+        got = self.asked.get(id(light))
+        if got is None:
+            got = self.asked[id(light)] = surface_queries(light)
+        return got
 
     # ----------------------------------------------------------------- sections
     @contextmanager
@@ -206,7 +214,7 @@ class Writer(LightLoopMixin):
         ``Ps`` (its illuminate or solar ran)."""
         with self.section(light=sh) as lines:
             params = [self.decl(p.var.ty, safe(p.var.name)) for p in sh.params]
-            for name, ty in surface_queries(sh):  # surface() answers (osl/messages.py)
+            for name, ty in self.queries(sh):  # surface() answers (osl/messages.py)
                 value, has = query_field(name, ty)
                 params += [self.decl(ty, value), f"int {has}"]
             sig = ", ".join(["point Ps", *params, "output vector L", "output color Cl"])
@@ -566,12 +574,15 @@ def _unpromote(e: N.Expr) -> N.Expr:
 
 
 _ESCAPE = {"\\": "\\\\", '"': '\\"', "\n": "\\n", "\t": "\\t", "\r": "\\r"}
+_ESCAPES = str.maketrans(_ESCAPE)  # (str.translate: not a join over the characters)
+_NUMBER = (float, int)
+_INFINITE = (float("inf"), float("-inf"))
 
 
 def const_text(value: object, ty: Type) -> str:
     if isinstance(value, str):
-        return '"' + "".join(_ESCAPE.get(ch, ch) for ch in value) + '"'
-    if isinstance(value, float | int):
+        return '"' + value.translate(_ESCAPES) + '"'
+    if isinstance(value, _NUMBER):
         return fmt_float(float(value))
     if isinstance(value, tuple):
         inner = ", ".join(fmt_float(float(x)) for x in value)
@@ -582,7 +593,7 @@ def const_text(value: object, ty: Type) -> str:
 
 
 def fmt_float(x: float) -> str:
-    if x != x or x in (float("inf"), float("-inf")):
+    if x != x or x in _INFINITE:
         return "0.0" if x != x else ("1e38" if x > 0 else "-1e38")
     text = repr(x)
     if "e" in text or "." in text:
