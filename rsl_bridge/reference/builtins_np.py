@@ -43,6 +43,7 @@ from . import mathlib as ml
 from . import messages as RM
 from . import noise as nz
 from . import textures
+from .lanes import binary, dot3
 from .spaces import UnknownSpace
 from .values import fl, to_triple
 
@@ -115,7 +116,7 @@ def domain(m: Any, name: str, bad: Any) -> None:
 def dot(a: np.ndarray, b: np.ndarray) -> Any:
     """Per-lane dot product of triples; a Python float when both are uniform."""
     if a.ndim == 2 and b.ndim == 2:
-        return np.einsum("ij,ij->i", a, b)
+        return dot3(a, b)
     if a.ndim == 1 and b.ndim == 1:
         return float(a @ b)
     return (a * b).sum(axis=-1)
@@ -124,7 +125,7 @@ def dot(a: np.ndarray, b: np.ndarray) -> Any:
 def length(v: np.ndarray) -> Any:
     if v.ndim == 1:
         return math.sqrt(float(v @ v))
-    return np.sqrt(np.einsum("ij,ij->i", v, v))
+    return np.sqrt(dot3(v, v))
 
 
 _FLT_MIN = float(np.finfo(np.float32).tiny)
@@ -142,10 +143,10 @@ def normalize(v: np.ndarray) -> np.ndarray:
         if n2 < _FLT_MIN:
             return _normalize32(v)
         return v / math.sqrt(n2)
-    n2 = np.einsum("ij,ij->i", v, v)
+    n2 = dot3(v, v)
     inv = np.sqrt(n2)
     np.divide(1.0, inv, out=inv)
-    out = v * inv[:, None]
+    out = binary(np.multiply, v, inv[:, None])
     odd = ~(n2 >= _FLT_MIN)  # below float32's normal range, or NaN
     if odd.any():
         tiny = n2 < _FLT_MIN
@@ -183,9 +184,11 @@ def sdiv(a: Any, b: Any) -> Any:
     if isinstance(b, float | int):
         return a / b if b != 0 else a * 0.0
     with np.errstate(all="ignore"):
-        q = a / b
+        q = binary(np.divide, a, b)
     if isinstance(q, np.ndarray) and q.ndim:
-        np.copyto(q, 0.0, where=b == 0)  # q is new: set in place
+        zero = b == 0
+        if np.any(zero):  # q is new: set in place (skipped where no b is 0)
+            np.copyto(q, 0.0, where=zero)
         return q
     return np.where(b == 0, 0.0, q).astype(q.dtype, copy=False)
 
@@ -283,8 +286,8 @@ def _mix(m, e, a):
     x, y, t = a
     if e.ty.is_triple:
         t = fl(t)
-    out = x * (1.0 - t)
-    yt = y * t
+    out = binary(np.multiply, x, 1.0 - t)
+    yt = binary(np.multiply, y, t)
     if isinstance(out, np.ndarray) and out.shape == np.broadcast_shapes(out.shape, np.shape(yt)):
         out += yt  # out is new and has the result's shape: add in place
         return out
@@ -385,12 +388,12 @@ def _length(m, e, a):
 
 @kernel("normalize")
 def _normalize(m, e, a):
-    return normalize(a[0])
+    return m.memo.get("normalize", normalize, a[0])
 
 
 @kernel("distance")
 def _distance(m, e, a):
-    return length(a[1] - a[0])
+    return length(binary(np.subtract, a[1], a[0]))
 
 
 @kernel("ptlined")
@@ -409,7 +412,11 @@ def _rotate(m, e, a):
 def _faceforward(m, e, a):
     nref = a[2] if len(a) == 3 else m.global_value("Ng")
     s = np.sign(-dot(a[1], nref))
-    return fl(s) * a[0] + 0.0
+    out = binary(np.multiply, fl(s), a[0])
+    if isinstance(out, np.ndarray) and out.ndim and out is not a[0]:
+        out += 0.0  # out is new: in place (-0.0 to +0.0, as "+ 0.0" does)
+        return out
+    return out + 0.0
 
 
 @kernel("reflect")
