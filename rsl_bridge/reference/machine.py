@@ -54,7 +54,9 @@ from ..sema.types import Type
 from . import analysis, chunks, derivs
 from . import mathlib as ml
 from .builtins_np import REFERENCE, apply_space, color_to_rgb, dot, sdiv
+from .lanes import binary
 from .lighting import LightingMixin
+from .memo import Memo
 from .spaces import SceneInfo
 from .state import MISSING, Frame, LoopState
 from .values import (
@@ -63,7 +65,6 @@ from .values import (
     VaryingString,
     coerce,
     const,
-    finite,
     fl,
     fl_m,
     full,
@@ -105,7 +106,7 @@ class Options:
     max_iterations: int = 100_000
     cache_lights: bool = True
     light_derivatives: bool = True
-    chunk: int = 32768
+    chunk: int = 16384
 
 
 class Machine(LightingMixin):
@@ -138,6 +139,7 @@ class Machine(LightingMixin):
             statics[id(shader)] = analysis.static_exprs(shader)
         self.static = statics[id(shader)]
         self.cache: dict[int, Value] = {}
+        self.memo = Memo()  # pure functions of values (memo.py)
         self.g: dict[str, Value] = {}
         self.frame = Frame()
         self.top = self.frame
@@ -194,10 +196,14 @@ class Machine(LightingMixin):
         for name in OUTPUTS.get(self.sh.kind, ("Ci", "Oi")):
             shape = (self.n,) if name == "alpha" else (self.n, 3)
             v = np.asarray(self.g.get(name, 0.0), dtype=self.dtype)
-            v = np.broadcast_to(v, shape)[:n].astype(self.out_dtype)
-            if v.ndim == 2:
-                self.nonfinite |= ~np.isfinite(v).all(axis=1)
-            out[name] = finite(np.ascontiguousarray(v))
+            v = np.ascontiguousarray(np.broadcast_to(v, shape)[:n].astype(self.out_dtype))
+            ok = np.isfinite(v)
+            lanes = ok if v.ndim == 1 else ok[:, 0] & ok[:, 1] & ok[:, 2]
+            if not lanes.all():  # values.finite(), in place on the new array
+                if v.ndim == 2:
+                    self.nonfinite |= ~lanes
+                np.copyto(v, 0.0, where=~ok)
+            out[name] = v
         return out
 
     def setup_globals(self, inputs: dict[str, Any]) -> None:
@@ -348,8 +354,9 @@ class Machine(LightingMixin):
         op = e.op
         if op in ("&&", "||"):
             return self.logic(e)
-        a, b = self.eval(e.left), self.eval(e.right)
-        lt, rt = e.left.ty, e.right.ty
+        left, right = _unconverted(e) if op in _ARITH else (e.left, e.right)
+        a, b = self.eval(left), self.eval(right)
+        lt, rt = left.ty, right.ty
         if op == ".":
             return dot(a, b)
         if op == "^":
@@ -366,12 +373,10 @@ class Machine(LightingMixin):
         else:
             a, b = (fl(a) if lt.is_float and rt.is_triple else a), \
                    (fl(b) if rt.is_float and lt.is_triple else b)
-        if op == "+":
-            return a + b
-        if op == "-":
-            return a - b
-        if op == "*":
-            return np.matmul(a, b) if lt.base == rt.base == "matrix" else a * b
+        if op in _ARITH:
+            if lt.base == rt.base == "matrix":
+                return np.matmul(a, b) if op == "*" else _ARITH[op](a, b)
+            return binary(_ARITH[op], a, b)
         if rt.base == "matrix":  # m1 / m2 = m1 * inverse(m2)
             left = a if lt.base == "matrix" else a * np.eye(4, dtype=self.dtype)
             return self.cast(ml.mdiv(left, b))
@@ -717,7 +722,24 @@ class Machine(LightingMixin):
 
 
 _TF = Type("float")
+_ARITH = {"+": np.add, "-": np.subtract, "*": np.multiply}
 _T3 = Type("color")
+
+
+def _float_to_triple(e: N.Expr) -> bool:
+    return isinstance(e, N.Convert) and e.value.ty.is_float and e.ty.is_triple
+
+
+def _unconverted(e: N.Binary) -> tuple[N.Expr, N.Expr]:
+    """The operands of ``+``, ``-``, ``*`` with a float promoted to a triple (``Convert``)
+    taken as the float itself when the other operand is a triple: a float lined up with
+    a triple gives the same values as its three equal components, without the copy."""
+    left, right = e.left, e.right
+    if _float_to_triple(left) and right.ty.is_triple and not _float_to_triple(right):
+        return left.value, right
+    if _float_to_triple(right) and left.ty.is_triple and not _float_to_triple(left):
+        return left, right.value
+    return left, right
 
 
 def _root_name(e: N.Expr) -> str:
