@@ -3,7 +3,8 @@
 For each seed surface shader (tests/seed/*.sl), evaluate it on a 512 x 512 grid of
 shading points (the sphere scene's hit points tiled to 512 * 512 = 262,144 lanes, so
 every lane is a real surface point) under two lights, float64 (``--float32``), and
-report the best of ``--repeat`` runs. Two rigs of two lights each: ``default`` (the
+report the best of ``--repeat`` runs (of at least 9 on Cycles' points, as many as
+Cycles' renders there). Two rigs of two lights each: ``default`` (the
 default rig: pointlight "key" + ambientlight "fill") and ``direct`` (two lights that
 both run in every illuminance loop: the pointlight "key" + a spotlight). The shading
 points are computed once, outside the timing; the timing covers ``machine.evaluate``
@@ -106,7 +107,7 @@ for rig_name, toml in job["rigs"].items():
         for set_name in job["rig_sets"][rig_name]:
             inputs, scene = sets[set_name]
             best = best_cpu = float("inf")
-            for _ in range(job["repeat"]):
+            for _ in range(job["repeat"] if set_name == "tiled" else job["repeat_hits"]):
                 t0, c0 = time.perf_counter(), time.process_time()
                 evaluate(tr.shader, lights, inputs, dtype, scene=scene, reporter=Reporter())
                 best = min(best, time.perf_counter() - t0)
@@ -176,7 +177,13 @@ def write_job(tmp: Path, shaders: list[Path], args: argparse.Namespace, dtype: t
     hits, _mask = flatten(shade_scene(get_scene("sphere"), args.size, args.size))
     hits.pop("triangle", None)
     np.savez(tmp / "hits.npz", **hits)
+    # on Cycles' points as many runs as Cycles renders (against_cycles): the first
+    # evaluation on a scene inverts its space matrices (LAPACK), after which numpy's
+    # OpenBLAS worker thread spins on the other core for ~0.2 s, and process_time counts
+    # it: disk, the first seed shader to read a named space, measured 2x its steady
+    # CPU time over 3 runs (its wall time 1.3x)
     job = {"dtype": np.dtype(dtype).name, "repeat": args.repeat,
+           "repeat_hits": max(args.repeat, 9),
            "shaders": [str(p) for p in shaders],
            "rigs": {name: str(save_rig(tmp / f"{name}.toml", rig))
                     for name, rig in rigs().items()},
