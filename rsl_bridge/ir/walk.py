@@ -190,8 +190,8 @@ def expressions(body: N.Stmt | None) -> list[N.Expr]:
         x = pop()
         if isinstance(x, expr):
             add(x)
-            # walk_expr's child pushing, inlined again: a call per node here cost more
-            # than the analyses that read the list
+            # walk_expr's child pushing, inlined again (as there): a helper would be one
+            # more Python call on every node of every analysis
             got = known.get(type(x))
             subs, lists = got if got is not None else _fields(type(x))
             for name in subs:
