@@ -190,6 +190,16 @@ def test_handle_query_diagnostics(tmp_path: Path) -> None:
         assert "E3034" in codes(tr) and not tr.ok, call
 
 
+def test_a_missing_light_method_names_the_rigs_lights() -> None:
+    # the help of W4012 lists what getlights() returns, not only the co-shaders
+    text = ("surface s() { shader l[] = getlights(); vector L = 0; color c = 0;\n"
+            "  if (arraylength(l) > 0) l[0]->glow(L, c); Ci = c; }")
+    (w,) = translate_text(text, "s.sl", lights=RIG).diagnostics
+    assert w.code == "W4012" and "rig light" in w.message
+    names = ", ".join(f"'{u.name}'" for u in RIG.lights)
+    assert w.help_text == f"co-shaders present: none; lights (getlights()): {names}"
+
+
 def test_a_co_shader_that_fetches_itself_is_e3035(tmp_path: Path) -> None:
     me = tmp_path / "me.sl"
     me.write_text('class me() {\n  public color tint(color c) {\n'

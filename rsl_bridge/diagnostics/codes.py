@@ -212,8 +212,8 @@ _CODES: list[Code] = [
     Code("W4011", "co-shader '{name}' is not present: getshader() gives null",
          "co-shaders present: {present} (name one with --coshader NAME=FILE.sl or the "
          "rig's [coshaders])"),
-    Code("W4012", "no co-shader present has a {what} '{name}': this access gives 0 (it "
-         "runs only through a null handle)", "co-shaders present: {present}"),
+    Code("W4012", "no co-shader or rig light present has a {what} '{name}': this access "
+         "gives 0 (it runs only through a null handle)", "co-shaders present: {present}"),
     Code("E4008", "cannot apply the atmosphere to '{shader}': {reason}"),
     Code("W4009", "area light '{light}': exact mode samples its {shape} as the rectangle "
          "of the same area", "make it a SQUARE or RECTANGLE light to sample its own shape"),

@@ -64,8 +64,14 @@ class CoShader:
     fetches: set[str] = field(default_factory=set)  # the handles its own code fetches
 
 
-def describe(catalogue: list[CoShader]) -> str:
-    return ", ".join(f"'{c.handle}'" for c in catalogue if c.light is None) or "none"
+def describe(catalogue: list[CoShader], lights: bool = False) -> str:
+    """The co-shaders of ``catalogue`` by handle (and, with ``lights``, the rig's lights
+    that getlights() returns, by name), for a diagnostic's help."""
+    text = ", ".join(f"'{c.handle}'" for c in catalogue if c.light is None) or "none"
+    if lights:
+        names = [c.handle[len(LIGHT_HANDLE):] for c in catalogue if c.light is not None]
+        text += "; lights (getlights()): " + (", ".join(f"'{n}'" for n in names) or "none")
+    return text
 
 
 def light_entry(u: Any, index: int) -> CoShader:
@@ -149,7 +155,7 @@ class CoshaderChecks:
         if not found:
             what = "member" if e.args is None else "method"
             self.rep.report("W4012", e.span, what=what, name=e.member,  # type: ignore
-                            present=describe(self.coshaders))
+                            present=describe(self.coshaders, lights=True))
             return expected if expected is not None and expected != ERROR else FLOAT
         types = {(sym.ret if isinstance(sym, FunctionSym) else sym.type) for _, sym in found}
         if len(types) > 1:
