@@ -12,8 +12,10 @@ $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
 	# compat: the checkout as a plain path line in a .pth file, not setuptools' import-hook
-	# finder, which every Python start of the venv would import (about 12 ms each)
-	$(PY) -m pip install -q -e '.[blender,images,dev]' --config-settings editable_mode=compat
+	# finder, which every Python start of the venv would import (about 12 ms each);
+	# setuptools calls compat transitional, so where a later one refuses it, the default
+	$(PY) -m pip install -q -e '.[blender,images,dev]' --config-settings editable_mode=compat \
+	  || $(PY) -m pip install -q -e '.[blender,images,dev]'
 	touch $(STAMP)
 
 venv: $(STAMP)
