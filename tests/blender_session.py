@@ -5,7 +5,8 @@ never in the test process), which prints its findings as one line ``RESULT<json>
 test with the session's output when it exits badly or prints no result.
 :data:`PANEL_RECORDER` is script text defining ``Layout``, a stand-in for a panel's
 layout that records the labels and operators the panel draws and checks each operator
-exists.
+exists; :data:`OPERATOR_CALL` defines ``op(fn, **kw)``, an operator's result set sorted,
+or ``["ERROR: ..."]`` where it reported an error.
 """
 
 from __future__ import annotations
@@ -29,6 +30,15 @@ def run_session(script: str, *args: object, cwd: Path, env: dict | None = None,
         pytest.fail(f"Blender session failed ({proc.returncode}):\n{proc.stdout[-3000:]}\n"
                     f"{proc.stderr[-4000:]}")
     return json.loads(lines[-1][len("RESULT"):]), proc
+
+
+OPERATOR_CALL = r'''
+def op(fn, **kw):
+    try:
+        return sorted(fn(**kw))
+    except RuntimeError as exc:  # an operator that reports an error raises in bpy.ops
+        return ["ERROR: " + str(exc)]
+'''
 
 
 PANEL_RECORDER = r'''

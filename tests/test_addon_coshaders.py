@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from blender_session import PANEL_RECORDER, run_session
+from blender_session import OPERATOR_CALL, PANEL_RECORDER, run_session
 
 ROOT = Path(__file__).resolve().parents[1]
 COSHADERS = ROOT / "tests" / "shaders" / "coshaders"
@@ -34,11 +34,7 @@ from rsl_bridge.blender.lights import rig_from_scene
 
 ''' + PANEL_RECORDER + r'''
 
-def op(fn, **kw):
-    try:
-        return sorted(fn(**kw))
-    except RuntimeError as exc:  # an operator that reports an error raises in bpy.ops
-        return ["ERROR: " + str(exc)]
+''' + OPERATOR_CALL + r'''
 
 def the_node():
     mat = bpy.context.scene.objects["plane"].active_material

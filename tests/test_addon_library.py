@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from blender_session import OPERATOR_CALL
 
 from rsl_bridge.blender import library
 
@@ -113,11 +114,7 @@ import rsl_bridge
 rsl_bridge.register()
 from rsl_bridge.blender import browser, ui
 
-def op(fn, **kw):
-    try:
-        return sorted(fn(**kw))
-    except RuntimeError as exc:
-        return ["ERROR: " + str(exc)]
+''' + OPERATOR_CALL + r'''
 
 class Layout:
     calls = []

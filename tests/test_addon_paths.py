@@ -10,7 +10,7 @@ import shutil
 from pathlib import Path
 
 import pytest
-from blender_session import run_session
+from blender_session import OPERATOR_CALL, run_session
 
 from rsl_bridge.blender.settings import blend_relative
 
@@ -25,11 +25,7 @@ import bpy
 import rsl_bridge
 rsl_bridge.register()
 
-def op(fn, **kw):
-    try:
-        return sorted(fn(**kw))
-    except RuntimeError as exc:
-        return ["ERROR: " + str(exc)]
+''' + OPERATOR_CALL + r'''
 
 def select(name):
     obj = bpy.context.scene.objects[name]

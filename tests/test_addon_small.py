@@ -22,6 +22,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from blender_session import OPERATOR_CALL
 
 ROOT = Path(__file__).resolve().parents[1]
 SEED = ROOT / "tests" / "seed"
@@ -54,11 +55,7 @@ from rsl_bridge.blender import ui
 from rsl_bridge.blender.lights import drive_time
 from rsl_bridge.blender.shader_node import apply_osl
 
-def op(fn, **kw):
-    try:
-        return sorted(fn(**kw))
-    except RuntimeError as exc:
-        return ["ERROR: " + str(exc)]
+''' + OPERATOR_CALL + r'''
 
 def orphans():
     return sorted(m.name for m in bpy.data.materials if m.users == 0)

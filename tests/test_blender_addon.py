@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from blender_session import run_session
+from blender_session import OPERATOR_CALL, run_session
 
 from rsl_bridge.blender.light_map import Binding, driver_specs, light_shader_params
 from rsl_bridge.blender.settings import find_shader, parse_defines, split_paths
@@ -83,11 +83,7 @@ def select(obj):
         o.select_set(o == obj)
     bpy.context.view_layer.objects.active = obj
 
-def op(fn, **kw):
-    try:
-        return sorted(fn(**kw))
-    except RuntimeError as exc:
-        return ["ERROR: " + str(exc)]
+''' + OPERATOR_CALL + r'''
 
 def value(socket):
     v = socket.default_value
