@@ -25,7 +25,7 @@ from ..diagnostics import Reporter
 from ..ir import nodes as N
 from ..ir.coordsys import named_spaces
 from ..ir.lights import LightShader, coerce, fold, reaching, socket_params
-from ..ir.walk import assigned_vars, captured_vars, walk_stmts
+from ..ir.walk import assigned_vars, captured_vars
 from ..kinds import DTIME_SOCKET, NORMAL_SOCKET, TIME_SOCKET, ShaderKind
 from ..rig import physical_drops
 from ..sema.builtins import global_var
@@ -33,7 +33,7 @@ from ..sema.types import STRING, Type
 from . import coordsys, prelude
 from .messages import query_field
 from .names import comment, osl_space, safe
-from .writer import SPACE_HELPER, WriteError, Writer, const_text, zero
+from .writer import SPACE_HELPER, WriteError, Writer, body_statements, const_text, zero
 
 if TYPE_CHECKING:
     from ..ir.affine import AffineFold
@@ -131,8 +131,9 @@ def write_osl(sh: N.Shader, lights: list[LightShader], mode: str, reporter: Repo
         reporter.report("E4001", sh.span, construct=f"{article} {sh.kind} shader",
                         mode="this version's", hint=hint)
         return None
-    plan, reach = plan_lighting(sh, lights, mode, reporter, source_name)
-    w = Writer(sh, [] if generic else reach, mode, reporter, source_name, plan)
+    walked = body_statements(sh)
+    plan, reach = plan_lighting(sh, lights, mode, reporter, source_name, walked)
+    w = Writer(sh, [] if generic else reach, mode, reporter, source_name, plan, walked)
     w.spaces = dict(spaces or {})
     w.named_spaces = list(named) if named is not None else named_spaces(sh)
     w.lamp = lamp and sh.kind == ShaderKind.LIGHT
@@ -157,13 +158,17 @@ def write_osl(sh: N.Shader, lights: list[LightShader], mode: str, reporter: Repo
 
 
 def plan_lighting(sh: N.Shader, lights: list[LightShader], mode: str, rep: Reporter,
-                  source_name: str) -> tuple[physical.Plan | None, list[LightShader]]:
+                  source_name: str, walked: list[tuple[N.Block, list[N.Stmt]]] | None = None
+                  ) -> tuple[physical.Plan | None, list[LightShader]]:
     """Physical mode's closure plan (W4001 for each lighting call it keeps exact), and
     the rig lights the shader's code can see: ambient lights when it calls ambient(),
-    others when an illuminance loop that remains admits them."""
+    others when an illuminance loop that remains admits them. ``walked``: the shader's
+    ``writer.body_statements``, when the caller has it."""
     plan = None
-    run = {st.light for body in [sh.body, *(fn.body for fn in sh.functions)]
-           for st in walk_stmts(body) if isinstance(st, N.RunLight)}  # light handles
+    if walked is None:
+        walked = body_statements(sh)
+    run = {st.light for _body, stmts in walked for st in stmts
+           if isinstance(st, N.RunLight)}  # light handles
     if mode == "physical" and sh.kind == ShaderKind.SURFACE:
         from . import physical  # physical mode only
         from .lamp import lamp_drops
@@ -185,11 +190,11 @@ def plan_lighting(sh: N.Shader, lights: list[LightShader], mode: str, rep: Repor
                        "runs at P as in exact mode; what the surface computes from it is "
                        "added as emission")
         loops = (bool(plan.fallbacks) or bool(run)
-                 or any(isinstance(st, N.Illuminance) for st in walk_stmts(sh.body))
+                 or any(isinstance(st, N.Illuminance) for st in walked[0][1])
                  or any(fn.uses_lights and not fn.stdlib for fn in sh.functions))
         lights = [u for u in lights if u.ambient or loops]
-    loops_of = [st for body in [sh.body, *(fn.body for fn in sh.functions)]
-                for st in walk_stmts(body) if isinstance(st, N.Illuminance)]
+    loops_of = [st for _body, stmts in walked for st in stmts
+                if isinstance(st, N.Illuminance)]
     seen = {id(u) for loop in loops_of for u in reaching(loop, lights)}
     reach = [u for u in lights if (u.ambient and "ambient" in sh.builtins) or id(u) in seen
              or u.light.name in run]
@@ -225,7 +230,7 @@ def _assemble(w: Writer, overrides: dict[str, object]) -> str:
         out += [*section, ""]
     out += shader_declaration(w, params, used)
     out.append("{")
-    out += ["    " + line if line else "" for line in global_init(used, sh.kind)]
+    out += indented_global_init(used, sh.kind)
     out += ["    " + line for line in coordsys.init_lines(w.named_spaces)]
     out += body
     out.append("}")
@@ -271,15 +276,28 @@ def used_globals(w: Writer) -> set[str]:
     return used | {"P"}
 
 
+_COLOR, _POINT = Type("color"), Type("point")
+#: (shader kind, global, the type of the shader's Var of it or None) -> its struct field:
+#: what the field's text depends on (global_var's table and OSL_TYPE are constants)
+_FIELDS: dict[tuple[str, str, Type | None], str] = {}
+
+
 def globals_struct(w: Writer, used: set[str]) -> list[str]:
     out = ["// ---- RSL globals (docs/design.md: RSL meaning, not Cycles') ----",
            "struct RslGlobals {"]
+    kind, globs = w.sh.kind, w.sh.globals
     for name in sorted(used):
-        var = w.sh.globals.get(name)
-        gv = global_var(w.sh.kind, name)
-        fallback = Type("color" if name in ("Ci", "Oi") else "point")
-        ty = var.ty if var is not None else (gv.type if gv is not None else fallback)
-        out.append(f"    {w.decl(ty, name)};")
+        var = globs.get(name)
+        key = (kind, name, var.ty if var is not None else None)
+        text = _FIELDS.get(key)
+        if text is None:
+            gv = global_var(kind, name)
+            fallback = _COLOR if name in ("Ci", "Oi") else _POINT
+            ty = var.ty if var is not None else (gv.type if gv is not None else fallback)
+            if len(_FIELDS) > 4096:  # (bounded in a long-lived process)
+                _FIELDS.clear()
+            text = _FIELDS[key] = f"    {w.decl(ty, name)};"
+        out.append(text)
     out += coordsys.struct_fields(w.named_spaces)
     return [*out, "    color rsl_ambient;", "    float rsl_seq;", "};", ""]
 
@@ -443,6 +461,24 @@ def output_param(sh: N.Shader) -> str:
                 '    output normal Nout = 0 [[ string help = "RSL N after the shader: link to '
                 'a translated surface\'s N input for bump without moving the mesh" ]])')
     return '    output closure color Cout = 0 [[ string help = "RSL Ci and Oi as a closure" ]])'
+
+
+#: (the globals used, shader kind) -> indented_global_init's lines (global_init is a
+#: function of these two alone)
+_INITS: dict[tuple[frozenset[str], str], tuple[str, ...]] = {}
+
+
+def indented_global_init(names: set[str], kind: str) -> tuple[str, ...]:
+    """:func:`global_init`'s lines indented into the shader's body, made once per
+    (names, kind) in a process."""
+    key = (frozenset(names), kind)
+    got = _INITS.get(key)
+    if got is None:
+        if len(_INITS) > 1024:  # (bounded in a long-lived process)
+            _INITS.clear()
+        got = _INITS[key] = tuple("    " + line if line else ""
+                                  for line in global_init(names, kind))
+    return got
 
 
 def global_init(names: set[str], kind: str) -> list[str]:

@@ -124,8 +124,7 @@ class LightLoopMixin:
     def _find_cached(self) -> list[LightShader]:
         if self.generic is not None or "P" in self.sh.globals_written:
             return []
-        bodies = [self.sh.body, *(fn.body for fn in self.sh.functions)]
-        loops = [st for body in bodies for st in walk_stmts(body)
+        loops = [st for _body, stmts in self.walked for st in stmts  # (writer.body_statements)
                  if isinstance(st, N.Illuminance) and at_P(st)]
         seen = {id(u) for loop in loops for u in reaching(loop, self.lights)}
         return [u for u in self.lights if id(u) in seen and not u.ambient
@@ -143,6 +142,8 @@ class LightLoopMixin:
 
     def expand_light_cache(self, lines: list[str]) -> list[str]:
         """``lines`` (the body) with the mark replaced by the runs of the used lights."""
+        if not self._cached:  # no cached light: light_cache_setup wrote no mark
+            return lines
         setup = []
         if self.used_cached_lights():
             setup.append("// the rig's lights at P, run once: the illuminance loops at P take these")

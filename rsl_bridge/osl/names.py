@@ -39,12 +39,12 @@ M_SQRT2 M_SQRT1_2
 """.split())
 
 RESERVED = frozenset(("g", "lights")) | RESERVED_SOCKETS
+_CLASHING = OSL_KEYWORDS | OSL_GLOBALS | OSL_FUNCTIONS | RESERVED  # (one set to test)
 
 
 def safe(name: str) -> str:
     """The OSL spelling of an RSL variable or function name."""
-    if (name in OSL_KEYWORDS or name in OSL_GLOBALS or name in OSL_FUNCTIONS
-            or name in RESERVED or name.startswith("rsl_")):
+    if name in _CLASHING or name.startswith("rsl_"):
         return name + "_"
     return name
 

@@ -23,8 +23,7 @@ comment, which ``api.compiler_messages`` uses to map OSL errors back to RSL line
 from __future__ import annotations
 
 import os
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 from ..diagnostics import Reporter
@@ -75,16 +74,61 @@ class _Section:
     last_line: tuple[str, int] = ("", -1)
 
 
+_REF, _CONST = N.Ref, N.Const
 # (writer class, node class) -> the writer's function for that node: "x_" + the class
 # name for expressions, "s_" + it for statements (records.method_of: once per class)
 _METHODS: dict[tuple[type, type], Callable] = {}
 
 
+class _Indent:
+    """``Writer.indented()``: one more level for the ``with`` block (one object per
+    writer, reused: a ``contextmanager`` made a generator and a wrapper per use)."""
+
+    __slots__ = ("w",)
+
+    def __init__(self, w: Writer) -> None:
+        self.w = w
+
+    def __enter__(self) -> None:
+        self.w.at.indent += 1
+
+    def __exit__(self, *exc: object) -> None:
+        self.w.at.indent -= 1
+
+
+class _Entered:
+    """``Writer.section()``: the new section is the writer's for the ``with`` block (a
+    plain object: a ``contextmanager`` made a generator and a wrapper per section)."""
+
+    __slots__ = ("w", "new", "saved")
+
+    def __init__(self, w: Writer, new: _Section) -> None:
+        self.w, self.new = w, new
+
+    def __enter__(self) -> list[str]:
+        self.saved, self.w.at = self.w.at, self.new
+        return self.new.lines
+
+    def __exit__(self, *exc: object) -> None:
+        self.w.at = self.saved
+
+
 class Writer(LightLoopMixin):
+    #: node class -> this class's x_/s_ function for it (filled on first use, per class:
+    #: :meth:`expr` and :meth:`stmt` look the node's exact class up in one dict)
+    _fns: dict[type, Callable] = {}
+
+    def __init_subclass__(cls, **kw: object) -> None:
+        super().__init_subclass__(**kw)
+        cls._fns = {}
+
     def __init__(self, shader: N.Shader, lights: list[LightShader], mode: str,
                  reporter: Reporter, source_name: str,
-                 plan: physical.Plan | None = None) -> None:
+                 plan: physical.Plan | None = None,
+                 walked: list[tuple[N.Block, list[N.Stmt]]] | None = None) -> None:
         self.sh = shader
+        #: :func:`body_statements` of the shader (its bodies walked once per write)
+        self.walked = walked if walked is not None else body_statements(shader)
         self.lights = lights
         self.mode = mode
         self.rep = reporter
@@ -104,10 +148,12 @@ class Writer(LightLoopMixin):
         self.at = _Section()
         self.spaces: dict[str, tuple[float, ...]] = {}  # the rig's named coordinate systems
         self.named_spaces: list[str] = []  # those the shader uses (osl/coordsys.py)
-        self.renames = shadowing_renames(shader)
+        self.renames = shadowing_renames(shader, self.walked)
         self.lamp = False  # a light shader written as a lamp's emission (osl/lamp.py)
         self.medium = False  # a volume's extinction as a Cycles volume (osl/medium.py)
         self.fold: AffineFold | None = None  # an atmosphere folded into the closure (ir/affine.py)
+        self._indent = _Indent(self)
+        self._file_comments: dict[str, str] = {}  # a statement's file -> its line comment's
         self.init_light_loops()
 
     # ----------------------------------------------------------------- for emitters
@@ -137,7 +183,7 @@ class Writer(LightLoopMixin):
 
     def glob(self, name: str) -> str:
         """The OSL spelling of RSL global ``name`` where the writer is."""
-        if self.in_light:
+        if self.at.light is not None:  # (in_light, without the property's call)
             return name if name in LIGHT_LOCALS else "g_" + name
         return name if name in ("L", "Cl", "Ol") else "g." + name
 
@@ -156,23 +202,15 @@ class Writer(LightLoopMixin):
         return got
 
     # ----------------------------------------------------------------- sections
-    @contextmanager
     def section(self, indent: int = 0, fn: N.Function | None = None,
-                light: N.Shader | None = None) -> Iterator[list[str]]:
-        saved = self.at
-        self.at = _Section(indent=indent, fn=fn, light=light)
-        try:
-            yield self.at.lines
-        finally:
-            self.at = saved
+                light: N.Shader | None = None) -> _Entered:
+        """``with w.section(...) as lines:`` writes a new section's ``lines``; the one
+        being written before is taken up again after the block."""
+        return _Entered(self, _Section(indent=indent, fn=fn, light=light))
 
-    @contextmanager
-    def indented(self) -> Iterator[None]:
-        self.at.indent += 1
-        try:
-            yield
-        finally:
-            self.at.indent -= 1
+    def indented(self) -> _Indent:
+        """``with w.indented():`` writes the block's lines one level deeper."""
+        return self._indent
 
     def function_section(self, fn: N.Function) -> list[str]:
         """A user function (or an RSL definition of a built-in) as an OSL function."""
@@ -249,7 +287,7 @@ class Writer(LightLoopMixin):
             # closures captured inside a block (or the loop a return needs) are declared
             # here, so the outputs see them (closure_statement)
             self.closure_decls = len(lines)
-            wrap = has_return(self.sh.body)
+            wrap = any(isinstance(st, N.Return) for st in self.walked[0][1])  # has_return
             if wrap:
                 self.line("int rsl_returned = 0;")
                 self.line("for (int rsl_once = 0; rsl_once < 1; rsl_once++) {  "
@@ -273,8 +311,10 @@ class Writer(LightLoopMixin):
         if self.medium:  # Oi holds the extinction, Ci the emission (osl/medium.py)
             self.line("Cout = g.Oi[0] * absorption() + g.Ci * emission();")
             return
-        ci = next((v for v in self.sh.globals.values() if v.name == "Ci"), None)
-        terms = "".join(f" + {c}" for c in self.closure_of.get(id(ci), [])) if ci else ""
+        terms = ""
+        if self.closure_of:  # physical mode's closures (closure_statement)
+            ci = next((v for v in self.sh.globals.values() if v.name == "Ci"), None)
+            terms = "".join(f" + {c}" for c in self.closure_of.get(id(ci), [])) if ci else ""
         self.line(f"Cout = g.Ci * emission(){terms};")
         self.transparency("g.Oi")
         if self.fold is not None:  # camera rays see the atmosphere (ir/affine.py)
@@ -299,10 +339,11 @@ class Writer(LightLoopMixin):
 
     # ----------------------------------------------------------------- names
     def var_name(self, v: N.Var) -> str:
-        renamed = self.renames.get(id(v))
+        key = id(v)
+        renamed = self.renames.get(key)
         if renamed is not None:
             return renamed
-        if id(v) in self.local_params and not self.in_light:
+        if key in self.local_params and self.at.light is None:
             return safe(v.name) + "_local"  # (a light function has its own parameters)
         if v.kind == "global":
             return self.glob(v.name)
@@ -323,8 +364,16 @@ class Writer(LightLoopMixin):
 
     # ----------------------------------------------------------------- expressions
     def expr(self, e: N.Expr, parent: int = 0) -> str:
-        fn = _METHODS.get((type(self), type(e)))
-        text, prec = (fn or method_of(self, "x_", e, _METHODS))(self, e)
+        cls = type(e)
+        # the leaves, most nodes, inline (x_Ref, x_Const: precedence 9, never bracketed)
+        if cls is _REF:
+            return self.var_name(e.var)  # type: ignore[attr-defined]
+        if cls is _CONST:
+            return const_text(e.value, e.ty)  # type: ignore[attr-defined]
+        fn = self._fns.get(cls)
+        if fn is None:
+            fn = self._fns[type(e)] = method_of(self, "x_", e, _METHODS)
+        text, prec = fn(self, e)
         return f"({text})" if prec < parent else text
 
     def x_Const(self, e: N.Const):
@@ -446,13 +495,21 @@ class Writer(LightLoopMixin):
             self.stmt(s)
 
     def stmt(self, s: N.Stmt) -> None:
-        if s.line and (s.file, s.line) != self.at.last_line:
-            self.line(f"// {comment(os.path.basename(s.file) or self.source_name)}:{s.line}")
-            self.at.last_line = (s.file, s.line)  # (an atmosphere's lines are another file's)
+        at = self.at
+        if s.line and (s.file, s.line) != at.last_line:
+            name = self._file_comments.get(s.file)
+            if name is None:
+                name = self._file_comments[s.file] = comment(
+                    os.path.basename(s.file) or self.source_name)
+            at.lines.append(f"{'    ' * at.indent}// {name}:{s.line}")
+            at.last_line = (s.file, s.line)  # (an atmosphere's lines are another file's)
         if self.plan is not None and id(s) in self.plan.statements:
             self.closure_statement(s)
             return
-        (_METHODS.get((type(self), type(s))) or method_of(self, "s_", s, _METHODS))(self, s)
+        fn = self._fns.get(type(s))
+        if fn is None:
+            fn = self._fns[type(s)] = method_of(self, "s_", s, _METHODS)
+        fn(self, s)
 
     def closure_statement(self, s: N.Stmt) -> None:
         """Physical mode: capture the closure terms, keep the plain colour part."""
@@ -590,6 +647,8 @@ _INFINITE = (float("inf"), float("-inf"))
 
 
 def const_text(value: object, ty: Type) -> str:
+    if value.__class__ is float:  # the usual constant first
+        return fmt_float(value)  # type: ignore[arg-type]
     if isinstance(value, str):
         return '"' + value.translate(_ESCAPES) + '"'
     if isinstance(value, _NUMBER):
@@ -611,21 +670,37 @@ def fmt_float(x: float) -> str:
     return text + ".0"
 
 
+_ZEROS = {"string": '""', "matrix": "matrix(0)"}
+
+
 def zero(t: Type) -> str:
-    return {"string": '""', "matrix": "matrix(0)"}.get(t.base, "0")
+    return _ZEROS.get(t.base, "0")
 
 
-def shadowing_renames(sh: N.Shader) -> dict[int, str]:
+def body_statements(sh: N.Shader) -> list[tuple[N.Block, list[N.Stmt]]]:
+    """The shader's body, then each function's, each with ``walk_stmts``' statements of
+    it: the one walk that the lighting plan, the light cache, the renames and the return
+    test of one write share (the IR does not change while it is written)."""
+    return [(body, list(walk_stmts(body)))
+            for body in [sh.body, *(fn.body for fn in sh.functions)]]
+
+
+def shadowing_renames(sh: N.Shader, walked: list[tuple[N.Block, list[N.Stmt]]] | None = None
+                      ) -> dict[int, str]:
     """OSL names for locals that hide a parameter of the same name (RSL allows it, W3012:
-    ``float Kd = Kd * s;``; OSL would see one name declared twice): ``Kd_1``, ``Kd_2``..."""
+    ``float Kd = Kd * s;``; OSL would see one name declared twice): ``Kd_1``, ``Kd_2``...
+    ``walked``: :func:`body_statements` of ``sh``, when the caller has it."""
     out: dict[int, str] = {}
     params = {p.var.name for p in sh.params}
-    scopes = [(sh.body, params)]
+    if walked is None:
+        walked = body_statements(sh)
     # a method sees the class's parameters (passed in as captured variables): a local of
     # the same name in it hides one
-    scopes += [(fn.body, {p.name for p in fn.params} | params) for fn in sh.functions]
-    for body, hidden in scopes:
-        for st in walk_stmts(body):
+    hides = [params, *({p.name for p in fn.params} | params for fn in sh.functions)]
+    for (_body, stmts), hidden in zip(walked, hides, strict=True):
+        if not hidden:
+            continue
+        for st in stmts:
             if isinstance(st, N.Declare) and st.var.name in hidden and id(st.var) not in out:
                 out[id(st.var)] = f"{safe(st.var.name)}_{len(out) + 1}"
     return out
