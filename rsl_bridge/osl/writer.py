@@ -74,7 +74,9 @@ class _Section:
     last_line: tuple[str, int] = ("", -1)
 
 
-_REF, _CONST = N.Ref, N.Const
+#: (type's base, its array length, name) -> Writer.decl's text (a function of these alone)
+_DECLS: dict[tuple[str, int | None, str], str] = {}
+_REF, _CONST, _CONVERT = N.Ref, N.Const, N.Convert
 # (writer class, node class) -> the writer's function for that node: "x_" + the class
 # name for expressions, "s_" + it for statements (records.method_of: once per class)
 _METHODS: dict[tuple[type, type], Callable] = {}
@@ -139,7 +141,12 @@ class Writer(LightLoopMixin):
         self.unsupported: list[tuple[str, str]] = []
         self.unsupported_at: dict[str, tuple[str, int]] = {}  # construct -> first RSL line
         self.used_fns: set[int] = set()
-        self.local_params: set[int] = set()  # shader params the body changes: a local copy
+        # var_name's answers, by id of the Var: in the shader and its functions, and in a
+        # light function (what they depend on is fixed for the writer, but local_params,
+        # whose setter forgets them)
+        self._names: dict[int, str] = {}
+        self._light_names: dict[int, str] = {}
+        self._local_params: set[int] = set()
         self.closures: dict[str, str] = {}  # physical: captured term key -> closure local
         self.closure_of: dict[int, list[str]] = {}  # var id -> its closure locals
         self.closure_decls = 0  # where body_section declares the closures of nested blocks
@@ -338,7 +345,26 @@ class Writer(LightLoopMixin):
             self.line(f"Cout += (color(1) - {oi}) * transparent();")
 
     # ----------------------------------------------------------------- names
+    @property
+    def local_params(self) -> set[int]:
+        """ids of the shader parameters the body changes: written as a local copy."""
+        return self._local_params
+
+    @local_params.setter
+    def local_params(self, ids: set[int]) -> None:
+        self._local_params = ids
+        self._names.clear()
+        self._light_names.clear()
+
     def var_name(self, v: N.Var) -> str:
+        """The OSL name of ``v`` where the writer is (remembered per Var)."""
+        memo = self._names if self.at.light is None else self._light_names
+        got = memo.get(id(v))
+        if got is None:
+            got = memo[id(v)] = self._var_name(v)
+        return got
+
+    def _var_name(self, v: N.Var) -> str:
         key = id(v)
         renamed = self.renames.get(key)
         if renamed is not None:
@@ -356,6 +382,15 @@ class Writer(LightLoopMixin):
         return base
 
     def decl(self, t: Type, name: str) -> str:
+        key = (t.base, t.array, name)
+        got = _DECLS.get(key)
+        if got is None:
+            if len(_DECLS) > 8192:  # (bounded in a long-lived process)
+                _DECLS.clear()
+            got = _DECLS[key] = self._decl(t, name)
+        return got
+
+    def _decl(self, t: Type, name: str) -> str:
         if t.is_array:
             if t.array == 0:
                 raise WriteError("resizable arrays have no OSL equivalent")
@@ -367,9 +402,16 @@ class Writer(LightLoopMixin):
         cls = type(e)
         # the leaves, most nodes, inline (x_Ref, x_Const: precedence 9, never bracketed)
         if cls is _REF:
-            return self.var_name(e.var)  # type: ignore[attr-defined]
+            var = e.var  # type: ignore[attr-defined]
+            memo = self._names if self.at.light is None else self._light_names
+            got = memo.get(id(var))
+            return got if got is not None else self.var_name(var)
         if cls is _CONST:
-            return const_text(e.value, e.ty)  # type: ignore[attr-defined]
+            value = e.value  # type: ignore[attr-defined]
+            if value.__class__ is float and value - value == 0.0:  # finite: fmt_float's
+                text = repr(value)
+                return text if "e" in text or "." in text else text + ".0"
+            return const_text(value, e.ty)  # type: ignore[attr-defined]
         fn = self._fns.get(cls)
         if fn is None:
             fn = self._fns[type(e)] = method_of(self, "x_", e, _METHODS)
@@ -409,7 +451,10 @@ class Writer(LightLoopMixin):
         if e.op in ("&&", "||"):
             return f"{self.truth(a, p)} {e.op} {self.truth(b, p + 1)}", p
         if p >= 5:  # OSL mixes float and triple operands itself: drop the promotion
-            a, b = _unpromote(a), _unpromote(b)
+            if isinstance(a, _CONVERT):
+                a = _unpromote(a)
+            if isinstance(b, _CONVERT):
+                b = _unpromote(b)
         return f"{self.expr(a, p)} {e.op} {self.expr(b, p + 1)}", p
 
     def truth(self, e: N.Expr, prec: int) -> str:
