@@ -277,9 +277,6 @@ def used_globals(w: Writer) -> set[str]:
 
 
 _COLOR, _POINT = Type("color"), Type("point")
-#: (shader kind, global, the type of the shader's Var of it or None) -> its struct field:
-#: what the field's text depends on (global_var's table and OSL_TYPE are constants)
-_FIELDS: dict[tuple[str, str, Type | None], str] = {}
 
 
 def globals_struct(w: Writer, used: set[str]) -> list[str]:
@@ -288,16 +285,12 @@ def globals_struct(w: Writer, used: set[str]) -> list[str]:
     kind, globs = w.sh.kind, w.sh.globals
     for name in sorted(used):
         var = globs.get(name)
-        key = (kind, name, var.ty if var is not None else None)
-        text = _FIELDS.get(key)
-        if text is None:
+        if var is not None:
+            ty = var.ty
+        else:
             gv = global_var(kind, name)
-            fallback = _COLOR if name in ("Ci", "Oi") else _POINT
-            ty = var.ty if var is not None else (gv.type if gv is not None else fallback)
-            if len(_FIELDS) > 4096:  # (bounded in a long-lived process)
-                _FIELDS.clear()
-            text = _FIELDS[key] = f"    {w.decl(ty, name)};"
-        out.append(text)
+            ty = gv.type if gv is not None else (_COLOR if name in ("Ci", "Oi") else _POINT)
+        out.append(f"    {w.decl(ty, name)};")
     out += coordsys.struct_fields(w.named_spaces)
     return [*out, "    color rsl_ambient;", "    float rsl_seq;", "};", ""]
 

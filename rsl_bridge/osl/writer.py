@@ -195,7 +195,8 @@ class Writer(LightLoopMixin):
         return name if name in ("L", "Cl", "Ol") else "g." + name
 
     def line(self, text: str) -> None:
-        self.at.lines.append("    " * self.at.indent + text if text else "")
+        at = self.at
+        at.lines.append(("    " * at.indent + text if at.indent else text) if text else "")
 
     def literal(self, value: object, ty: Type) -> str:
         return const_text(value, ty)

@@ -1,0 +1,107 @@
+"""The OSL writer's remembered answers (issue 16): each is keyed on everything its text
+depends on, so reusing one never changes the output.
+
+- ``writer._DECLS``: a declaration's text per (type's base, array length, name);
+- ``assemble._INITS``: the globals' set-up lines per (globals used, shader kind);
+- ``Writer.var_name``: per Var, apart for light functions, forgotten when
+  ``local_params`` is set.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+from rsl_bridge.api import Options, translate_file, translate_text
+from rsl_bridge.diagnostics import Reporter
+from rsl_bridge.osl import assemble, writer
+from rsl_bridge.osl.writer import Writer
+from rsl_bridge.sema.types import Type
+
+TESTS = Path(__file__).parent
+SHADERS = [*sorted((TESTS / "seed").glob("*.sl")), *sorted((TESTS / "shaders").glob("*.sl"))]
+
+
+def _clear() -> None:
+    writer._DECLS.clear()
+    assemble._INITS.clear()
+
+
+def _all(paths: list[Path]) -> dict[str, str | None]:
+    return {f"{p.name} {mode}": translate_file(p, Options(mode=mode)).osl
+            for p in paths for mode in ("exact", "physical")}
+
+
+def test_reused_text_equals_text_written_afresh() -> None:
+    """Every shader written after all the others (the memos full of their entries, in the
+    other order) gives the same OSL as written with empty memos, and as a fresh process."""
+    _clear()
+    fresh = {}
+    for p in SHADERS:  # each with the memos emptied first
+        _clear()
+        fresh.update(_all([p]))
+    reused = _all(list(reversed(SHADERS)))
+    assert reused == fresh
+    code = ("import json, sys; from pathlib import Path; "
+            "from rsl_bridge.api import Options, translate_file; "
+            f"print(json.dumps(translate_file(Path({str(SHADERS[0])!r})).osl))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout
+    assert json.loads(out) == translate_file(SHADERS[0]).osl
+
+
+def test_decl_key_holds_the_array_length_and_the_name() -> None:
+    w = Writer(translate_text("surface s() { Ci = 1; }").shader, [], "exact", Reporter(), "x")
+    assert w.decl(Type("float"), "a") == "float a"
+    assert w.decl(Type("float", 3), "a") == "float a[3]"  # same base and name
+    assert w.decl(Type("float", 4), "a") == "float a[4]"
+    assert w.decl(Type("color", 3), "a") == "color a[3]"
+    assert w.decl(Type("float", 3), "b") == "float b[3]"
+
+
+def test_global_init_key_holds_the_names_and_the_kind() -> None:
+    """The same globals in a surface and a displacement shader (only a surface takes a
+    bump normal), and another set of globals: global_init's lines each time."""
+    _clear()
+    for names, kind in [({"N", "P"}, "surface"), ({"N", "P"}, "displacement"),
+                        ({"N", "P", "s"}, "surface"), ({"N", "P"}, "light")]:
+        want = tuple("    " + x if x else "" for x in assemble.global_init(names, kind))
+        assert assemble.indented_global_init(names, kind) == want, (names, kind)
+    assert (assemble.indented_global_init({"N"}, "surface")
+            != assemble.indented_global_init({"N"}, "displacement"))
+
+
+def test_shaders_of_each_kind_write_as_afresh() -> None:
+    """The same globals in shaders of three kinds: each gives the OSL it gives with
+    empty memos."""
+    src = {"surface": "surface s() { Ci = color(u, v, 0); }",
+           "displacement": "displacement d() { P += N * u; N = calculatenormal(P); }",
+           "light": "light l() { solar(vector(0, 0, 1), 0) { Cl = color(u); } }"}
+    fresh = {}
+    for kind, text in src.items():
+        _clear()
+        fresh[kind] = translate_text(text).osl
+    for kind, text in reversed(list(src.items())):  # reusing the others' entries
+        assert translate_text(text).osl == fresh[kind], kind
+    for kind in src:
+        struct = fresh[kind].split("struct RslGlobals {")[1].split("};")[0]
+        assert "    point P;" in struct and "float u;" in struct, (kind, struct)
+
+
+def test_var_name_memo_follows_local_params_and_light_functions() -> None:
+    sh = translate_text("surface s(float Kd = 1) { Ci = Kd; }").shader
+    w = Writer(sh, [], "exact", Reporter(), "x")
+    kd = sh.params[0].var
+    assert w.var_name(kd) == "Kd"
+    w.local_params = {id(kd)}  # the body assigns it: its local copy from now on
+    assert w.var_name(kd) == "Kd_local"
+    light = sh  # (only whether a light function is being written matters here)
+    with w.section(light=light):  # a light function has its own parameters
+        assert w.var_name(kd) == "Kd"
+    assert w.var_name(kd) == "Kd_local"
+    glob = next(v for v in sh.globals.values() if v.name == "Ci")
+    assert w.var_name(glob) == "g.Ci"
+    with w.section(light=light):
+        assert w.var_name(glob) == "g_Ci"
