@@ -105,3 +105,34 @@ def test_var_name_memo_follows_local_params_and_light_functions() -> None:
     assert w.var_name(glob) == "g.Ci"
     with w.section(light=light):
         assert w.var_name(glob) == "g_Ci"
+
+
+def test_writing_leaves_nothing_for_the_cycle_collector() -> None:
+    """The writer and what it made are freed by reference counting when write_osl
+    returns (a reference cycle through the writer would leave every written line to
+    the cycle collector: time and memory in each translation)."""
+    import gc
+
+    import rsl_bridge.api as api
+
+    args: list = []
+    real = api.write_osl
+
+    def spy(*a, **k):
+        args.append((a, k))
+        return real(*a, **k)
+
+    api.write_osl = spy
+    try:
+        for path in (TESTS / "seed" / "plastic.sl", TESTS / "shaders" / "gather_hits.sl"):
+            assert translate_file(path).osl is not None
+    finally:
+        api.write_osl = real
+    for a, k in args:
+        gc.collect()
+        gc.disable()
+        try:
+            assert assemble.write_osl(a[0], a[1], a[2], Reporter(), *a[4:], **k)
+            assert gc.collect() == 0
+        finally:
+            gc.enable()

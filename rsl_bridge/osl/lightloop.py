@@ -413,6 +413,8 @@ def at_P(s: N.Illuminance) -> bool:
 def calls_random(sh: N.Shader) -> bool:
     """Whether a light shader (or a function it calls) calls ``random()``: running it
     once or once per loop then gives different numbers, so it is not cached."""
+    if "random" not in sh.builtins:  # (every built-in its code calls: no walk needed)
+        return False
     bodies = [sh.body, *(fn.body for fn in sh.functions)]
     return any(isinstance(e, N.Call) and e.name == "random"
                for body in bodies for e in expressions(body))

@@ -83,8 +83,9 @@ _METHODS: dict[tuple[type, type], Callable] = {}
 
 
 class _Indent:
-    """``Writer.indented()``: one more level for the ``with`` block (one object per
-    writer, reused: a ``contextmanager`` made a generator and a wrapper per use)."""
+    """``Writer.indented()``: one more level for the ``with`` block (a plain object: a
+    ``contextmanager`` made a generator and a wrapper per use; the writer holds none, so
+    that it is freed by reference counting, not left to the cycle collector)."""
 
     __slots__ = ("w",)
 
@@ -159,7 +160,6 @@ class Writer(LightLoopMixin):
         self.lamp = False  # a light shader written as a lamp's emission (osl/lamp.py)
         self.medium = False  # a volume's extinction as a Cycles volume (osl/medium.py)
         self.fold: AffineFold | None = None  # an atmosphere folded into the closure (ir/affine.py)
-        self._indent = _Indent(self)
         self._file_comments: dict[str, str] = {}  # a statement's file -> its line comment's
         self.init_light_loops()
 
@@ -205,8 +205,10 @@ class Writer(LightLoopMixin):
         """``messages.surface_queries(light)``, found once per writer (the IR does not
         change while it is written)."""
         got = self.asked.get(id(light))
-        if got is None:
-            got = self.asked[id(light)] = surface_queries(light)
+        if got is None:  # (no walk where the light calls no surface(): Shader.builtins
+            # holds every built-in its code calls)
+            got = self.asked[id(light)] = (surface_queries(light)
+                                           if "surface" in light.builtins else [])
         return got
 
     # ----------------------------------------------------------------- sections
@@ -218,7 +220,7 @@ class Writer(LightLoopMixin):
 
     def indented(self) -> _Indent:
         """``with w.indented():`` writes the block's lines one level deeper."""
-        return self._indent
+        return _Indent(self)
 
     def function_section(self, fn: N.Function) -> list[str]:
         """A user function (or an RSL definition of a built-in) as an OSL function."""
@@ -542,7 +544,8 @@ class Writer(LightLoopMixin):
 
     def stmt(self, s: N.Stmt) -> None:
         at = self.at
-        if s.line and (s.file, s.line) != at.last_line:
+        last = at.last_line
+        if s.line and (s.line != last[1] or s.file != last[0]):
             name = self._file_comments.get(s.file)
             if name is None:
                 name = self._file_comments[s.file] = comment(
@@ -596,18 +599,20 @@ class Writer(LightLoopMixin):
         self.line("}")
 
     def s_Declare(self, s: N.Declare) -> None:
-        if s.var.ty.is_array and s.var.ty.array == 0:
+        var = s.var
+        ty = var.ty
+        if ty.array == 0:  # (array None: not an array)
             return arrays.declare(self, s)  # a resizable array: fixed bound + length
-        name = self.var_name(s.var)
+        name = self.var_name(var)
         if s.init is not None:
-            self.line(f"{self.decl(s.var.ty, name)} = {self.expr(s.init)};")
-        elif s.var.ty.is_array:
-            self.line(f"{self.decl(s.var.ty, name)};")
+            self.line(f"{self.decl(ty, name)} = {self.expr(s.init)};")
+        elif ty.array is not None:
+            self.line(f"{self.decl(ty, name)};")
         else:
-            self.line(f"{self.decl(s.var.ty, name)} = {zero(s.var.ty)};")
+            self.line(f"{self.decl(ty, name)} = {zero(ty)};")
 
     def s_Assign(self, s: N.Assign) -> None:
-        if arrays.is_resizable(s.target):
+        if s.target.ty.array == 0:  # arrays.is_resizable (array None: not an array)
             self.reject("assigning a whole resizable array", "copy it element by element")
         self.line(f"{self.expr(s.target)} = {self.expr(s.value)};")
 
