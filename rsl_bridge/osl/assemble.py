@@ -33,7 +33,7 @@ from ..sema.types import STRING, Type
 from . import coordsys, prelude
 from .messages import query_field
 from .names import comment, osl_space, safe
-from .writer import SPACE_HELPER, WriteError, Writer, body_statements, const_text, zero
+from .writer import SPACE_HELPER, Bodies, WriteError, Writer, body_statements, const_text, zero
 
 if TYPE_CHECKING:
     from ..ir.affine import AffineFold
@@ -158,7 +158,7 @@ def write_osl(sh: N.Shader, lights: list[LightShader], mode: str, reporter: Repo
 
 
 def plan_lighting(sh: N.Shader, lights: list[LightShader], mode: str, rep: Reporter,
-                  source_name: str, walked: list[tuple[N.Block, list[N.Stmt]]] | None = None
+                  source_name: str, walked: Bodies | None = None
                   ) -> tuple[physical.Plan | None, list[LightShader]]:
     """Physical mode's closure plan (W4001 for each lighting call it keeps exact), and
     the rig lights the shader's code can see: ambient lights when it calls ambient(),
@@ -167,8 +167,7 @@ def plan_lighting(sh: N.Shader, lights: list[LightShader], mode: str, rep: Repor
     plan = None
     if walked is None:
         walked = body_statements(sh)
-    run = {st.light for _body, stmts in walked for st in stmts
-           if isinstance(st, N.RunLight)}  # light handles
+    run = {st.light for st in walked.of(N.RunLight)}  # light handles
     if mode == "physical" and sh.kind == ShaderKind.SURFACE:
         from . import physical  # physical mode only
         from .lamp import lamp_drops
@@ -190,11 +189,10 @@ def plan_lighting(sh: N.Shader, lights: list[LightShader], mode: str, rep: Repor
                        "runs at P as in exact mode; what the surface computes from it is "
                        "added as emission")
         loops = (bool(plan.fallbacks) or bool(run)
-                 or any(isinstance(st, N.Illuminance) for st in walked[0][1])
+                 or walked.has(N.Illuminance, 0)
                  or any(fn.uses_lights and not fn.stdlib for fn in sh.functions))
         lights = [u for u in lights if u.ambient or loops]
-    loops_of = [st for _body, stmts in walked for st in stmts
-                if isinstance(st, N.Illuminance)]
+    loops_of = walked.of(N.Illuminance)
     seen = {id(u) for loop in loops_of for u in reaching(loop, lights)}
     reach = [u for u in lights if (u.ambient and "ambient" in sh.builtins) or id(u) in seen
              or u.light.name in run]
@@ -207,12 +205,14 @@ def _assemble(w: Writer, overrides: dict[str, object]) -> str:
     params = shader_parameters(w, overrides, fixups)
     w.local_params = copied_params(sh, fixups, w.captured)
     body = w.body_section(prologue(w, fixups), sh.kind)
-    lights = light_sections(w)  # first: writing them marks the functions they call used
+    lit = lit_shaders(w)
+    lights = [w.light_section(sh) for sh in lit]  # light_sections: first, as writing them
+    # marks the functions they call used
     functions = function_sections(w)
     body = w.expand_light_cache(body)  # now that every loop is written
     # functions a light shader calls go before the light functions, the others after
     # (they may hold illuminance loops, which call the light functions)
-    of_lights = {id(fn) for sh in lit_shaders(w) for fn in sh.functions}
+    of_lights = {id(fn) for sh in lit for fn in sh.functions}
     before = [sec for fn_id, sec in functions if fn_id in of_lights]
     after = [sec for fn_id, sec in functions if fn_id not in of_lights]
     used = used_globals(w)

@@ -124,8 +124,7 @@ class LightLoopMixin:
     def _find_cached(self) -> list[LightShader]:
         if self.generic is not None or "P" in self.sh.globals_written:
             return []
-        loops = [st for _body, stmts in self.walked for st in stmts  # (writer.body_statements)
-                 if isinstance(st, N.Illuminance) and at_P(st)]
+        loops = [st for st in self.walked.of(N.Illuminance) if at_P(st)]  # (writer.Bodies)
         seen = {id(u) for loop in loops for u in reaching(loop, self.lights)}
         return [u for u in self.lights if id(u) in seen and not u.ambient
                 and not u.sampled and not calls_random(u.shader)]

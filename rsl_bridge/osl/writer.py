@@ -128,7 +128,7 @@ class Writer(LightLoopMixin):
     def __init__(self, shader: N.Shader, lights: list[LightShader], mode: str,
                  reporter: Reporter, source_name: str,
                  plan: physical.Plan | None = None,
-                 walked: list[tuple[N.Block, list[N.Stmt]]] | None = None) -> None:
+                 walked: Bodies | None = None) -> None:
         self.sh = shader
         #: :func:`body_statements` of the shader (its bodies walked once per write)
         self.walked = walked if walked is not None else body_statements(shader)
@@ -297,7 +297,7 @@ class Writer(LightLoopMixin):
             # closures captured inside a block (or the loop a return needs) are declared
             # here, so the outputs see them (closure_statement)
             self.closure_decls = len(lines)
-            wrap = any(isinstance(st, N.Return) for st in self.walked[0][1])  # has_return
+            wrap = self.walked.has(N.Return, 0)  # has_return(self.sh.body)
             if wrap:
                 self.line("int rsl_returned = 0;")
                 self.line("for (int rsl_once = 0; rsl_once < 1; rsl_once++) {  "
@@ -344,8 +344,7 @@ class Writer(LightLoopMixin):
         about 1 ms of CPU per render); elsewhere the picture is the same, since the
         closure's weight is 0 exactly where the guard skips it."""
         self.line(f"if ({oi} != color(1))")
-        with self.indented():
-            self.line(f"Cout += (color(1) - {oi}) * transparent();")
+        self.line(f"    Cout += (color(1) - {oi}) * transparent();")
 
     # ----------------------------------------------------------------- names
     @property
@@ -470,7 +469,7 @@ class Writer(LightLoopMixin):
                 0)
 
     def x_Construct(self, e: N.Construct):
-        return f"{self.type_name(e.ty)}({', '.join(self.expr(i) for i in e.items)})", 9
+        return f"{self.type_name(e.ty)}({', '.join([self.expr(i) for i in e.items])})", 9
 
     def x_SpaceTo(self, e: N.SpaceTo):
         named = coordsys.space_to(self, e)  # a named coordinate system (osl/coordsys.py)
@@ -501,7 +500,7 @@ class Writer(LightLoopMixin):
         return f"{self.expr(base, 9)}[{text}]", 9
 
     def x_ArrayLit(self, e: N.ArrayLit):
-        return "{" + ", ".join(self.expr(i) for i in e.items) + "}", 9
+        return "{" + ", ".join([self.expr(i) for i in e.items]) + "}", 9
 
     def x_CallUser(self, e: N.CallUser):
         fn = e.func
@@ -705,10 +704,10 @@ def const_text(value: object, ty: Type) -> str:
     if isinstance(value, _NUMBER):
         return fmt_float(float(value))
     if isinstance(value, tuple):
-        inner = ", ".join(fmt_float(float(x)) for x in value)
+        inner = ", ".join([fmt_float(float(x)) for x in value])
         return f"{OSL_TYPE.get(ty.base, 'color')}({inner})"
     if isinstance(value, list):
-        return "{" + ", ".join(const_text(v, ty.element) for v in value) + "}"
+        return "{" + ", ".join([const_text(v, ty.element) for v in value]) + "}"
     raise WriteError(f"cannot write constant {value!r}")
 
 
@@ -728,16 +727,37 @@ def zero(t: Type) -> str:
     return _ZEROS.get(t.base, "0")
 
 
-def body_statements(sh: N.Shader) -> list[tuple[N.Block, list[N.Stmt]]]:
-    """The shader's body, then each function's, each with ``walk_stmts``' statements of
-    it: the one walk that the lighting plan, the light cache, the renames and the return
-    test of one write share (the IR does not change while it is written)."""
-    return [(body, list(walk_stmts(body)))
-            for body in [sh.body, *(fn.body for fn in sh.functions)]]
+class Bodies:
+    """The shader's body, then each function's: ``stmts[i]``, ``walk_stmts``' statements
+    of body i, and ``kinds[i]``, their classes. The one walk that the lighting plan, the
+    light cache, the renames and the return test of one write share (the IR does not
+    change while it is written); the classes let each skip a scan that finds nothing."""
+
+    __slots__ = ("stmts", "kinds")
+
+    def __init__(self, sh: N.Shader) -> None:
+        self.stmts = [list(walk_stmts(body))
+                      for body in [sh.body, *(fn.body for fn in sh.functions)]]
+        self.kinds = [set(map(type, stmts)) for stmts in self.stmts]
+
+    def has(self, cls: type, i: int | None = None) -> bool:
+        """Whether body ``i`` (None: any body) holds a statement that is a ``cls``."""
+        kinds = self.kinds if i is None else [self.kinds[i]]
+        return any(issubclass(k, cls) for ks in kinds for k in ks)
+
+    def of(self, cls: type) -> list:
+        """The statements that are a ``cls``, of every body, in walk order."""
+        if not self.has(cls):
+            return []
+        return [st for stmts in self.stmts for st in stmts if isinstance(st, cls)]
 
 
-def shadowing_renames(sh: N.Shader, walked: list[tuple[N.Block, list[N.Stmt]]] | None = None
-                      ) -> dict[int, str]:
+def body_statements(sh: N.Shader) -> Bodies:
+    """:class:`Bodies` of ``sh``: its bodies walked once."""
+    return Bodies(sh)
+
+
+def shadowing_renames(sh: N.Shader, walked: Bodies | None = None) -> dict[int, str]:
     """OSL names for locals that hide a parameter of the same name (RSL allows it, W3012:
     ``float Kd = Kd * s;``; OSL would see one name declared twice): ``Kd_1``, ``Kd_2``...
     ``walked``: :func:`body_statements` of ``sh``, when the caller has it."""
@@ -748,8 +768,8 @@ def shadowing_renames(sh: N.Shader, walked: list[tuple[N.Block, list[N.Stmt]]] |
     # a method sees the class's parameters (passed in as captured variables): a local of
     # the same name in it hides one
     hides = [params, *({p.name for p in fn.params} | params for fn in sh.functions)]
-    for (_body, stmts), hidden in zip(walked, hides, strict=True):
-        if not hidden:
+    for i, (stmts, hidden) in enumerate(zip(walked.stmts, hides, strict=True)):
+        if not hidden or not walked.has(N.Declare, i):
             continue
         for st in stmts:
             if isinstance(st, N.Declare) and st.var.name in hidden and id(st.var) not in out:
