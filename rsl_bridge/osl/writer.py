@@ -658,7 +658,11 @@ class Writer(LightLoopMixin):
 
     def propagate_return(self, loop: N.Stmt) -> None:
         """After a loop in the shader body that holds a return: leave the enclosing ones."""
-        if self.at.fn is None and not self.in_light and has_return(loop.body):
+        if self.at.fn is not None or self.at.light is not None:
+            return
+        # (the shader body's loops: none holds a return where the body holds none; an
+        # atmosphere's folded statements are not the body's)
+        if (self.fold is not None or self.walked.has(N.Return, 0)) and has_return(loop.body):
             self.line("if (rsl_returned) break;")
 
     def s_Break(self, s: N.Break) -> None:
@@ -733,17 +737,20 @@ class Bodies:
     light cache, the renames and the return test of one write share (the IR does not
     change while it is written); the classes let each skip a scan that finds nothing."""
 
-    __slots__ = ("stmts", "kinds")
+    __slots__ = ("stmts", "kinds", "all")
 
     def __init__(self, sh: N.Shader) -> None:
         self.stmts = [list(walk_stmts(body))
                       for body in [sh.body, *(fn.body for fn in sh.functions)]]
         self.kinds = [set(map(type, stmts)) for stmts in self.stmts]
+        self.all = set().union(*self.kinds)
 
     def has(self, cls: type, i: int | None = None) -> bool:
         """Whether body ``i`` (None: any body) holds a statement that is a ``cls``."""
-        kinds = self.kinds if i is None else [self.kinds[i]]
-        return any(issubclass(k, cls) for ks in kinds for k in ks)
+        kinds = self.all if i is None else self.kinds[i]
+        if cls in kinds:
+            return True
+        return bool(cls.__subclasses__()) and any(issubclass(k, cls) for k in kinds)
 
     def of(self, cls: type) -> list:
         """The statements that are a ``cls``, of every body, in walk order."""
