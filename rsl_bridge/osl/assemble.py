@@ -355,6 +355,8 @@ def lit_shaders(w: Writer) -> list[N.Shader]:
 def copied_params(sh: N.Shader, fixups: list[Fixup],
                   memo: dict[int, list[tuple[N.Var, bool]]] | None = None) -> set[int]:
     """Parameters the body or a method assigns, or that need a fix-up: a local copy."""
+    if not sh.params:  # (what is assigned matters only for a parameter)
+        return {id(v) for v, _ in fixups}
     assigned = assigned_vars(sh.body)
     for fn in sh.functions:  # a method writing a class parameter writes the local copy
         assigned |= {id(v) for v, written in captured_vars(fn, memo=memo) if written}
