@@ -371,7 +371,7 @@ class Writer(LightLoopMixin):
         renamed = self.renames.get(key)
         if renamed is not None:
             return renamed
-        if key in self.local_params and self.at.light is None:
+        if key in self._local_params and self.at.light is None:
             return safe(v.name) + "_local"  # (a light function has its own parameters)
         if v.kind == "global":
             return self.glob(v.name)
