@@ -10,6 +10,7 @@ depends on, so reusing one never changes the output.
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -136,3 +137,23 @@ def test_writing_leaves_nothing_for_the_cycle_collector() -> None:
             assert gc.collect() == 0
         finally:
             gc.enable()
+
+
+def test_the_builtins_definitions_capture_nothing() -> None:
+    """The writer takes it that a RISpec definition of a built-in (ir/stdlib.sl, a
+    top-level function calling no other) captures no variable, and skips
+    ``walk.captured_vars`` for it: every definition of the file, called from a shader,
+    captures none."""
+    from rsl_bridge.ir.walk import captured_vars
+
+    text = (Path(__file__).parent.parent / "rsl_bridge" / "ir" / "stdlib.sl").read_text()
+    defined = set(re.findall(r"^\w+\s+(\w+)\s*\(", text, re.MULTILINE))
+    calls = {"diffuse": "diffuse(Nf)", "specular": "specular(Nf, -normalize(I), 0.1)",
+             "phong": "phong(Nf, -normalize(I), 20)"}
+    assert defined == set(calls), "a new definition in stdlib.sl: call it here too"
+    sh = translate_text("surface s() { normal Nf = faceforward(normalize(N), I); "
+                        f"Ci = {' + '.join(calls.values())}; }}").shader
+    fns = [fn for fn in sh.functions if fn.stdlib]
+    assert {fn.name for fn in fns} == defined
+    for fn in fns:
+        assert not fn.callees and captured_vars(fn) == [], fn.name

@@ -151,7 +151,11 @@ class Writer(LightLoopMixin):
         self.closures: dict[str, str] = {}  # physical: captured term key -> closure local
         self.closure_of: dict[int, list[str]] = {}  # var id -> its closure locals
         self.closure_decls = 0  # where body_section declares the closures of nested blocks
-        self.captured: dict[int, list[tuple[N.Var, bool]]] = {}  # walk.captured_vars memo
+        # walk.captured_vars memo; a RISpec definition of a built-in (ir/stdlib.sl) is a
+        # top-level function calling no other: it captures nothing (its walk skipped;
+        # tests/test_writer_memos.py checks every definition)
+        self.captured: dict[int, list[tuple[N.Var, bool]]] = {
+            id(fn): [] for fn in shader.functions if fn.stdlib and not fn.callees}
         self.asked: dict[int, list[tuple[str, Type]]] = {}  # light id -> surface_queries
         self.at = _Section()
         self.spaces: dict[str, tuple[float, ...]] = {}  # the rig's named coordinate systems
