@@ -80,11 +80,14 @@ def compare(path: str | Path, scene: str = "plane", mode: str = "exact", spp: in
             size: int = 64, lights: Any = None, out_dir: str | Path | None = None,
             options: Any = None, shader: str | None = None,
             filter_width: float | None = None,
-            supersample: int = pf.DEFAULT_SUPERSAMPLE) -> Comparison:
+            supersample: int = pf.DEFAULT_SUPERSAMPLE,
+            max_bounces: int | None = None) -> Comparison:
     """Render ``path`` with Cycles and evaluate it with the reference; see module doc.
     ``filter_width``: Cycles' pixel filter width (default: 0.01, the pixel centre, at 1
     spp; Cycles' own 1.5 above); the reference integrates over the same filter with
-    ``supersample`` x ``supersample`` sub-samples per pixel (built-in scenes)."""
+    ``supersample`` x ``supersample`` sub-samples per pixel (built-in scenes).
+    ``max_bounces``: Cycles' bounce limit (physical mode: 0 renders the direct light
+    only, all the reference computes, where the scene's surfaces light each other)."""
     from .api import Options, translate_file
     from .blender.client import render_subprocess
     from .diagnostics import CompileError, Reporter
@@ -113,7 +116,7 @@ def compare(path: str | Path, scene: str = "plane", mode: str = "exact", spp: in
     rendered = render_subprocess(tr.osl, scene, tr.rig, resolution=size, samples=spp,
                                  out_dir=work / "render", passes=True,
                                  filter_width=filter_width, volume=tr.volume,
-                                 interior=tr.interior)
+                                 interior=tr.interior, max_bounces=max_bounces)
     cycles = np.asarray(rendered["combined"], np.float64)[..., :3]
     rep = Reporter()
     used = light_shaders(tr.rig, rep) if tr.rig is not None else []

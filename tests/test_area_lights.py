@@ -120,9 +120,11 @@ def test_soft_shadow_of_an_area_light(tmp_path: Path) -> None:
     hard = np.where(seen, one.cycles.mean(axis=-1) / np.maximum(one_unlit, 1e-9), 1.0)
     assert ((hard > 0.1) & (hard < 0.9)).sum() < penumbra / 3  # one point: a hard edge
     converged = _exact(area_rig(1024, shadows=True), "occluder", tmp_path / "converged")
+    # physical mode: direct light only, as the reference (the lit plane also lights the
+    # square's underside, and Cycles' global illumination brings that light back)
     phys = compare(MATTE, "occluder", "physical", 256, SIZE,
                    lights=area_rig(1024, shadows=True), out_dir=tmp_path / "physical",
-                   filter_width=CENTRE)
+                   filter_width=CENTRE, max_bounces=0)
     # measured: exact K = 64 at 0.0016 from the converged answer, physical 256 spp 4e-4
     assert metrics(soft.cycles, converged.reference)["rmse"] < 0.004
     assert phys.report["rmse"] < 0.0015, phys.report["rmse"]

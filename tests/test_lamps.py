@@ -110,14 +110,16 @@ def test_the_lamp_casts_the_shadow_the_light_traces(tmp_path: Path) -> None:
     (physical mode) darkens what the reference's traced shadow() darkens. Measured: 1
     pixel of 9,216 on the shadow's edge differs (a ray grazing the square's edge, float32
     against float64; so the judge's verdict, which allows no such pixel, is not asked),
-    the rest within 1e-5."""
+    the rest within 1e-5. Direct light only (max_bounces 0): the lit plane also lights
+    the square's underside, and that light comes back (Cycles' global illumination), where
+    the reference computes the direct light alone."""
     from rsl_bridge.compare import compare
 
     light = Light("key", str(LIGHTS / "mapspot.sl"),
                   {"intensity": 12.0, "from": (1.2, -0.6, 3.0), "to": (0.0, 0.0, 0.0),
                    "coneangle": 0.6, "shadowname": "key.shd"})
     cmp = compare(MATTE, "occluder", "physical", 1, 96, lights=Rig([light]),
-                  out_dir=tmp_path)
+                  out_dir=tmp_path, max_bounces=0)
     diff = np.abs(cmp.cycles - cmp.reference).max(axis=-1)
     assert (diff > 1e-4).sum() <= 5, (diff > 1e-4).sum()  # the shadow's edge (see above)
     assert np.quantile(diff, 0.999) < 1e-4

@@ -109,8 +109,11 @@ def test_rayinfo_of_camera_rays(tmp_path: Path) -> None:
 def test_physical_mirror_is_a_reflection_closure(tmp_path: Path) -> None:
     """Physical mode: trace(P, reflect(I, Nf)) becomes reflection(Nf). Under a white
     world (the rig's ambientlight as the world colour) the all-mirror plane shows the
-    world (1) except where exact mode's traced rays meet the square: the square blocks
-    the world there (measured mean 0.008). No traced ray is left in the translation."""
+    world (1), also where exact mode's traced rays meet the square: the square's
+    underside, hit by the plane's reflected rays, is a mirror facing the plane (its Nf
+    faces those rays, test_physical_secondary_hits_measure_I_from_the_rays_origin), so
+    the two pass the rays on until they leave past the square's edges. A diffuse or
+    occluding square would show less. No traced ray is left in the translation."""
     from rsl_bridge.blender.client import render_subprocess, save_scene_blend
     from rsl_bridge.rig import Light, Rig
 
@@ -128,8 +131,54 @@ def test_physical_mirror_is_a_reflection_closure(tmp_path: Path) -> None:
     seen = exact.cycles[..., 0] > 0.99  # the square's reflection, traced in exact mode
     rest = _hit(exact) & ~seen
     assert seen.sum() > 60
-    assert img[seen].mean() < 0.1, img[seen].mean()
+    assert np.percentile(img[seen], 5) > 0.99, np.percentile(img[seen], 5)
     assert np.percentile(img[rest], 5) > 0.99, np.percentile(img[rest], 5)
+
+
+MIRROR_PROBE = """
+surface mirror_probe()
+{
+    normal Nf = faceforward(normalize(N), I);
+    float above = zcomp(transform("world", P)) > 0.3 ? 1 : 0;
+    Ci = (1 - above) * trace(P, reflect(I, Nf)) + above * color(0.1 * length(I));
+    Oi = 1;
+}
+"""
+
+
+def test_physical_secondary_hits_measure_I_from_the_rays_origin(tmp_path: Path) -> None:
+    """Physical mode: where a ray other than the camera's hits a surface, RSL's I is P
+    minus that ray's origin. The occluder scene's plane is a mirror; the square shows
+    0.1 length(I): seen directly, 0.1 times its distance from the eye; seen in the
+    mirror, 0.1 times the reflected ray's length from the plane up to the square (its
+    distance from the eye would be about 5 times that)."""
+    from rsl_bridge.blender.client import render_subprocess
+    from rsl_bridge.scenes import get_scene
+
+    tr = translate_text(MIRROR_PROBE, "mirror_probe.sl", Options(mode="physical"))
+    assert tr.ok and "reflection(" in tr.osl, tr.diagnostics
+    res = render_subprocess(tr.osl, "occluder", None, resolution=SIZE, samples=1,
+                            out_dir=tmp_path)
+    img = np.asarray(res["combined"])[..., 0]
+    pos = np.asarray(res["Position"])[..., :3]
+    eye = np.asarray(get_scene("occluder").camera.location, dtype=float)
+    ray = pos - eye
+    dist = np.linalg.norm(ray, axis=-1)
+    covered = dist > 1e-3
+    square = covered & (pos[..., 2] > 0.3)
+    assert square.sum() > 100, square.sum()  # 156 at 96 x 96
+    err = np.abs(img[square] - 0.1 * dist[square])
+    assert np.percentile(err, 90) < 1e-3, np.percentile(err, 90)  # camera rays: P - eye
+    # the plane's pixels whose reflected ray meets the square (well inside its edges)
+    d = ray / np.where(covered, dist, 1.0)[..., None]
+    up = np.where(d[..., 2] < -1e-3, -d[..., 2], np.inf)
+    t = (0.6 - pos[..., 2]) / up
+    q = pos + t[..., None] * d * np.array([1.0, 1.0, -1.0])
+    sees = covered & ~square & np.isfinite(t) & (np.abs(q[..., :2]).max(axis=-1) < 0.27)
+    assert sees.sum() > 40, sees.sum()
+    err = np.abs(img[sees] - 0.1 * t[sees])
+    assert np.percentile(err, 90) < 2e-3, (np.percentile(err, 90), img[sees].mean(),
+                                           (0.1 * t[sees]).mean())
 
 
 def test_physical_mode_warns_where_a_ray_keeps_its_exact_answer() -> None:

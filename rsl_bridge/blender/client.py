@@ -230,13 +230,15 @@ def render_subprocess(
     filter_width: float | None = None,
     volume: Any = None,
     interior: Any = None,
+    max_bounces: int | None = None,
 ) -> dict[str, Any]:
     """Render ``osl_text`` on ``scene`` (a built-in scene name or a .blend) in a child
     process; files go to ``out_dir`` (shader.osl, job.json, render.exr, result.json and,
     with ``png``, render.png). ``filter_width``: Cycles' pixel filter width in pixels
     (Blackman-Harris; None keeps the exact-comparison 0.01). ``volume``: a Cycles
     volume for the atmosphere (``api.Translation.volume``, ir/fogmap.py); ``interior``:
-    one inside the shaded object, its material's Volume (``Translation.interior``). Returns {"combined", "Position", "Normal", "UV", "Depth",
+    one inside the shaded object, its material's Volume (``Translation.interior``).
+    ``max_bounces``: Cycles' bounce limit (0: direct light only; None: the scene's). Returns {"combined", "Position", "Normal", "UV", "Depth",
     "seconds", "compile_seconds", "setup_seconds", "total_seconds", "wall_seconds",
     "exr", "png"}. Raises :class:`RenderError`."""
     start = time.perf_counter()
@@ -256,6 +258,7 @@ def render_subprocess(
         "passes": passes,
         "kind": shader_kind,
         "filter_width": filter_width,
+        "max_bounces": max_bounces,
         "volume": _medium(volume),
         "interior": _medium(interior),
     }

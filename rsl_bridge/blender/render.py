@@ -342,6 +342,7 @@ def render_osl(
     filter_width: float | None = None,
     volume: dict[str, Any] | None = None,
     interior: dict[str, Any] | None = None,
+    max_bounces: int | None = None,
 ) -> dict[str, Any]:
     """Render ``osl_text`` on a scene (see the module docstring).
 
@@ -352,7 +353,8 @@ def render_osl(
     ``filter_width``: the pixel filter's width in pixels (None: the exact 0.01).
     ``volume``: ``{"sigma", "background"}``, the atmosphere's Cycles volume
     (scenes.add_volume); ``interior``: the same kind of medium inside the shaded
-    object, its material's Volume output (scenes.add_interior)."""
+    object, its material's Volume output (scenes.add_interior). ``max_bounces``: Cycles'
+    bounce limit (0: direct light only; None keeps the scene's)."""
     from . import scenes
 
     start = time.perf_counter()
@@ -361,6 +363,8 @@ def render_osl(
     scene.cycles.samples = max(1, int(samples))
     if filter_width is not None:
         scene.cycles.filter_width = float(filter_width)
+    if max_bounces is not None:
+        scene.cycles.max_bounces = int(max_bounces)
     set_passes(scene, passes)
     obj = shaded_object(scene)
     if volume is not None:  # (after choosing the object: the box is a mesh too)

@@ -14,6 +14,7 @@ JOB.json::
      "passes": true,             # optional: Position, Normal, UV, Depth passes
      "kind": null,               # optional: surface | displacement (default: from the OSL)
      "filter_width": 1.5,        # optional: pixel filter width (default 0.01, exact)
+     "max_bounces": 0,           # optional: Cycles' bounce limit (default: the scene's)
      "result": "result.json"}    # optional (default: OUTPUT + ".json")
 
 The result JSON: ``{"ok": true, "exr", "png", "width", "height", "passes": [names],
@@ -86,6 +87,7 @@ def run_job(job: dict[str, Any]) -> dict[str, Any]:
         filter_width=job.get("filter_width"),
         volume=job.get("volume"),
         interior=job.get("interior"),
+        max_bounces=job.get("max_bounces"),
     )
     png = job.get("png")
     if png:

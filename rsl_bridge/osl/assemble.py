@@ -26,7 +26,7 @@ from ..ir import nodes as N
 from ..ir.coordsys import named_spaces
 from ..ir.lights import LightShader, coerce, fold, reaching, socket_params
 from ..ir.walk import assigned_vars, captured_vars, walk_stmts
-from ..kinds import DTIME_SOCKET, NORMAL_SOCKET, TIME_SOCKET, ShaderKind
+from ..kinds import DEFAULT_MODE, DTIME_SOCKET, NORMAL_SOCKET, TIME_SOCKET, ShaderKind
 from ..rig import physical_drops
 from ..sema.builtins import global_var
 from ..sema.types import STRING, Type
@@ -62,6 +62,15 @@ GLOBAL_INIT = {
     "Oi": "g.Oi = color(1);",
     "alpha": "g.alpha = 1;",
 }
+#: Physical mode: a hit of a secondary ray (a reflection, a bounce) measures RSL's I from
+#: the ray's origin, not the camera. Cycles' I is the unit vector from P toward that
+#: origin and path:ray_length its distance (docs/cycles.md); a camera ray keeps the exact
+#: P - eye above, so camera hits are the same in both modes.
+SECONDARY_RAY = (
+    "if (!raytype(\"camera\")) {  // a secondary ray's hit: RSL measures I from its origin",
+    "    float rsl_ray_t = 0;",
+    "    getattribute(\"path:ray_length\", rsl_ray_t);",
+)
 UV_GLOBALS = ("s", "t", "u", "v", "du", "dv", "dPdu", "dPdv")
 ST_READ = (  # s, t: left out where the shader reads neither (global_init)
     "    point rsl_st = rsl_uv;",
@@ -225,7 +234,7 @@ def _assemble(w: Writer, overrides: dict[str, object]) -> str:
         out += [*section, ""]
     out += shader_declaration(w, params, used)
     out.append("{")
-    out += ["    " + line if line else "" for line in global_init(used, sh.kind)]
+    out += ["    " + line if line else "" for line in global_init(used, sh.kind, w.mode)]
     out += ["    " + line for line in coordsys.init_lines(w.named_spaces)]
     out += body
     out.append("}")
@@ -445,7 +454,7 @@ def output_param(sh: N.Shader) -> str:
     return '    output closure color Cout = 0 [[ string help = "RSL Ci and Oi as a closure" ]])'
 
 
-def global_init(names: set[str], kind: str) -> list[str]:
+def global_init(names: set[str], kind: str, mode: str = DEFAULT_MODE) -> list[str]:
     out = ["RslGlobals g;"]
     for name in sorted(names):
         if name in GLOBAL_INIT:
@@ -453,6 +462,11 @@ def global_init(names: set[str], kind: str) -> list[str]:
             if kind != ShaderKind.SURFACE:  # only a surface takes a bump normal
                 line = line.replace("isconnected(rsl_N_in) ? rsl_N_in : ", "")
             out.append(line)
+    eye = names & {"E", "I"}
+    if eye and mode != DEFAULT_MODE and kind == ShaderKind.SURFACE:
+        out += [*SECONDARY_RAY,
+                *(["    g.E = P + I * rsl_ray_t;"] if "E" in eye else []),
+                *(["    g.I = -I * rsl_ray_t;"] if "I" in eye else []), "}"]
     uv = [n for n in UV_GLOBALS if n in names]
     if uv:
         assign = " ".join(UV_ASSIGN[n] for n in uv)
