@@ -232,6 +232,7 @@ class _FileState:
         return not self.conds or self.conds[-1].active
 
 
+_DYNAMIC_MACROS = {n: _Macro(n, dynamic=True) for n in _DYNAMIC}  # __FILE__, __LINE__
 _CONDITIONALS = ("if", "ifdef", "ifndef", "elif", "else", "endif")
 
 
@@ -240,22 +241,23 @@ class _Preprocessor:
         self.reporter = reporter
         self.dirs = dirs
         self.env_dirs = env_dirs
-        self.macros: dict[str, _Macro] = {n: _Macro(n, dynamic=True) for n in _DYNAMIC}
+        self.macros: dict[str, _Macro] = dict(_DYNAMIC_MACROS)  # (never changed: shared)
         self.expander = _Expander(self.macros, self._dynamic)
         self.cached: dict[str, str] = {}  # object-like expansions; cleared by #define
         self.out = _Output()
         self.files: list[SourceFile] = []
         self.includes: list[str] = []
         self.cache: dict[str, SourceFile] = {}
-        self.stack: list[tuple[str, SourceFile]] = []
+        self.stack: list[tuple[str | None, SourceFile]] = []  # (key, file)
         self.once: set[str] = set()
         self.here: tuple[SourceFile, int] = (SourceFile("<built-in>", ""), 0)
 
     # --- driving ------------------------------------------------------------------------
     def run(self, main: SourceFile) -> PreprocessResult:
         self.files.append(main)
-        key = os.path.realpath(main.path) if main.path else f"<{id(main)}>"
-        self.stack.append((key, main))
+        # the main file's key (its real path) is made when first needed (``_keys``): a
+        # file without #include or #pragma once never needs it
+        self.stack.append((None, main))
         view = self._run_file(main)
         n = len(main.text)  # the end of the buffer maps to the end of the main file
         self.out.segs.append(Segment(self.out.n, self.out.n + 1, view, n, n + 1))
@@ -293,6 +295,9 @@ class _Preprocessor:
 
     def _text_region(self, st: _FileState, start: int, end: int) -> None:
         text = st.file.text
+        if not self._any_macro_text(text, start, end):  # the fastest path: no macro's
+            self.out.copy(st.view, start, end)           # name occurs even as a substring
+            return
         names = self.macros.keys() & set(_IDENT.findall(text, start, end))
         if not names:  # the fast path: no macro is used here
             self.out.copy(st.view, start, end)
@@ -315,6 +320,17 @@ class _Preprocessor:
             self.out.expansion(expansion, st.view, m.start(), src_end, name)
             pos = copy_from = src_end
         self.out.copy(st.view, copy_from, end)
+
+    def _any_macro_text(self, text: str, start: int, end: int) -> bool:
+        """Whether some macro's name occurs in ``text[start:end]`` (as any substring; True
+        for more than a few macros, where the names are not searched one by one)."""
+        if len(self.macros) > 8:
+            return True
+        find = text.find
+        for name in self.macros:
+            if find(name, start, end) >= 0:
+                return True
+        return False
 
     def _pad(self, s: str, text: str, src_end: int) -> str:
         left = self.out.last_char()
@@ -473,7 +489,7 @@ class _Preprocessor:
         key = os.path.realpath(path)
         if key in self.once:
             return
-        keys = [k for k, _ in self.stack]
+        keys = self._keys()
         if key in keys:
             first = keys.index(key)
             chain = [f.name for _, f in self.stack[first:]] + [self.stack[first][1].name]
@@ -484,6 +500,15 @@ class _Preprocessor:
             self.stack.append((key, inc))
             self._run_file(inc)
             self.stack.pop()
+
+    def _keys(self) -> list[str]:
+        """The keys of the files being read (their real paths, else ``<id>``), the main
+        file's made now if not yet."""
+        key, main = self.stack[0]
+        if key is None:
+            key = os.path.realpath(main.path) if main.path else f"<{id(main)}>"
+            self.stack[0] = (key, main)
+        return [k for k, _ in self.stack]
 
     def _include_name(self, d: _Directive) -> tuple[str, bool, _Origin] | None:
         rest, at = d.clean[d.rest_at:], d.rest_at
@@ -644,7 +669,7 @@ class _Preprocessor:
     def _d_pragma(self, st: _FileState, d: _Directive) -> None:
         text = d.clean[d.rest_at:].strip()
         if text == "once":
-            self.once.add(self.stack[-1][0])
+            self.once.add(self._keys()[-1])
             return
         self.reporter.report("W1001", origin=d.whole(), text=text)
 

@@ -71,21 +71,43 @@ def read_input_bytes(path: str | Path, limit: int | None = None) -> bytes:
     bytes (default ``max_input_size()``) with an OSError whose ``strerror`` says why, so
     ``/dev/zero`` or a FIFO is never read without bound (or waited on)."""
     limit = max_input_size() if limit is None else limit
-    fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
-    with os.fdopen(fd, "rb") as fh:
+    fd = os.open(path, os.O_RDONLY | _O_NONBLOCK)
+    try:  # (plain os.read: no file object, which costs more than the read itself)
         st = os.fstat(fd)
         if not stat.S_ISREG(st.st_mode):
             raise OSError(0, f"not a regular file ({_file_kind(st.st_mode)})", str(path))
-        # read(limit + 1) would allocate the whole limit (megabytes) for every file: ask
+        # reading limit + 1 would allocate the whole limit (megabytes) for every file: ask
         # for the size fstat gives, then for the rest should the file have grown since
         want = min(st.st_size, limit) + 1
-        data = fh.read(want)
+        data = _read_upto(fd, want)
         if len(data) == want and want <= limit:
-            data += fh.read(limit + 1 - want)
+            data += _read_upto(fd, limit + 1 - want)
+    finally:
+        os.close(fd)
     if len(data) > limit:
         raise OSError(0, f"the file is over the input size limit of {limit} bytes (set it "
                       f"with --max-input-size or {MAX_INPUT_SIZE_ENV})", str(path))
     return data
+
+
+_O_NONBLOCK = getattr(os, "O_NONBLOCK", 0)
+
+
+def _read_upto(fd: int, size: int) -> bytes:
+    """Up to ``size`` bytes of ``fd`` (fewer only at its end), as a file object's
+    ``read(size)`` gives them."""
+    data = os.read(fd, size)
+    if len(data) == size or not data:
+        return data
+    parts = [data]
+    size -= len(data)
+    while size > 0:
+        more = os.read(fd, size)
+        if not more:
+            break
+        parts.append(more)
+        size -= len(more)
+    return b"".join(parts)
 
 
 def decode_text(data: bytes) -> str:

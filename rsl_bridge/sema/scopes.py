@@ -55,27 +55,38 @@ class Scope:
         self.kind = kind  # "global" | "shader" | "function" | "block"
         self.names: dict[str, Symbol] = {}
         self.functions: dict[str, list[FunctionSym]] = {}
-        # symbols declared but made on first use: name -> (their attributes, uid). A
-        # shader's ~30 globals are declared so and only the few it uses are made.
+        # symbols declared but made on first use: name -> (their attributes, uid less
+        # ``lazy_base``). A shader's ~30 globals are declared so (``declare_globals``:
+        # one dict per shader kind, shared, never changed) and only the few it uses are
+        # made; a name made is in ``names``, which every lookup reads first.
         self.lazy: dict[str, tuple[dict[str, Any], int]] | None = None
+        self.lazy_base = 0
+
+    def declare_lazy_all(self, lazy: dict[str, tuple[dict[str, Any], int]],
+                         base: int) -> None:
+        """Declare, in a new scope, a Symbol per entry of ``lazy`` (its fields but the
+        uid, and the uid less ``base``), each made the first time it is looked up.
+        ``lazy`` is kept (not copied): the caller never changes it."""
+        assert self.lazy is None and not self.names
+        self.lazy, self.lazy_base = lazy, base
 
     def declare_lazy(self, name: str, attrs: dict[str, Any], uid: int) -> None:
         """Declare a Symbol of ``attrs`` (all its fields but ``uid``) and ``uid``, made
         the first time it is looked up; a name already declared here stays."""
-        if self.lazy is None:
-            self.lazy = {}
+        base, self.lazy_base = self.lazy_base, 0  # (a shared dict is copied first)
+        self.lazy = {n: (a, k + base) for n, (a, k) in (self.lazy or {}).items()}
         if name not in self.names:
             self.lazy.setdefault(name, (attrs, uid))
 
     def _make_lazy(self, name: str) -> Symbol | None:
         """The lazily declared symbol ``name``, made now (None when there is none)."""
-        entry = self.lazy.pop(name, None) if self.lazy else None
-        if entry is None:
+        entry = self.lazy.get(name) if self.lazy else None
+        if entry is None or name in self.names:
             return None
         sym = object.__new__(Symbol)  # Symbol's fields without its __init__ (all given)
         fields = sym.__dict__
         fields.update(entry[0])
-        fields["uid"] = entry[1]
+        fields["uid"] = entry[1] + self.lazy_base
         self.names[name] = sym
         return sym
 

@@ -87,6 +87,20 @@ def _global_protos(kind: str) -> list[tuple[str, dict[str, object]]]:
     return got
 
 
+_LAZY_GLOBALS: dict[str, dict[str, tuple[dict[str, object], int]]] = {}
+
+
+def _lazy_globals(kind: str) -> dict[str, tuple[dict[str, object], int]]:
+    """name -> (``_global_protos`` attributes, its index there) of the globals of
+    ``kind``: ``Scope.declare_lazy_all``'s argument, made once per kind and never changed
+    (depends on nothing but ``_global_protos(kind)``)."""
+    got = _LAZY_GLOBALS.get(kind)
+    if got is None:
+        got = _LAZY_GLOBALS[kind] = {name: (proto, k) for k, (name, proto)
+                                     in enumerate(_global_protos(kind))}
+    return got
+
+
 #: RSL 2.0 class methods that run, in this order, before the method of the shader's kind.
 CLASS_SETUP_METHODS = SETUP
 
@@ -329,7 +343,7 @@ class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
         _UIDS = itertools.count(first + len(protos))
         scope = self.scope
         if scope.lazy is None and not scope.names:  # a new scope (always, so far)
-            scope.lazy = {name: (proto, first + k) for k, (name, proto) in enumerate(protos)}
+            scope.declare_lazy_all(_lazy_globals(kind), first)
             return
         for k, (name, proto) in enumerate(protos):  # pragma: no cover - see above
             scope.declare_lazy(name, proto, first + k)
