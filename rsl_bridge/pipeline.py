@@ -14,6 +14,7 @@ This module imports neither bpy nor OpenImageIO, nor any back end.
 
 from __future__ import annotations
 
+import gc
 from collections.abc import Mapping, Sequence
 from functools import lru_cache
 from pathlib import Path
@@ -98,7 +99,24 @@ def front_end(source: SourceFile, options: Options | None = None,
               reporter: Reporter | None = None,
               catalogue: list[CoShader] | None = None) -> FrontEnd:
     """Preprocess, parse and check one source file; ``catalogue``: the co-shaders (and
-    light handles) it sees, else those ``options`` names (``load_coshaders``)."""
+    light handles) it sees, else those ``options`` names (``load_coshaders``).
+
+    Python's cyclic garbage collector is paused meanwhile (and resumed as it was, as
+    ``rsl2osl`` pauses it for a whole run): the tokens, tree and symbols made here live
+    until the front end ends, so the collections their allocation would trigger free
+    nothing (they were a fifth of the front end's time; the collector runs again, once,
+    after it)."""
+    was = gc.isenabled()
+    gc.disable()
+    try:
+        return _front_end(source, options, reporter, catalogue)
+    finally:
+        if was:
+            gc.enable()
+
+
+def _front_end(source: SourceFile, options: Options | None, reporter: Reporter | None,
+               catalogue: list[CoShader] | None) -> FrontEnd:
     options = options or Options()
     rep = reporter or Reporter()
     fe = parse_front(source, options, rep)
