@@ -637,10 +637,10 @@ class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
                 varying = ts.detail == "varying"
             else:
                 varying = ts.detail != "uniform" or self.declared_promoted(d)
-            # (new_symbol's Symbol, made here: its **kw passing costs more than the rest)
-            sym = Symbol(d.name, kind, ty, varying=varying, output=ts.output,
-                         span=d.name_span, node=d, default=d.init,
-                         owner=self.ctx.function or self.ctx.shader, uid=next(_UIDS))
+            # (new_symbol's Symbol, made here, with positional arguments in the fields'
+            # order: keywords cost a dict per call, more than the rest of the Symbol)
+            sym = Symbol(d.name, kind, ty, varying, ts.output, True, d.name_span, d, None,
+                         False, d.init, self.ctx.function or self.ctx.shader, next(_UIDS))
             if d.init is not None:
                 init_ty = self.check_init(d.init, ty, d.name)
                 if not varying and d.init.varying and init_ty != ERROR \

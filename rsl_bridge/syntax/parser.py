@@ -576,7 +576,9 @@ class Parser:
     # The hot paths below read ``self.toks[self.i]`` and step ``self.i`` themselves
     # instead of calling ``tok``/``at``/``accept``/``advance`` (the same checks: see
     # ``at``; a token that is not the end of file may be stepped over): one expression
-    # passes through every one of these functions.
+    # passes through every one of these functions. Nodes are made with positional
+    # arguments, in their fields' order (ast.py): calling a class with keywords builds a
+    # dict per call, which made a node cost twice as much.
     def parse_assignment(self) -> A.Expr:
         """assignment := ternary [ ('='|'+='|'-='|'*='|'/=') assignment ]"""
         self.depth += 1  # self.nest(), inlined
@@ -590,9 +592,9 @@ class Parser:
                 # value), made here as parse_primary makes them: no rule would add to it
                 self.i = i + 1
                 if first.kind == "ident":
-                    return A.Name(first.span, name=first.text)
-                return A.FloatLit(first.span, value=float(first.value),  # type: ignore[arg-type]
-                                  text=first.text)
+                    return A.Name(first.span, first.text)
+                return A.FloatLit(first.span, float(first.value),  # type: ignore[arg-type]
+                                  first.text)
             left = self.parse_binary(0)
             t = toks[self.i]
             if t.text == "?":
@@ -603,7 +605,7 @@ class Parser:
                 if not isinstance(left, A.Name | A.Index | A.Arrow):
                     self.rep.report("E2009", left.span)
                 value = self.parse_assignment()
-                return A.Assign(_cover(left.span, value.span), op=t.text, target=left, value=value)
+                return A.Assign(_cover(left.span, value.span), t.text, left, value)
             return left
         finally:
             self.depth -= 1
@@ -627,7 +629,7 @@ class Parser:
             other = self.parse_ternary()
         finally:
             self.depth -= 1
-        return A.Ternary(_cover(cond.span, other.span), cond=cond, then=then, other=other)
+        return A.Ternary(_cover(cond.span, other.span), cond, then, other)
 
     def parse_binary(self, level: int) -> A.Expr:
         """binary(level) := binary(level+1) { op(level) binary(level+1) }, parsed by
@@ -641,7 +643,7 @@ class Parser:
                 return left
             self.i += 1
             right = self.parse_binary(op_level + 1)
-            left = A.Binary(_cover(left.span, right.span), op=op, left=left, right=right)
+            left = A.Binary(_cover(left.span, right.span), op, left, right)
 
     def parse_unary(self) -> A.Expr:
         """unary := ('-'|'!'|'+') unary | cast | postfix"""
@@ -653,7 +655,7 @@ class Parser:
                 operand = self.parse_unary()
             finally:
                 self.depth -= 1
-            return A.Unary(_cover(t.span, operand.span), op=t.text, operand=operand)
+            return A.Unary(_cover(t.span, operand.span), t.text, operand)
         if t.text in _CAST_WORDS:
             return self.parse_cast()
         e = self.parse_primary()  # postfix := primary { '[' ... | '->' ... }
@@ -666,13 +668,13 @@ class Parser:
         space = None
         if self.toks[self.i].kind == "string":
             s = self.advance()
-            space = A.StringLit(s.span, value=s.value)
+            space = A.StringLit(s.span, s.value)
         self.nest()  # `float float ... x` recurses here
         try:
             operand = self.parse_unary()
         finally:
             self.depth -= 1
-        return A.Cast(_cover(t.span, operand.span), type_name=t.text, space=space, operand=operand)
+        return A.Cast(_cover(t.span, operand.span), t.text, space, operand)
 
     def postfix_rest(self, e: A.Expr) -> A.Expr:
         """postfix := primary { '[' expr ']' | '->' NAME [ '(' args ')' ] }, after the
@@ -684,7 +686,7 @@ class Parser:
                 self.i += 1
                 idx = self.parse_expression()
                 self.expect("]")
-                e = A.Index(self.span_from(e.span), base=e, index=idx)
+                e = A.Index(self.span_from(e.span), e, idx)
             elif text == "->":
                 self.i += 1
                 member = toks[self.i]
@@ -693,7 +695,7 @@ class Parser:
                     raise _Bail
                 self.i += 1
                 args = self.parse_call_args() if toks[self.i].text == "(" else None
-                e = A.Arrow(self.span_from(e.span), obj=e, member=member.text, args=args)
+                e = A.Arrow(self.span_from(e.span), e, member.text, args)
             else:
                 return e
 
@@ -706,14 +708,14 @@ class Parser:
             self.i += 1
             if self.toks[self.i].text == "(":
                 args = self.parse_call_args()
-                return A.Call(self.span_from(t.span), name=t.text, args=args, name_span=t.span)
-            return A.Name(t.span, name=t.text)
+                return A.Call(self.span_from(t.span), t.text, args, t.span)
+            return A.Name(t.span, t.text)
         if kind == "number":
             self.i += 1
-            return A.FloatLit(t.span, value=float(t.value), text=t.text)  # type: ignore[arg-type]
+            return A.FloatLit(t.span, float(t.value), t.text)  # type: ignore[arg-type]
         if kind == "string":
             self.i += 1
-            return A.StringLit(t.span, value=str(t.value))
+            return A.StringLit(t.span, str(t.value))
         if t.text == "(":
             self.i += 1
             items = [self.parse_expression()]
@@ -723,7 +725,7 @@ class Parser:
             self.expect(")")
             if len(items) == 1:
                 return items[0]
-            return A.Tuple(self.span_from(t.span), items=items)
+            return A.Tuple(self.span_from(t.span), items)
         if t.text == "{":
             return self.parse_array_literal()
         return self.primary_keyword(t)
@@ -733,7 +735,7 @@ class Parser:
         (a variable named ``light``) is a name; anything else is reported."""
         if t.kind == "keyword" and t.text in SHADER_WORDS:
             self.advance()
-            return A.Name(t.span, name=t.text)
+            return A.Name(t.span, t.text)
         if t.kind == "keyword":
             self.rep.report("E2010", t.span, word=t.text) if t.text in _NAME_LIKE else \
                 self.rep.report("E2006", t.span, found=t.describe())
@@ -749,7 +751,7 @@ class Parser:
             while self.accept(","):
                 items.append(self.parse_expression())
         self.expect("}")
-        return A.ArrayLit(self.span_from(start), items=items)
+        return A.ArrayLit(self.span_from(start), items)
 
     def parse_call_args(self) -> list[A.Expr]:
         """args := '(' [ expr { ',' expr } ] ')'"""
