@@ -97,10 +97,12 @@ def tokenize(text: str, reporter: Reporter) -> list[Token]:
 # kind's group, in ``_TOKEN_RE``'s order. ``bad`` takes what the clean path does not handle
 # (an unterminated ``/*`` is not the operator ``/``, nor ``.`` that of ``.5f``: no token
 # is made that the per-token lexer would not make); the number is atomic, so a letter
-# after it fails the match instead of backtracking to a shorter number.
+# after it fails the match instead of backtracking to a shorter number. The skipped part
+# is written as white space, then comments each followed by white space (the same text
+# as ``(?:white|comment)*``, matched in fewer steps: the usual skip is one space).
 _CLEAN_RE = re.compile(
     r"""
-    ((?:[ \t\f\v\n]+|//[^\n]*|/\*[\s\S]*?\*/)*)
+    ([ \t\f\v\n]*(?:(?://[^\n]*|/\*[\s\S]*?\*/)[ \t\f\v\n]*)*)
     (?:
     ([A-Za-z_][A-Za-z_0-9]*)
   | ((?>(?:\d+\.\d*|\.\d+|\d+)(?:[eE][+-]?\d+)?)(?![A-Za-z_\x80-\U0010ffff]))

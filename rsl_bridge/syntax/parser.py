@@ -310,7 +310,8 @@ class Parser:
         """declarator := NAME [ '[' [NUMBER] ']' ] [ '=' (expr | '{' exprs '}') ]"""
         name = self.expect_name("a variable name")
         array: int | None = None
-        if self.accept("["):
+        if self.toks[self.i].text == "[":  # self.accept("["), inlined
+            self.i += 1
             array = 0
             if self.tok.kind == "number":
                 num = self.advance()
@@ -326,14 +327,16 @@ class Parser:
                 raise _Bail
             self.expect("]")
         init = None
-        if self.accept("="):
+        if self.toks[self.i].text == "=":
+            self.i += 1
             init = self.parse_array_literal() if self.at("{") else self.parse_assignment()
         return A.Declarator(self.span_from(name.span), name.text, array, init, name.span)
 
     def expect_name(self, what: str) -> Token:
-        t = self.tok
+        t = self.toks[self.i]
         if t.kind == "ident":
-            return self.advance()
+            self.i += 1
+            return t
         if t.kind == "keyword" and t.text in SHADER_WORDS:
             # `float light = 1;`: PRMan and BMRT allowed shader-type words as names (W2002)
             self.rep.report("W2002", t.span, word=t.text)
@@ -368,29 +371,32 @@ class Parser:
 
     # ------------------------------------------------------------------ types
     def is_type_start(self) -> bool:
-        t = self.tok
+        t = self.toks[self.i]
         if t.kind == "keyword" and (t.text in TYPE_WORDS or t.text in STORAGE_WORDS):
             return True
         return t.kind == "ident" and t.text in self.structs and self.peek().kind == "ident"
 
     def parse_typespec(self) -> A.TypeSpec:
         """type := { 'extern' | 'output' | 'uniform' | 'varying' } base"""
-        start = self.tok.span
+        toks = self.toks
+        t = toks[self.i]
+        start = t.span
         detail: str | None = None
         output = extern = False
-        while self.tok.kind == "keyword" and self.tok.text in STORAGE_WORDS:
-            w = self.advance().text
+        while t.kind == "keyword" and t.text in STORAGE_WORDS:
+            self.i += 1  # (a keyword: never the end of file)
+            w = t.text
             if w == "output":
                 output = True
             elif w == "extern":
                 extern = True
             else:
                 detail = w
-        t = self.tok
+            t = toks[self.i]
         if (t.kind == "keyword" and t.text in TYPE_WORDS) or (
             t.kind == "ident" and t.text in self.structs
         ):
-            self.advance()
+            self.i += 1
             return A.TypeSpec(self.span_from(start), t.text, detail, output, extern)
         self.rep.report("E2007", t.span, found=t.describe())
         raise _Bail
@@ -400,7 +406,8 @@ class Parser:
         """block := '{' { statement } '}'"""
         start = self.expect("{").span
         stmts: list[A.Stmt] = []
-        while not self.at("}") and self.tok.kind != "eof":
+        toks = self.toks
+        while toks[self.i].text != "}" and toks[self.i].kind != "eof":
             before, depth = self.i, self.depth
             try:
                 stmts.append(self.parse_statement())
@@ -413,7 +420,7 @@ class Parser:
         return A.Block(self.span_from(start), stmts)
 
     def parse_statement(self) -> A.Stmt:
-        t = self.tok
+        t = self.toks[self.i]
         if t.kind == "punct":
             if t.text == "{":
                 self.nest()
@@ -800,7 +807,9 @@ def parse(tokens: list[Token], text: str, reporter: Reporter) -> A.Program:
         program = Parser(tokens, text, reporter).parse_program()
     finally:
         sys.setrecursionlimit(old)
-    if not reporter.has_errors:
+    # a tree is at most as deep as it has tokens, and one level for the program (the
+    # argument of ``first_too_deep``'s pruning, with its margin): short ones are not walked
+    if not reporter.has_errors and len(tokens) + 8 > MAX_TREE_DEPTH:
         too_deep = first_too_deep(program, MAX_TREE_DEPTH, pruned=True)
         if too_deep is not None:
             reporter.report("E2014", too_deep.span, limit=MAX_TREE_DEPTH)
