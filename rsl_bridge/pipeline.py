@@ -133,7 +133,7 @@ def _front_end(source: SourceFile, options: Options | None, reporter: Reporter |
 
 def parse_front(source: SourceFile, options: Options, rep: Reporter) -> FrontEnd:
     """Preprocess and parse (the front end up to its check)."""
-    fe = FrontEnd(source, rep, options=options)
+    fe = FrontEnd(source, rep, None, None, None, options)  # (positional: no kwargs dict)
     fe.pre = preprocess(source, rep, options.include_dirs, options.defines)
     if rep.has_errors:
         return fe

@@ -232,6 +232,7 @@ class _FileState:
         return not self.conds or self.conds[-1].active
 
 
+_BUILT_IN_HERE = (SourceFile("<built-in>", ""), 0)  # __FILE__/__LINE__ before any expansion
 _DYNAMIC_MACROS = {n: _Macro(n, dynamic=True) for n in _DYNAMIC}  # __FILE__, __LINE__
 _CONDITIONALS = ("if", "ifdef", "ifndef", "elif", "else", "endif")
 
@@ -250,7 +251,7 @@ class _Preprocessor:
         self.cache: dict[str, SourceFile] = {}
         self.stack: list[tuple[str | None, SourceFile]] = []  # (key, file)
         self.once: set[str] = set()
-        self.here: tuple[SourceFile, int] = (SourceFile("<built-in>", ""), 0)
+        self.here: tuple[SourceFile, int] = _BUILT_IN_HERE  # (read only: shared)
 
     # --- driving ------------------------------------------------------------------------
     def run(self, main: SourceFile) -> PreprocessResult:

@@ -90,6 +90,7 @@ def read_input_bytes(path: str | Path, limit: int | None = None) -> bytes:
     return data
 
 
+_PATH_TYPE = type(Path())  # (PosixPath or WindowsPath: what Path() makes here)
 _O_NONBLOCK = getattr(os, "O_NONBLOCK", 0)
 
 
@@ -147,7 +148,8 @@ class SourceFile:
         """Read and decode a file. Raises OSError as the OS reports it, and for a file that
         is not a regular file or is over the input size limit (``read_input_bytes``)."""
         data = read_input_bytes(path)
-        return cls(name or str(path), decode_text(data), Path(path))
+        return cls(name or str(path), decode_text(data),
+                   path if type(path) is _PATH_TYPE else Path(path))
 
     def line_col(self, offset: int) -> tuple[int, int]:
         """1-based line and column of a character offset."""

@@ -356,6 +356,28 @@ def test_a_missing_prman_standard_header_says_what_it_is_and_which_names_it_held
     assert "uses none of its stdrsl_* names" in render_text(rep.items[0], res.smap)
 
 
+def test_main_file_pragma_once_stops_it_including_itself(tmp_path: Path) -> None:
+    """The main file's own key (its real path, made only when an #include or #pragma once
+    needs it) is the one its #pragma once records."""
+    res, rep = run_file(write(tmp_path / "m.sl", '#pragma once\nM\n#include "m.sl"\nN\n'))
+    assert codes(rep) == [] and res.text.split() == ["M", "N"]
+    link = tmp_path / "link.sl"  # the same file through another name: still itself
+    link.symlink_to(tmp_path / "m.sl")
+    res, rep = run_file(write(tmp_path / "n.sl", '#include "link.sl"\n#include "m.sl"\n'))
+    assert codes(rep) == [] and res.text.split() == ["M", "N"]
+
+
+def test_regions_with_many_macros_or_a_name_inside_a_word() -> None:
+    """Text is copied without a scan only when no macro's name occurs in it at all: a
+    name inside a longer word is not expanded, and with more macros than the quick test
+    takes every one is still found."""
+    res, rep = run("#define AB 1\nABC AB xAB\n")
+    assert not rep.items and res.text.split() == ["ABC", "1", "xAB"]
+    defs = "".join(f"#define M{k} {k}\n" for k in range(12))
+    res, rep = run(defs + "M0 M11 M5 M\n")
+    assert not rep.items and res.text.split() == ["0", "11", "5", "M"]
+
+
 def test_include_cycle_and_pragma_once(tmp_path: Path) -> None:
     write(tmp_path / "a.h", '#include "b.h"\nA\n')
     write(tmp_path / "b.h", '#include "a.h"\nB\n')

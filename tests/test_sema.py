@@ -1189,3 +1189,47 @@ def _arrows(fe: FrontEnd) -> list[A.Arrow]:
                 out.append(n)
             stack.extend(getattr(n, f.name) for f in fields(n) if f.name not in ("span", "ty"))
     return out
+
+
+# ------------------------------------------------------- the per-process shared tables
+
+
+def _global_symbols(fe: FrontEnd) -> dict[str, object]:
+    """name -> Symbol of every global a checked program's names refer to."""
+    assert fe.program is not None
+    return {n.name: n.sym for n in A.walk(fe.program)
+            if isinstance(n, A.Name) and n.sym is not None and n.sym.kind == "global"}
+
+
+def test_each_check_makes_its_own_globals_from_the_shared_table() -> None:
+    """The globals' lazy table (typecheck._lazy_globals, one per shader kind) is shared by
+    every check and never changed: each check makes its own Symbols, with uids of its
+    own, and what one check does to its symbols does not reach the next."""
+    from rsl_bridge.sema import typecheck as T
+
+    table = T._lazy_globals("surface")
+    before = {name: (dict(attrs), k) for name, (attrs, k) in table.items()}
+    text = surface("Ci = Cs * Os; Oi = Os;")
+    first, second = _global_symbols(ok(text)), _global_symbols(ok(text))
+    assert set(first) == {"Ci", "Cs", "Os", "Oi"} == set(second)
+    for name in first:
+        assert first[name] is not second[name]
+        assert first[name].uid != second[name].uid
+    first["Cs"].varying = not first["Cs"].varying  # (a later check must not see it)
+    assert _global_symbols(ok(text))["Cs"].varying == second["Cs"].varying
+    assert {name: (dict(attrs), k) for name, (attrs, k) in table.items()} == before
+    assert T._lazy_globals("light") is not table and "L" in T._lazy_globals("light")
+
+
+def test_the_constants_follow_the_builtins_table(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The constants' shared table (typecheck._lazy_constants) is keyed on the contents
+    of builtins.CONSTANTS: a constant added there is declared, one taken away is not."""
+    text = surface("float x = TAU; Ci = x;")
+    assert "E3001" in codes(text)
+    monkeypatch.setitem(B.CONSTANTS, "TAU", FLOAT)
+    fe = ok(text)
+    sym = next(n.sym for n in A.walk(fe.program) if isinstance(n, A.Name) and n.name == "TAU")
+    assert (sym.kind, sym.type, sym.varying, sym.writable, sym.uid) == (
+        "constant", FLOAT, False, False, 0)
+    monkeypatch.delitem(B.CONSTANTS, "TAU")
+    assert "E3001" in codes(text)

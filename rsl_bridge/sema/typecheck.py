@@ -87,6 +87,23 @@ def _global_protos(kind: str) -> list[tuple[str, dict[str, object]]]:
     return got
 
 
+_LAZY_CONSTANTS: dict[tuple, dict[str, tuple[dict[str, object], int]]] = {}
+
+
+def _lazy_constants() -> dict[str, tuple[dict[str, object], int]]:
+    """name -> (the attributes of its Symbol but the uid, 0) of each of ``B.CONSTANTS``
+    (``Scope.declare_lazy_all``'s argument, uid 0), made once for its current contents
+    and never changed."""
+    key = tuple(B.CONSTANTS.items())
+    got = _LAZY_CONSTANTS.get(key)
+    if got is None:
+        got = _LAZY_CONSTANTS[key] = {
+            name: (dict(Symbol(name, "constant", value_type, varying=False,
+                               writable=False).__dict__), 0)
+            for name, value_type in B.CONSTANTS.items()}
+    return got
+
+
 _LAZY_GLOBALS: dict[str, dict[str, tuple[dict[str, object], int]]] = {}
 
 
@@ -186,9 +203,8 @@ class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
         self.scope = self.globals_scope
         self.node_fn: dict[int, FunctionSym] = {}
         self.file_kinds: set[str] = {"surface"}
-        for name, value_type in B.CONSTANTS.items():
-            self.globals_scope.declare(Symbol(name, "constant", value_type, varying=False,
-                                              writable=False))
+        # the constants (PI, null), made when first used, each with uid 0
+        self.globals_scope.declare_lazy_all(_lazy_constants(), 0)
 
     # ----------------------------------------------------------------- driver
     def check_program(self, prog: A.Program) -> Checked:
