@@ -266,7 +266,7 @@ class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
     def check_shader(self, node: A.ShaderDef) -> None:
         info = ShaderInfo(node, node.kind, node.name)
         self.shaders.append(info)
-        self.ctx = _Ctx(node.kind, shader=info)
+        self.ctx = _Ctx(node.kind, None, info)
         self.push("shader")
         self.declare_globals(node.kind)
         # parameters and body share a scope (C rules) inside the globals' scope, so a
@@ -282,7 +282,7 @@ class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
         kind = self.kind_of(node)
         info = ShaderInfo(node, kind, node.name)
         self.shaders.append(info)
-        self.ctx = _Ctx(kind, shader=info)
+        self.ctx = _Ctx(kind, None, info)
         self.push("shader")
         self.declare_globals(kind)
         self.push("shader")
@@ -295,7 +295,7 @@ class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
             # a method named after a shader type runs as that type (builtins.py: "the
             # kind is that of the method being checked"); other methods as the class
             mkind = method.name if method.name in CLASS_METHOD_KINDS else kind
-            self.ctx = _Ctx(mkind, shader=info)
+            self.ctx = _Ctx(mkind, None, info)
             own_globals = mkind != kind
             if own_globals:
                 self.push("shader")
@@ -307,7 +307,7 @@ class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
         for name in run_order(kind, methods):  # classrun.py; displacement: below
             if name != "displacement":
                 self.note_run_method(info, self.node_fn[id(methods[name])])
-        self.ctx = _Ctx(kind, shader=info)
+        self.ctx = _Ctx(kind, None, info)
         self.pop()
         self.pop()
         self.class_displacement(node, info)
@@ -409,9 +409,9 @@ class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
             ty = group.type
             for d in group.declarators:
                 pty = self.typespec_type(ty, d.array)
-                sym = self.new_symbol(
-                    d.name, "formal", pty, varying=ty.detail != "uniform", output=ty.output,
-                    writable=ty.output, span=d.name_span, node=d, default=d.init)
+                # (new_symbol's Symbol, positional: see check_vardecl)
+                sym = Symbol(d.name, "formal", pty, ty.detail != "uniform", ty.output,
+                             ty.output, d.name_span, d, None, False, d.init, None, next(_UIDS))
                 d.sym = sym
                 params.append(sym)
         fn = FunctionSym(node.name, node, ret, params)
@@ -434,7 +434,7 @@ class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
         fn = self.node_fn[id(node)] if declared else self.declare_function_sym(node)
         if scope is self.globals_scope:
             self.scope = self.top_globals
-        self.ctx = _Ctx(saved_ctx.kind, function=fn, shader=saved_ctx.shader)
+        self.ctx = _Ctx(saved_ctx.kind, fn, saved_ctx.shader)
         self.push("block" if methods_see_shader else "function")
         for p in fn.params:
             p.owner = fn
