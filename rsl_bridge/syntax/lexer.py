@@ -94,19 +94,21 @@ def tokenize(text: str, reporter: Reporter) -> list[Token]:
 
 
 # The fast path's pattern: per match the skipped white space and comments, then one token
-# kind's group, in ``_TOKEN_RE``'s order. ``bad`` takes what the clean path does not handle
-# (an unterminated ``/*`` is not the operator ``/``, nor ``.`` that of ``.5f``: no token
-# is made that the per-token lexer would not make); the number is atomic, so a letter
-# after it fails the match instead of backtracking to a shorter number. The skipped part
-# is written as white space, then comments each followed by white space (the same text
-# as ``(?:white|comment)*``, matched in fewer steps: the usual skip is one space).
+# kind's group: names, operators (first the one-character ones that start no longer one:
+# the same tokens as longest-first, in fewer steps), numbers, strings. ``bad`` takes what
+# the clean path does not handle (an unterminated ``/*`` is not the operator ``/``, nor
+# ``.`` that of ``.5f``: no token is made that the per-token lexer would not make); the
+# number is atomic, so a letter after it fails the match instead of backtracking to a
+# shorter number. The skipped part is written as white space, then comments each
+# followed by white space (the same text as ``(?:white|comment)*``, matched in fewer
+# steps: the usual skip is one space).
 _CLEAN_RE = re.compile(
     r"""
     ([ \t\f\v\n]*(?:(?://[^\n]*|/\*[\s\S]*?\*/)[ \t\f\v\n]*)*)
     (?:
     ([A-Za-z_][A-Za-z_0-9]*)
+  | ([(),;{}\[\]]|->|[-+*/=!<>]=|&&|\|\||/(?!\*)|\.(?!\d)|[-+*^=<>!?:])
   | ((?>(?:\d+\.\d*|\.\d+|\d+)(?:[eE][+-]?\d+)?)(?![A-Za-z_\x80-\U0010ffff]))
-  | (->|\+=|-=|\*=|/=|==|!=|<=|>=|&&|\|\||/(?!\*)|\.(?!\d)|[-+*^=<>!?:;,(){}\[\]])
   | ("(?:[^"\\\n]|\\[nt\\"rbf'])*")
   | ([\s\S])
     )?
@@ -126,7 +128,7 @@ def _tokenize_clean(text: str) -> tuple[list[Token], int | None]:
     append, word_kind = tokens.append, _WORD_KIND.get
     new, set_start, set_end = object.__new__, Span.start.__set__, Span.end.__set__
     pos = 0
-    for skip, ident, number, punct, string, bad in _CLEAN_RE.findall(text):
+    for skip, ident, punct, number, string, bad in _CLEAN_RE.findall(text):
         start = pos + len(skip)
         if ident:
             pos = start + len(ident)
