@@ -26,6 +26,7 @@ import os
 import stat
 from collections.abc import Iterator
 from contextvars import ContextVar
+from itertools import accumulate
 from pathlib import Path
 
 from .records import field, node, record
@@ -90,6 +91,7 @@ def read_input_bytes(path: str | Path, limit: int | None = None) -> bytes:
     return data
 
 
+_PLUS_ONE = (1).__add__
 _PATH_TYPE = type(Path())  # (PosixPath or WindowsPath: what Path() makes here)
 _O_NONBLOCK = getattr(os, "O_NONBLOCK", 0)
 
@@ -134,14 +136,10 @@ class SourceFile:
     line_shift: int = 0
 
     def __post_init__(self) -> None:
-        if not self.line_starts:
-            starts = [0]
-            find = self.text.find
-            i = find("\n")
-            while i >= 0:
-                starts.append(i + 1)
-                i = find("\n", i + 1)
-            self.line_starts = starts
+        if not self.line_starts:  # 0, then one past each newline (no Python step per line)
+            lines = self.text.split("\n")
+            del lines[-1]
+            self.line_starts = list(accumulate(map(_PLUS_ONE, map(len, lines)), initial=0))
 
     @classmethod
     def read(cls, path: Path, name: str | None = None) -> SourceFile:
