@@ -26,6 +26,7 @@ import os
 import stat
 from collections.abc import Iterator
 from contextvars import ContextVar
+from itertools import accumulate
 from pathlib import Path
 
 from .records import field, node, record
@@ -71,21 +72,45 @@ def read_input_bytes(path: str | Path, limit: int | None = None) -> bytes:
     bytes (default ``max_input_size()``) with an OSError whose ``strerror`` says why, so
     ``/dev/zero`` or a FIFO is never read without bound (or waited on)."""
     limit = max_input_size() if limit is None else limit
-    fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
-    with os.fdopen(fd, "rb") as fh:
+    fd = os.open(path, os.O_RDONLY | _O_NONBLOCK)
+    try:  # (plain os.read: no file object, which costs more than the read itself)
         st = os.fstat(fd)
         if not stat.S_ISREG(st.st_mode):
             raise OSError(0, f"not a regular file ({_file_kind(st.st_mode)})", str(path))
-        # read(limit + 1) would allocate the whole limit (megabytes) for every file: ask
+        # reading limit + 1 would allocate the whole limit (megabytes) for every file: ask
         # for the size fstat gives, then for the rest should the file have grown since
         want = min(st.st_size, limit) + 1
-        data = fh.read(want)
+        data = _read_upto(fd, want)
         if len(data) == want and want <= limit:
-            data += fh.read(limit + 1 - want)
+            data += _read_upto(fd, limit + 1 - want)
+    finally:
+        os.close(fd)
     if len(data) > limit:
         raise OSError(0, f"the file is over the input size limit of {limit} bytes (set it "
                       f"with --max-input-size or {MAX_INPUT_SIZE_ENV})", str(path))
     return data
+
+
+_PLUS_ONE = (1).__add__
+_PATH_TYPE = type(Path())  # (PosixPath or WindowsPath: what Path() makes here)
+_O_NONBLOCK = getattr(os, "O_NONBLOCK", 0)
+
+
+def _read_upto(fd: int, size: int) -> bytes:
+    """Up to ``size`` bytes of ``fd`` (fewer only at its end), as a file object's
+    ``read(size)`` gives them."""
+    data = os.read(fd, size)
+    if len(data) == size or not data:
+        return data
+    parts = [data]
+    size -= len(data)
+    while size > 0:
+        more = os.read(fd, size)
+        if not more:
+            break
+        parts.append(more)
+        size -= len(more)
+    return b"".join(parts)
 
 
 def decode_text(data: bytes) -> str:
@@ -111,21 +136,18 @@ class SourceFile:
     line_shift: int = 0
 
     def __post_init__(self) -> None:
-        if not self.line_starts:
-            starts = [0]
-            find = self.text.find
-            i = find("\n")
-            while i >= 0:
-                starts.append(i + 1)
-                i = find("\n", i + 1)
-            self.line_starts = starts
+        if not self.line_starts:  # 0, then one past each newline (no Python step per line)
+            lines = self.text.split("\n")
+            del lines[-1]
+            self.line_starts = list(accumulate(map(_PLUS_ONE, map(len, lines)), initial=0))
 
     @classmethod
     def read(cls, path: Path, name: str | None = None) -> SourceFile:
         """Read and decode a file. Raises OSError as the OS reports it, and for a file that
         is not a regular file or is over the input size limit (``read_input_bytes``)."""
         data = read_input_bytes(path)
-        return cls(name or str(path), decode_text(data), Path(path))
+        return cls(name or str(path), decode_text(data),
+                   path if type(path) is _PATH_TYPE else Path(path))
 
     def line_col(self, offset: int) -> tuple[int, int]:
         """1-based line and column of a character offset."""

@@ -87,6 +87,37 @@ def _global_protos(kind: str) -> list[tuple[str, dict[str, object]]]:
     return got
 
 
+_LAZY_CONSTANTS: dict[tuple, dict[str, tuple[dict[str, object], int]]] = {}
+
+
+def _lazy_constants() -> dict[str, tuple[dict[str, object], int]]:
+    """name -> (the attributes of its Symbol but the uid, 0) of each of ``B.CONSTANTS``
+    (``Scope.declare_lazy_all``'s argument, uid 0), made once for its current contents
+    and never changed."""
+    key = tuple(B.CONSTANTS.items())
+    got = _LAZY_CONSTANTS.get(key)
+    if got is None:
+        got = _LAZY_CONSTANTS[key] = {
+            name: (dict(Symbol(name, "constant", value_type, varying=False,
+                               writable=False).__dict__), 0)
+            for name, value_type in B.CONSTANTS.items()}
+    return got
+
+
+_LAZY_GLOBALS: dict[str, dict[str, tuple[dict[str, object], int]]] = {}
+
+
+def _lazy_globals(kind: str) -> dict[str, tuple[dict[str, object], int]]:
+    """name -> (``_global_protos`` attributes, its index there) of the globals of
+    ``kind``: ``Scope.declare_lazy_all``'s argument, made once per kind and never changed
+    (depends on nothing but ``_global_protos(kind)``)."""
+    got = _LAZY_GLOBALS.get(kind)
+    if got is None:
+        got = _LAZY_GLOBALS[kind] = {name: (proto, k) for k, (name, proto)
+                                     in enumerate(_global_protos(kind))}
+    return got
+
+
 #: RSL 2.0 class methods that run, in this order, before the method of the shader's kind.
 CLASS_SETUP_METHODS = SETUP
 
@@ -172,9 +203,8 @@ class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
         self.scope = self.globals_scope
         self.node_fn: dict[int, FunctionSym] = {}
         self.file_kinds: set[str] = {"surface"}
-        for name, value_type in B.CONSTANTS.items():
-            self.globals_scope.declare(Symbol(name, "constant", value_type, varying=False,
-                                              writable=False))
+        # the constants (PI, null), made when first used, each with uid 0
+        self.globals_scope.declare_lazy_all(_lazy_constants(), 0)
 
     # ----------------------------------------------------------------- driver
     def check_program(self, prog: A.Program) -> Checked:
@@ -236,7 +266,7 @@ class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
     def check_shader(self, node: A.ShaderDef) -> None:
         info = ShaderInfo(node, node.kind, node.name)
         self.shaders.append(info)
-        self.ctx = _Ctx(node.kind, shader=info)
+        self.ctx = _Ctx(node.kind, None, info)
         self.push("shader")
         self.declare_globals(node.kind)
         # parameters and body share a scope (C rules) inside the globals' scope, so a
@@ -252,7 +282,7 @@ class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
         kind = self.kind_of(node)
         info = ShaderInfo(node, kind, node.name)
         self.shaders.append(info)
-        self.ctx = _Ctx(kind, shader=info)
+        self.ctx = _Ctx(kind, None, info)
         self.push("shader")
         self.declare_globals(kind)
         self.push("shader")
@@ -265,7 +295,7 @@ class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
             # a method named after a shader type runs as that type (builtins.py: "the
             # kind is that of the method being checked"); other methods as the class
             mkind = method.name if method.name in CLASS_METHOD_KINDS else kind
-            self.ctx = _Ctx(mkind, shader=info)
+            self.ctx = _Ctx(mkind, None, info)
             own_globals = mkind != kind
             if own_globals:
                 self.push("shader")
@@ -277,7 +307,7 @@ class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
         for name in run_order(kind, methods):  # classrun.py; displacement: below
             if name != "displacement":
                 self.note_run_method(info, self.node_fn[id(methods[name])])
-        self.ctx = _Ctx(kind, shader=info)
+        self.ctx = _Ctx(kind, None, info)
         self.pop()
         self.pop()
         self.class_displacement(node, info)
@@ -329,7 +359,7 @@ class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
         _UIDS = itertools.count(first + len(protos))
         scope = self.scope
         if scope.lazy is None and not scope.names:  # a new scope (always, so far)
-            scope.lazy = {name: (proto, first + k) for k, (name, proto) in enumerate(protos)}
+            scope.declare_lazy_all(_lazy_globals(kind), first)
             return
         for k, (name, proto) in enumerate(protos):  # pragma: no cover - see above
             scope.declare_lazy(name, proto, first + k)
@@ -379,9 +409,9 @@ class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
             ty = group.type
             for d in group.declarators:
                 pty = self.typespec_type(ty, d.array)
-                sym = self.new_symbol(
-                    d.name, "formal", pty, varying=ty.detail != "uniform", output=ty.output,
-                    writable=ty.output, span=d.name_span, node=d, default=d.init)
+                # (new_symbol's Symbol, positional: see check_vardecl)
+                sym = Symbol(d.name, "formal", pty, ty.detail != "uniform", ty.output,
+                             ty.output, d.name_span, d, None, False, d.init, None, next(_UIDS))
                 d.sym = sym
                 params.append(sym)
         fn = FunctionSym(node.name, node, ret, params)
@@ -404,7 +434,7 @@ class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
         fn = self.node_fn[id(node)] if declared else self.declare_function_sym(node)
         if scope is self.globals_scope:
             self.scope = self.top_globals
-        self.ctx = _Ctx(saved_ctx.kind, function=fn, shader=saved_ctx.shader)
+        self.ctx = _Ctx(saved_ctx.kind, fn, saved_ctx.shader)
         self.push("block" if methods_see_shader else "function")
         for p in fn.params:
             p.owner = fn
@@ -623,10 +653,10 @@ class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
                 varying = ts.detail == "varying"
             else:
                 varying = ts.detail != "uniform" or self.declared_promoted(d)
-            # (new_symbol's Symbol, made here: its **kw passing costs more than the rest)
-            sym = Symbol(d.name, kind, ty, varying=varying, output=ts.output,
-                         span=d.name_span, node=d, default=d.init,
-                         owner=self.ctx.function or self.ctx.shader, uid=next(_UIDS))
+            # (new_symbol's Symbol, made here, with positional arguments in the fields'
+            # order: keywords cost a dict per call, more than the rest of the Symbol)
+            sym = Symbol(d.name, kind, ty, varying, ts.output, True, d.name_span, d, None,
+                         False, d.init, self.ctx.function or self.ctx.shader, next(_UIDS))
             if d.init is not None:
                 init_ty = self.check_init(d.init, ty, d.name)
                 if not varying and d.init.varying and init_ty != ERROR \
