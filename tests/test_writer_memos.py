@@ -62,16 +62,23 @@ def test_decl_key_holds_the_array_length_and_the_name() -> None:
     assert w.decl(Type("float", 3), "b") == "float b[3]"
 
 
-def test_global_init_key_holds_the_names_and_the_kind() -> None:
+def test_global_init_key_holds_the_names_the_kind_and_the_mode() -> None:
     """The same globals in a surface and a displacement shader (only a surface takes a
-    bump normal), and another set of globals: global_init's lines each time."""
+    bump normal), in exact and physical mode (physical mode measures a secondary ray's
+    I from its origin), and another set of globals: global_init's lines each time."""
     _clear()
-    for names, kind in [({"N", "P"}, "surface"), ({"N", "P"}, "displacement"),
-                        ({"N", "P", "s"}, "surface"), ({"N", "P"}, "light")]:
-        want = tuple("    " + x if x else "" for x in assemble.global_init(names, kind))
-        assert assemble.indented_global_init(names, kind) == want, (names, kind)
+    for names, kind, mode in [({"N", "P"}, "surface", "exact"),
+                              ({"N", "P"}, "displacement", "exact"),
+                              ({"N", "P", "s"}, "surface", "exact"),
+                              ({"N", "P"}, "light", "exact"),
+                              ({"I", "P"}, "surface", "exact"),
+                              ({"I", "P"}, "surface", "physical")]:
+        want = tuple("    " + x if x else "" for x in assemble.global_init(names, kind, mode))
+        assert assemble.indented_global_init(names, kind, mode) == want, (names, kind, mode)
     assert (assemble.indented_global_init({"N"}, "surface")
             != assemble.indented_global_init({"N"}, "displacement"))
+    assert (assemble.indented_global_init({"I"}, "surface", "exact")
+            != assemble.indented_global_init({"I"}, "surface", "physical"))
 
 
 def test_shaders_of_each_kind_write_as_afresh() -> None:
