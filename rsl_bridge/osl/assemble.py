@@ -31,9 +31,10 @@ from ..rig import physical_drops
 from ..sema.builtins import global_var
 from ..sema.types import STRING, Type
 from . import coordsys, prelude
+from .bodies import Bodies, body_statements
 from .messages import query_field
 from .names import comment, osl_space, safe
-from .writer import SPACE_HELPER, Bodies, WriteError, Writer, body_statements, const_text, zero
+from .writer import SPACE_HELPER, WriteError, Writer, const_text, zero
 
 if TYPE_CHECKING:
     from ..ir.affine import AffineFold

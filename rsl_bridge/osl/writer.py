@@ -30,10 +30,11 @@ from ..diagnostics import Reporter
 from ..ir import nodes as N
 from ..ir.coordsys import function_uses_named
 from ..ir.lights import LightShader
-from ..ir.walk import assigned_vars, captured_vars, has_return, walk_stmts
+from ..ir.walk import assigned_vars, captured_vars, has_return
 from ..records import field, method_of, record
 from ..sema.types import Type
 from . import arrays, coordsys, tracecalls
+from .bodies import Bodies, body_statements
 from .builtins import OSL
 from .lightloop import LightLoopMixin, light_function_name
 from .messages import query_field, surface_queries
@@ -733,39 +734,6 @@ _ZEROS = {"string": '""', "matrix": "matrix(0)"}
 
 def zero(t: Type) -> str:
     return _ZEROS.get(t.base, "0")
-
-
-class Bodies:
-    """The shader's body, then each function's: ``stmts[i]``, ``walk_stmts``' statements
-    of body i, and ``kinds[i]``, their classes. The one walk that the lighting plan, the
-    light cache, the renames and the return test of one write share (the IR does not
-    change while it is written); the classes let each skip a scan that finds nothing."""
-
-    __slots__ = ("stmts", "kinds", "all")
-
-    def __init__(self, sh: N.Shader) -> None:
-        self.stmts = [list(walk_stmts(body))
-                      for body in [sh.body, *(fn.body for fn in sh.functions)]]
-        self.kinds = [set(map(type, stmts)) for stmts in self.stmts]
-        self.all = set().union(*self.kinds)
-
-    def has(self, cls: type, i: int | None = None) -> bool:
-        """Whether body ``i`` (None: any body) holds a statement that is a ``cls``."""
-        kinds = self.all if i is None else self.kinds[i]
-        if cls in kinds:
-            return True
-        return bool(cls.__subclasses__()) and any(issubclass(k, cls) for k in kinds)
-
-    def of(self, cls: type) -> list:
-        """The statements that are a ``cls``, of every body, in walk order."""
-        if not self.has(cls):
-            return []
-        return [st for stmts in self.stmts for st in stmts if isinstance(st, cls)]
-
-
-def body_statements(sh: N.Shader) -> Bodies:
-    """:class:`Bodies` of ``sh``: its bodies walked once."""
-    return Bodies(sh)
 
 
 def shadowing_renames(sh: N.Shader, walked: Bodies | None = None) -> dict[int, str]:
