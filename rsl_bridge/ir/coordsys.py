@@ -23,7 +23,7 @@ from collections.abc import Iterator
 
 from ..sema.lenient import SPACE_CALLS, STANDARD_SPACES
 from . import nodes as N
-from .walk import expressions, exprs_of, walk_expr, walk_stmts
+from .walk import exprs_of, facts, forget_facts, walk_expr, walk_stmts
 
 LIGHTSOURCE = "lightsource"
 
@@ -44,18 +44,6 @@ def _space_exprs(e: N.Expr) -> Iterator[N.Expr]:
             yield from (a for a in x.args if a.ty.base == "string")
 
 
-def _nodes(sh: N.Shader) -> list[N.Expr]:
-    """Every expression of ``sh`` (parameter defaults, body, functions), in the order of
-    walking each of :func:`_roots`."""
-    out: list[N.Expr] = []
-    for p in sh.params:
-        if p.default is not None:
-            out.extend(walk_expr(p.default))
-    for block in [sh.body, *(fn.body for fn in sh.functions)]:
-        out.extend(expressions(block))
-    return out
-
-
 def _roots(sh: N.Shader) -> Iterator[N.Expr]:
     for p in sh.params:
         if p.default is not None:
@@ -66,20 +54,19 @@ def _roots(sh: N.Shader) -> Iterator[N.Expr]:
 
 
 def named_spaces(sh: N.Shader) -> list[str]:
-    """The named spaces ``sh`` uses, each once, in first-use order (``_space_exprs``
-    inlined: every translation asks)."""
+    """The named spaces ``sh`` uses, each once, in first-use order: its parameter
+    defaults', then its body's and its functions' (``walk.facts``: the bodies' are read
+    once per translation, a RISpec definition's with its template)."""
     out: dict[str, None] = {}
-    space_to, call, const, standard = N.SpaceTo, N.Call, N.Const, STANDARD_SPACES
-    for x in _nodes(sh):
-        if isinstance(x, space_to):
-            spaces = [x.space]
-        elif isinstance(x, call) and x.name in SPACE_CALLS:
-            spaces = [a for a in x.args if a.ty.base == "string"]
-        else:
-            continue
-        for e in spaces:  # space_name(e)
-            if isinstance(e, const) and isinstance(e.value, str) and e.value not in standard:
-                out.setdefault(e.value, None)
+    for p in sh.params:
+        if p.default is not None:
+            for e in _space_exprs(p.default):
+                name = space_name(e)
+                if name is not None:
+                    out.setdefault(name, None)
+    for block in [sh.body, *(fn.body for fn in sh.functions)]:
+        for name in facts(block).spaces:
+            out.setdefault(name, None)
     return list(out)
 
 
@@ -87,10 +74,15 @@ def map_lightsource(sh: N.Shader) -> None:
     """In a light shader, make ``"lightsource"`` spaces ``"shader"`` (in place)."""
     if sh.kind != "light":
         return
+    changed = False
     for root in _roots(sh):
         for e in _space_exprs(root):
             if isinstance(e, N.Const) and e.value == LIGHTSOURCE:
                 e.value = "shader"
+                changed = True
+    if changed:  # "lightsource" was a named space of the facts kept (walk.facts)
+        for block in [sh.body, *(fn.body for fn in sh.functions)]:
+            forget_facts(block)
 
 
 def function_uses_named(fn: N.Function, _seen: frozenset[int] = frozenset()) -> bool:
@@ -98,8 +90,6 @@ def function_uses_named(fn: N.Function, _seen: frozenset[int] = frozenset()) -> 
     translated globals, which hold the spaces' matrices)."""
     if id(fn) in _seen:
         return False
-    for s in walk_stmts(fn.body):
-        for root in exprs_of(s):
-            if any(space_name(e) for e in _space_exprs(root)):
-                return True
+    if any(facts(fn.body).spaces):  # (as space_name: an empty name counts for none)
+        return True
     return any(function_uses_named(c, _seen | {id(fn)}) for c in fn.callees)

@@ -31,7 +31,7 @@ from . import nodes as N
 from . import stdcache
 from .coordsys import map_lightsource
 from .coshaders import HANDLE_CALLS, CoshaderLowering, fetched_coshaders, is_coshader_call
-from .walk import expressions, has_return, root_var, walk_stmts
+from .walk import facts, has_return, root_var, walk_stmts
 
 #: (lowering class, AST class) -> its stmt_/expr_ function (records.method_of)
 _STMT_FNS: dict = {}
@@ -205,9 +205,8 @@ class Lowerer(CoshaderLowering):
             sh.globals_read |= fn.globals_read
             sh.globals_written |= fn.globals_written
             sh.uses_lights |= fn.uses_lights
-        call = N.Call
-        for fn in sh.functions:
-            sh.builtins.update(x.name for x in expressions(fn.body) if isinstance(x, call))
+        for fn in sh.functions:  # (a RISpec definition's copy keeps its template's facts)
+            sh.builtins |= facts(fn.body).calls
 
     # ----------------------------------------------------------------- functions
     def function(self, fsym: FunctionSym, at: A.Node) -> N.Function | None:

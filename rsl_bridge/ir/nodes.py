@@ -155,6 +155,8 @@ class Stmt:
 @node(eq=False)
 class Block(Stmt):
     stmts: list[Stmt] = field(default_factory=list)
+    # what ``walk.facts`` read off this block as a body, kept until it changes (walk.py)
+    facts: Any = field(default=None, repr=False, compare=False)
 
 
 @node(eq=False)

@@ -39,9 +39,10 @@ from ..diagnostics import Reporter
 from ..sema.types import FLOAT
 from . import nodes as N
 from .atmosphere import merge_functions, rebind_globals
-from .walk import calls_in, has_return, replace_calls
+from .walk import facts, has_return, replace_calls
 
 MESSAGES = ("displacement", "atmosphere", "incident", "opposite")
+_MESSAGE_SET = frozenset(MESSAGES)
 
 
 def params_by_name(sh: N.Shader | None) -> dict[str, N.Var]:
@@ -106,7 +107,7 @@ def answer_messages(sh: N.Shader, peers: dict[str, tuple[str, dict[str, N.Var]] 
         return N.CallUser(FLOAT, True, fn, [out])
 
     bodies = [sh.body] + [fn.body for fn in sh.functions]
-    if not any(c.name in MESSAGES for body in bodies for c in calls_in(body)):
+    if all(_MESSAGE_SET.isdisjoint(facts(body).calls) for body in bodies):
         return  # the usual case: no message call, so no rewriting walk (issue 16)
     for body in bodies:
         replace_calls(body, answer)

@@ -33,7 +33,7 @@ from ..diagnostics import Reporter
 from ..records import record
 from ..sema.scopes import FunctionSym
 from . import nodes as N
-from .walk import copy_tree, copy_var
+from .walk import copy_tree, copy_var, facts
 
 if TYPE_CHECKING:
     from ..syntax import ast as A
@@ -87,6 +87,8 @@ def _make(lw: Lowerer, fsym: FunctionSym, at: A.Node, kind: str) -> Template:
     alone.shader = N.Shader(kind, "")
     fn = alone.lower_function(fsym, at, True)
     usable = fn is not None and not fn.callees and not alone.rep.items
+    if fn is not None:
+        facts(fn.body)  # read once here: each copy keeps them (walk.copy_tree)
     return Template(fsym, fn or N.Function(fsym.name, fsym.ret), dict(alone.globals), usable)
 
 

@@ -15,12 +15,19 @@ added here once (docs/design.md).
 - :func:`copy_tree`: a statement or expression copied, node by node (its Vars once each).
 - :func:`assigned_vars`, :func:`captured_vars`, :func:`root_var`,
   :func:`has_return`: facts the writer and the evaluator need.
+- :func:`facts`: what several analyses ask of a body (the names of its built-in calls,
+  the named spaces it uses), read off in one walk and kept on the body's ``Block`` until
+  it changes: whatever rewrites a body in place (:func:`replace_calls`,
+  ``coordsys.map_lightsource``) calls :func:`forget_facts` on it. A copy
+  (:func:`copy_tree`) keeps the facts of what it copies: they are the same.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Iterator
 
+from ..records import record
+from ..sema.lenient import SPACE_CALLS, STANDARD_SPACES
 from ..sema.types import Type
 from . import nodes as N
 
@@ -346,6 +353,60 @@ def calls_in(body: N.Block | None) -> Iterator[N.Call]:
             yield x
 
 
+@record(frozen=True)
+class Facts:
+    """What :func:`facts` reads off a body: the names of its built-in ``Call``s (its own
+    statements', not its callees'), and the named spaces it uses (``coordsys``: a string
+    constant, not a standard space, in a space position), each once, in the order of
+    :func:`expressions`."""
+
+    calls: frozenset[str]
+    spaces: tuple[str, ...]
+
+
+_NO_FACTS = Facts(frozenset(), ())
+
+
+def facts(body: N.Block | None) -> Facts:
+    """The :class:`Facts` of ``body``: kept on it from the first walk (see the module
+    docstring), so the analyses of one translation walk it once."""
+    if body is None:
+        return _NO_FACTS
+    got = body.facts
+    if got is None:
+        got = body.facts = read_facts(body)
+    return got
+
+
+def read_facts(body: N.Block | None) -> Facts:
+    """The :class:`Facts` of ``body`` from a walk now (what :func:`facts` keeps)."""
+    calls: set[str] = set()
+    spaces: dict[str, None] = {}
+    call, space_to, const, standard = N.Call, N.SpaceTo, N.Const, STANDARD_SPACES
+    for x in expressions(body):
+        if isinstance(x, call):
+            calls.add(x.name)
+            if x.name not in SPACE_CALLS:
+                continue
+            found = [a for a in x.args if a.ty.base == "string"]
+        elif isinstance(x, space_to):
+            found = [x.space]
+        else:
+            continue
+        for e in found:  # coordsys.space_name(e)
+            if isinstance(e, const) and isinstance(e.value, str) and e.value not in standard:
+                spaces.setdefault(e.value, None)
+    return Facts(frozenset(calls), tuple(spaces))
+
+
+def forget_facts(body: N.Block | None) -> None:
+    """Drop the :class:`Facts` kept on ``body`` and on every block nested in it (a pass
+    that changed it in place calls this)."""
+    for st in walk_stmts(body):
+        if isinstance(st, N.Block):
+            st.facts = None
+
+
 def has_return(body: N.Block) -> bool:
     """Whether ``body`` holds a ``return`` statement (at any depth)."""
     return any(isinstance(s, N.Return) for s in walk_stmts(body))
@@ -384,6 +445,7 @@ def replace_calls(body: N.Block,
                 sub = getattr(st, name, None)
                 if isinstance(sub, N.Expr):
                     setattr(st, name, visit(sub))
+    forget_facts(body)
 
 
 _NODES = (N.Expr, N.Stmt)
