@@ -52,6 +52,8 @@ HANDLE_CALLS = ("getshader", "getshaders", "getlights", "getvar", "hasvar", "has
 def fetched_coshaders(catalogue: list[CoShader], fetched: set[str]) -> list[CoShader]:
     """The co-shaders and lights to compile in: those fetched and, transitively, those
     their code fetches; in handle order."""
+    if not fetched:
+        return []
     by_handle = {c.handle: c for c in catalogue}
     todo, seen = list(fetched), set()
     while todo:
@@ -157,6 +159,8 @@ class CoshaderLowering:
 
     def note_prologue(self, sh: N.Shader, prologue: list[N.Stmt]) -> None:
         """The globals and built-ins the prologue's statements use count for ``sh``."""
+        if not prologue:  # the usual case: no co-shader fetched
+            return
         block = N.Block(0, "", prologue)
         for st in walk_stmts(block):
             for e in exprs_of(st):

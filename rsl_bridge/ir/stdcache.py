@@ -15,7 +15,8 @@ depends on, besides the definition itself:
 
 So a :class:`Template` is the definition lowered by a private lowerer that knows no
 globals and no functions, for one (definition, shader kind, profile). :func:`reuse` hands
-the lowerer a fresh copy (:func:`instantiate`: new nodes and local Vars, each global
+the lowerer a fresh copy (:func:`instantiate`, built by the template's ``stencil.py``
+builder: new nodes and local Vars, each global
 reference bound to the lowerer's own Var of that name, made where the shader has none
 yet, in the order a fresh lowering makes them), or None where a fresh lowering could
 differ: a global the shader has with another type or varyingness, a definition that
@@ -33,7 +34,8 @@ from ..diagnostics import Reporter
 from ..records import record
 from ..sema.scopes import FunctionSym
 from . import nodes as N
-from .walk import copy_tree, copy_var, facts
+from .stencil import Stencil, stencil
+from .walk import copy_var, facts
 
 if TYPE_CHECKING:
     from ..syntax import ast as A
@@ -51,6 +53,9 @@ class Template:
     fn: N.Function
     globals: dict[str, N.Var]
     usable: bool
+    #: the builder of ``fn.body``'s copies, its parameters first (stencil.py); None when
+    #: not ``usable``
+    body: Stencil | None = None
 
 
 #: False: every definition is lowered afresh (the tests compare both ways)
@@ -87,9 +92,11 @@ def _make(lw: Lowerer, fsym: FunctionSym, at: A.Node, kind: str) -> Template:
     alone.shader = N.Shader(kind, "")
     fn = alone.lower_function(fsym, at, True)
     usable = fn is not None and not fn.callees and not alone.rep.items
-    if fn is not None:
-        facts(fn.body)  # read once here: each copy keeps them (walk.copy_tree)
-    return Template(fsym, fn or N.Function(fsym.name, fsym.ret), dict(alone.globals), usable)
+    if fn is None or not usable:
+        return Template(fsym, fn or N.Function(fsym.name, fsym.ret), dict(alone.globals),
+                        False)
+    facts(fn.body)  # read once here: each copy keeps them (the block's facts are shared)
+    return Template(fsym, fn, dict(alone.globals), True, stencil(fn.body, fn.params))
 
 
 def _fits(t: Template, have: dict[str, N.Var]) -> bool:
@@ -111,8 +118,9 @@ def instantiate(t: Template, have: dict[str, N.Var]) -> N.Function:
             mine = have[name] = N.Var(var.name, var.ty, var.kind, var.varying, var.output,
                                       var.uid)
         bound[id(var)] = mine
-    fn = t.fn
-    params = [copy_var(p, bound) for p in fn.params]
-    return N.Function(fn.name, fn.ret, params, copy_tree(fn.body, bound),
+    fn, body = t.fn, t.body
+    assert body is not None  # (a usable template has its stencil)
+    new_vars = [copy_var(v, bound) for v in body.vars]  # its parameters first
+    return N.Function(fn.name, fn.ret, new_vars[:len(fn.params)], body.build(new_vars),
                       set(fn.globals_read), set(fn.globals_written), fn.uses_lights, [],
                       fn.line, fn.file, fn.stdlib)
