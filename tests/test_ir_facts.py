@@ -1,0 +1,176 @@
+"""What the analyses of one translation share instead of walking each body again
+(rsl_bridge/ir/walk.py ``facts``, kept on a body's Block until a pass changes it), and the
+compiled copier of the RISpec definitions' templates (rsl_bridge/ir/stencil.py).
+
+A kept fact must be what a fresh walk reads: the tests translate every shader of the
+test corpus and compare each body's kept facts with a walk now, and change bodies the
+ways the passes do (message calls answered, "lightsource" mapped in a light) to see the
+facts follow. A stencil's copy must be what ``walk.copy_tree`` makes.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from rsl_bridge.api import Options, translate_file, translate_text
+from rsl_bridge.diagnostics import Reporter
+from rsl_bridge.ir import nodes as N
+from rsl_bridge.ir import stdcache
+from rsl_bridge.ir.coordsys import function_uses_named, named_spaces, space_name
+from rsl_bridge.ir.passing import answer_messages
+from rsl_bridge.ir.stencil import stencil
+from rsl_bridge.ir.walk import copy_tree, copy_var, expressions, facts, read_facts, walk_stmts
+from rsl_bridge.pipeline import front_end_text, lower_front
+
+TESTS = Path(__file__).resolve().parent
+CORPUS = sorted(TESTS.rglob("*.sl"))
+
+
+def _bodies(sh: N.Shader) -> list[N.Block]:
+    return [sh.body, *(fn.body for fn in sh.functions)]
+
+
+def _spaces_walked(sh: N.Shader) -> list[str]:
+    """named_spaces as it was before the facts: every expression walked now."""
+    out: dict[str, None] = {}
+    roots = [p.default for p in sh.params if p.default is not None]
+    nodes = [x for r in roots for x in expressions(N.Block(0, "", [N.Eval(0, "", r)]))]
+    nodes += [x for b in _bodies(sh) for x in expressions(b)]
+    for x in nodes:
+        if isinstance(x, N.SpaceTo):
+            found = [x.space]
+        elif isinstance(x, N.Call) and x.name in ("transform", "vtransform", "ntransform"):
+            found = [a for a in x.args if a.ty.base == "string"]
+        else:
+            continue
+        for e in found:
+            name = space_name(e)
+            if name is not None:
+                out.setdefault(name, None)
+    return list(out)
+
+
+@pytest.mark.parametrize("mode", ["exact", "physical"])
+def test_kept_facts_are_a_fresh_walks_on_every_corpus_shader(mode: str) -> None:
+    checked = 0
+    for path in CORPUS:
+        tr = translate_file(path, Options(mode=mode))
+        for sh in [*tr.shaders, *([tr.shader] if tr.shader is not None else [])]:
+            for body in _bodies(sh):
+                if body is not None and body.facts is not None:
+                    assert body.facts == read_facts(body), f"{path.name}: {sh.name}"
+                    checked += 1
+            assert named_spaces(sh) == _spaces_walked(sh), path.name
+            assert sh.builtins >= set().union(*(read_facts(fn.body).calls
+                                                for fn in sh.functions)), path.name
+    assert checked > 100  # (the corpus has bodies the analyses asked about)
+
+
+def test_a_copied_definition_keeps_its_templates_facts() -> None:
+    tr = translate_text("surface s() { Ci = diffuse(normalize(N)); }")
+    (fn,) = [f for f in tr.shader.functions if f.stdlib]
+    assert fn.body.facts is not None and fn.body.facts == read_facts(fn.body)
+    t = next(t for t in stdcache._TEMPLATES.values() if t.fn.name == fn.name)
+    assert fn.body.facts is t.fn.body.facts  # not walked again for this shader
+
+
+MESSAGE = """
+surface asks(float h = 0)
+{
+    float got = 0;
+    if (displacement("height", got) == 1)
+        Ci = color(got);
+}
+"""
+
+
+def test_answering_messages_forgets_the_bodys_facts() -> None:
+    fe = front_end_text(MESSAGE)
+    (sh,) = lower_front(fe)
+    assert "displacement" in facts(sh.body).calls  # kept now
+    answer_messages(sh, {}, Reporter())  # no displacement shader: the call becomes 0
+    assert "displacement" not in facts(sh.body).calls
+    assert facts(sh.body) == read_facts(sh.body)
+    for st in walk_stmts(sh.body):
+        if isinstance(st, N.Block):
+            assert st.facts is None or st.facts == read_facts(st)
+
+
+LIGHTSOURCE = """
+float along() { return xcomp(transform("lightsource", P)); }
+light own(float intensity = 1)
+{
+    illuminate(point "shader" (0, 0, 0)) { Cl = intensity * along(); }
+}
+"""
+
+
+def test_mapping_lightsource_forgets_the_facts_read_before() -> None:
+    fe = front_end_text(LIGHTSOURCE)
+    (sh,) = lower_front(fe)  # close_globals read the function's facts, then the mapping
+    (fn,) = [f for f in sh.functions if f.name == "along"]
+    assert facts(fn.body) == read_facts(fn.body)
+    assert "lightsource" not in facts(fn.body).spaces
+    assert named_spaces(sh) == [] and not function_uses_named(fn)
+
+
+def test_named_spaces_keep_first_use_order_over_bodies_and_defaults() -> None:
+    text = """
+    float far() { return xcomp(transform("beta", P)) + xcomp(transform("alpha", P)); }
+    surface s(point origin = point "gamma" (0, 0, 0))
+    {
+        point q = transform("alpha", P) + origin;
+        Ci = color(far() + xcomp(q) + xcomp(vtransform("delta", I)));
+    }
+    """
+    tr = translate_text(text)
+    assert tr.shader is not None
+    assert named_spaces(tr.shader) == _spaces_walked(tr.shader)
+    assert named_spaces(tr.shader)[0] == "gamma"  # the parameter default first
+    assert set(named_spaces(tr.shader)) == {"alpha", "beta", "gamma", "delta"}
+
+
+def _same_tree(a: object, b: object, vars_: dict[int, N.Var]) -> None:
+    """``b`` a copy of ``a``: new nodes, lists and tuples, Vars as ``vars_`` maps them,
+    everything else the same object."""
+    if isinstance(a, N.Expr | N.Stmt):
+        assert type(a) is type(b) and a is not b
+        assert list(a.__dict__) == list(b.__dict__)
+        for name, value in a.__dict__.items():
+            _same_tree(value, b.__dict__[name], vars_)
+    elif isinstance(a, N.Var):
+        assert vars_[id(a)] is b
+    elif isinstance(a, list | tuple):
+        assert type(a) is type(b) and len(a) == len(b) and (a is not b or not a)
+        for x, y in zip(a, b, strict=True):
+            _same_tree(x, y, vars_)
+    else:
+        assert a is b
+
+
+def test_a_stencils_copy_is_copy_trees() -> None:
+    translate_text("surface s() { Ci = diffuse(normalize(N)) + specular(N, -I, 0.2) "
+                   "+ phong(N, -I, 8); }")
+    templates = [t for t in stdcache._TEMPLATES.values() if t.usable]
+    assert {"diffuse", "specular", "phong"} <= {t.fn.name for t in templates}
+    for t in templates:
+        s = stencil(t.fn.body, t.fn.params)
+        assert s.vars[:len(t.fn.params)] == t.fn.params
+        mine = [N.Var(v.name, v.ty, v.kind, v.varying, v.output, v.uid) for v in s.vars]
+        built = s.build(mine)
+        _same_tree(t.fn.body, built, {id(v): m for v, m in zip(s.vars, mine, strict=True)})
+        copies = {id(v): m for v, m in zip(s.vars, mine, strict=True)}
+        _same_tree(t.fn.body, copy_tree(t.fn.body, copies), copies)
+        again = s.build([copy_var(v, {}) for v in s.vars])  # each build is new
+        assert again is not built and again.stmts[0] is not built.stmts[0]
+
+
+def test_a_stencil_refuses_a_user_call_as_copy_tree_does() -> None:
+    fn = N.Function("f", N.Var("x", None, "local").ty)
+    call = N.Eval(1, "", N.CallUser(None, True, fn, []))
+    with pytest.raises(TypeError):
+        copy_tree(call, {})
+    with pytest.raises(TypeError):
+        stencil(call)
