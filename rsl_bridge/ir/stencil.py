@@ -3,8 +3,8 @@
 ``walk.copy_tree`` copies a tree by looking at every field of every node, every time;
 ``stdcache`` copies the same few lowered RISpec definitions into most shaders, so the
 looking is done once here: :func:`stencil` reads the tree and writes Python source that
-builds the copy directly (a new object per node, its fields' dict written out), compiled
-once per template.
+builds the copy directly (a new object per node, its fields stored one by one in their
+order), compiled once per template.
 
 Contract: ``s = stencil(x, first)``, then ``s.build(vars)``, where ``vars[k]`` is the Var
 that stands for ``s.vars[k]`` in the copy (the caller decides: a Var of its own, or a
@@ -68,10 +68,18 @@ class _Writer:
         return self.share(v)
 
     def node(self, x: N.Stmt | N.Expr) -> str:
-        fields = ", ".join(f"{name!r}: {self.value(v)}" for name, v in x.__dict__.items())
+        values = [(name, self.value(v)) for name, v in x.__dict__.items()]
         name = f"n{len(self.lines)}"
-        self.lines.append(f"    {name} = new({self.share(type(x))}); "
-                          f"{name}.__dict__ = {{{fields}}}")
+        made = f"{name} = new({self.share(type(x))})"
+        if type(x).__setattr__ is object.__setattr__ and all(f.isidentifier()
+                                                              for f, _ in values):
+            # attribute stores, in the original's order: the instance dict stays a
+            # key-sharing one, which is quicker to fill than a dict assigned whole
+            self.lines.append("    " + "; ".join([made, *(f"{name}.{f} = {v}"
+                                                          for f, v in values)]))
+        else:
+            fields = ", ".join(f"{f!r}: {v}" for f, v in values)
+            self.lines.append(f"    {made}; {name}.__dict__ = {{{fields}}}")
         return name
 
 
