@@ -36,6 +36,8 @@ from .walk import facts, has_return, root_var, walk_stmts
 #: (lowering class, AST class) -> its stmt_/expr_ function (records.method_of)
 _STMT_FNS: dict = {}
 _EXPR_FNS: dict = {}
+#: statements whose stmt_ method reads neither the line nor the file it is given
+_PLACED = frozenset((A.Block, A.VarDecl, A.Empty, A.FunctionDef))
 
 
 @record(frozen=True)
@@ -263,15 +265,17 @@ class Lowerer(CoshaderLowering):
         if b is None:
             return N.Block(0, "")
         line, file = self.where(b)
-        if not isinstance(b, A.Block):
-            return N.Block(line, file, self.stmt(b))
+        if not isinstance(b, A.Block):  # one statement: its place is the block's
+            return N.Block(line, file, self.stmt(b, (line, file)))
         out: list[N.Stmt] = []
         for s in b.stmts:
             out.extend(self.stmt(s))
         return N.Block(line, file, out)
 
-    def stmt(self, s: A.Stmt) -> list[N.Stmt]:
-        line, file = self.where(s)
+    def stmt(self, s: A.Stmt, at: tuple[int, str] | None = None) -> list[N.Stmt]:
+        """``s`` lowered; ``at``: its ``where``, when the caller has it."""
+        # (the methods of _PLACED find their own places: their blocks', declarators')
+        line, file = at or ((0, "") if type(s) in _PLACED else self.where(s))
         fn = _STMT_FNS.get((type(self), type(s)))
         return (fn or method_of(self, "stmt_", s, _STMT_FNS))(self, s, line, file)
 
