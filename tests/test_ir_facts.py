@@ -10,6 +10,7 @@ facts follow. A stencil's copy must be what ``walk.copy_tree`` makes.
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import pytest
@@ -19,10 +20,19 @@ from rsl_bridge.diagnostics import Reporter
 from rsl_bridge.ir import nodes as N
 from rsl_bridge.ir import stdcache
 from rsl_bridge.ir.coordsys import function_uses_named, named_spaces, space_name
-from rsl_bridge.ir.passing import answer_messages
+from rsl_bridge.ir.passing import MESSAGES, answer_messages
 from rsl_bridge.ir.stencil import stencil
-from rsl_bridge.ir.walk import copy_tree, copy_var, expressions, facts, read_facts, walk_stmts
+from rsl_bridge.ir.walk import (
+    copy_tree,
+    copy_var,
+    expressions,
+    facts,
+    plain_body,
+    read_facts,
+    walk_stmts,
+)
 from rsl_bridge.pipeline import front_end_text, lower_front
+from rsl_bridge.sema.lenient import SPACE_CALLS
 
 TESTS = Path(__file__).resolve().parent
 CORPUS = sorted(TESTS.rglob("*.sl"))
@@ -174,3 +184,49 @@ def test_a_stencil_refuses_a_user_call_as_copy_tree_does() -> None:
         copy_tree(call, {})
     with pytest.raises(TypeError):
         stencil(call)
+
+
+def test_a_plain_body_names_no_space_and_asks_no_message_on_every_corpus_shader() -> None:
+    plain = 0
+    for path in CORPUS:
+        fe = front_end_text(path.read_text(encoding="utf-8"), str(path))
+        if not fe.ok:
+            continue
+        for sh in lower_front(fe):
+            got = read_facts(sh.body)
+            if plain_body(sh):
+                plain += 1
+                assert got.spaces == () and not got.calls & {*MESSAGES, *SPACE_CALLS}, \
+                    f"{path.name}: {sh.name}"
+    assert plain > 50
+
+
+@pytest.mark.parametrize(("text", "plain"), [
+    ("surface s() { Ci = Cs * diffuse(normalize(N)); }", True),
+    (MESSAGE, False),
+    ('surface s() { Ci = color(xcomp(point "world" (0, 0, 0))); }', False),
+    ('surface s() { Ci = color(xcomp(transform("world", P))); }', False),
+])
+def test_lowering_vouches_only_for_bodies_without_spaces_or_messages(text: str,
+                                                                     plain: bool) -> None:
+    (sh,) = lower_front(front_end_text(text))
+    assert plain_body(sh) is plain
+    sh.body = N.Block(0, "", list(sh.body.stmts))  # another body: no longer vouched for
+    assert not plain_body(sh)
+
+
+def test_lowering_makes_every_call_and_space_node_of_a_body() -> None:
+    """plain_body holds because ir/lower.py is where IR Calls and SpaceTos are made (a
+    pass that made them in a body would have to take the body out of plain_body)."""
+    package = TESTS.parent / "rsl_bridge"
+    made = re.compile(r"\b(?:N\.|nodes\.)?(Call|SpaceTo)\(")
+    ir_users = [p for p in package.rglob("*.py")  # the modules that import the IR nodes
+                if re.search(r"import nodes\b|ir\.nodes import|^from \.nodes import",
+                             p.read_text(encoding="utf-8"), re.M)]
+    assert len(ir_users) > 20
+    found = {p.relative_to(package).as_posix()
+             for p in ir_users
+             for line in p.read_text(encoding="utf-8").splitlines()
+             if made.search(line) and "class " not in line
+             and "isinstance" not in line and "import" not in line}
+    assert found == {"ir/lower.py"}, found

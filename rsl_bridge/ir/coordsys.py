@@ -23,7 +23,7 @@ from collections.abc import Iterator
 
 from ..sema.lenient import SPACE_CALLS, STANDARD_SPACES
 from . import nodes as N
-from .walk import exprs_of, facts, forget_facts, walk_expr, walk_stmts
+from .walk import exprs_of, facts, forget_facts, plain_body, walk_expr, walk_stmts
 
 LIGHTSOURCE = "lightsource"
 
@@ -64,7 +64,8 @@ def named_spaces(sh: N.Shader) -> list[str]:
                 name = space_name(e)
                 if name is not None:
                     out.setdefault(name, None)
-    for block in [sh.body, *(fn.body for fn in sh.functions)]:
+    bodies = [fn.body for fn in sh.functions]
+    for block in bodies if plain_body(sh) else [sh.body, *bodies]:
         for name in facts(block).spaces:
             out.setdefault(name, None)
     return list(out)

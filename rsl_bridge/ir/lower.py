@@ -22,6 +22,7 @@ from ..profiles import get_profile
 from ..records import field, method_of, record
 from ..sema import builtins as B
 from ..sema.classrun import STAGE_METHODS, formal_global, run_order
+from ..sema.lenient import SPACE_CALLS
 from ..sema.scopes import FunctionSym, Symbol
 from ..sema.typecheck import Checked, ShaderInfo
 from ..sema.types import ERROR, FLOAT, STRING, Type
@@ -31,11 +32,15 @@ from . import nodes as N
 from . import stdcache
 from .coordsys import map_lightsource
 from .coshaders import HANDLE_CALLS, CoshaderLowering, fetched_coshaders, is_coshader_call
+from .passing import MESSAGES
 from .walk import facts, has_return, root_var, walk_stmts
 
 #: (lowering class, AST class) -> its stmt_/expr_ function (records.method_of)
 _STMT_FNS: dict = {}
 _EXPR_FNS: dict = {}
+#: the built-ins whose calls take a body's facts out of Shader.plain_body (named spaces,
+#: message passing)
+_ASKING = SPACE_CALLS | frozenset(MESSAGES)
 #: statements whose stmt_ method reads neither the line nor the file it is given
 _PLACED = frozenset((A.Block, A.VarDecl, A.Empty, A.FunctionDef))
 
@@ -67,6 +72,7 @@ class Lowerer(CoshaderLowering):
         self.temp = 0
         self.current_fn: N.Function | None = None
         self.shader: N.Shader | None = None
+        self.asks = False  # see lower_shader
 
     # ----------------------------------------------------------------- helpers
     def where(self, node: A.Node) -> tuple[int, str]:
@@ -107,6 +113,7 @@ class Lowerer(CoshaderLowering):
         sh = N.Shader(info.kind, info.name, source=self.where(node)[1],
                       span=getattr(node, "name_span", None) or node.span)
         self.shader = sh
+        self.asks = False  # made a SpaceTo or a call of _ASKING (Shader.plain_body)
         for sym in info.params:
             var = self.var_for(sym)
             var.kind = "param"
@@ -126,6 +133,8 @@ class Lowerer(CoshaderLowering):
             sh.body = N.Block(sh.body.line, sh.body.file, [*file_scope, *sh.body.stmts])
         sh.functions = self.ordered_functions()
         sh.globals = dict(self.globals)
+        if not self.asks:
+            sh.plain_body = sh.body
         self.close_globals(sh, info)
         self.note_prologue(sh, prologue)
         return sh
@@ -499,6 +508,7 @@ class Lowerer(CoshaderLowering):
             return inner
         if target.base == "color":
             return N.ColorFrom(target, e.varying, space, inner)
+        self.asks = True
         return N.SpaceTo(target, e.varying, space, inner)
 
     def expr_Index(self, e: A.Index) -> N.Expr:
@@ -544,6 +554,8 @@ class Lowerer(CoshaderLowering):
             else:
                 args.append(self.convert(self.expr(arg, want), want) if want else
                             self.expr(arg, None))
+        if e.name in _ASKING:
+            self.asks = True
         return N.Call(e.ty, e.varying, e.name, args, sig, channel)
 
     def profile_specular(self, call: N.Expr) -> None:

@@ -318,3 +318,7 @@ class Shader:
     uses_lights: bool = False
     source: str = ""
     span: Any = None  # the shader's name in the source (a syntax Span), for diagnostics
+    # ``body`` as lowering made it, where lowering made no SpaceTo and no call of a space
+    # or message built-in for the shader: it names no space and asks no message (no walk
+    # needed to know: walk.plain_body), while it is still the body
+    plain_body: Block | None = field(default=None, repr=False, compare=False)

@@ -39,7 +39,7 @@ from ..diagnostics import Reporter
 from ..sema.types import FLOAT
 from . import nodes as N
 from .atmosphere import merge_functions, rebind_globals
-from .walk import facts, has_return, replace_calls
+from .walk import facts, has_return, plain_body, replace_calls
 
 MESSAGES = ("displacement", "atmosphere", "incident", "opposite")
 _MESSAGE_SET = frozenset(MESSAGES)
@@ -107,7 +107,8 @@ def answer_messages(sh: N.Shader, peers: dict[str, tuple[str, dict[str, N.Var]] 
         return N.CallUser(FLOAT, True, fn, [out])
 
     bodies = [sh.body] + [fn.body for fn in sh.functions]
-    if all(_MESSAGE_SET.isdisjoint(facts(body).calls) for body in bodies):
+    asking = bodies[1:] if plain_body(sh) else bodies  # (its functions' facts are read)
+    if all(_MESSAGE_SET.isdisjoint(facts(body).calls) for body in asking):
         return  # the usual case: no message call, so no rewriting walk (issue 16)
     for body in bodies:
         replace_calls(body, answer)

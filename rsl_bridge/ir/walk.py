@@ -20,6 +20,7 @@ added here once (docs/design.md).
   it changes: whatever rewrites a body in place (:func:`replace_calls`,
   ``coordsys.map_lightsource``) calls :func:`forget_facts` on it. A copy
   (:func:`copy_tree`) keeps the facts of what it copies: they are the same.
+  :func:`plain_body`: a shader body that lowering saw has neither, without a walk.
 """
 
 from __future__ import annotations
@@ -397,6 +398,14 @@ def read_facts(body: N.Block | None) -> Facts:
             if isinstance(e, const) and isinstance(e.value, str) and e.value not in standard:
                 spaces.setdefault(e.value, None)
     return Facts(frozenset(calls), tuple(spaces))
+
+
+def plain_body(sh: N.Shader) -> bool:
+    """Whether ``sh``'s body is the one lowering vouched for (``Shader.plain_body``):
+    then its :class:`Facts` hold no named space and no call of ``coordsys``'s space
+    built-ins or ``passing``'s messages, unread. (Lowering makes every ``Call`` and
+    ``SpaceTo`` of a shader's body; the passes after it add none to a body in place.)"""
+    return sh.plain_body is not None and sh.plain_body is sh.body
 
 
 def forget_facts(body: N.Block | None) -> None:
