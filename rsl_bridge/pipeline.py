@@ -22,6 +22,7 @@ from .diagnostics import Diagnostic, Reporter
 from .ir import lights as IL
 from .ir import nodes as N
 from .ir.lower import Definitions, lower
+from .ir.passing import answer_messages
 from .kinds import DEFAULT_MODE, KIND_PRIORITY
 from .preprocess import PreprocessResult, preprocess
 from .profiles import DEFAULT_PROFILE
@@ -275,8 +276,14 @@ def with_atmosphere(shader: N.Shader, options: Options, reporter: Reporter,
     a Cycles volume (``ir/fogmap.py``) while the reference evaluates the attached shader;
     the interior's parameters join the surface's (``<interior>_<name>``: sockets that
     ``opposite()`` reads), its body is not run (``api.interior_volume``)."""
+    if options.displacement is None and options.atmosphere is None and \
+            options.interior is None:  # the usual case: no shader answers a message
+        if reporter.has_errors:
+            return None
+        answer_messages(shader, {}, reporter)
+        return shader
     from .ir.atmosphere import attach_atmosphere
-    from .ir.passing import answer_messages, attach_displacement, params_by_name
+    from .ir.passing import attach_displacement, params_by_name
 
     files = [(options.displacement, "displacement"), (options.atmosphere, "volume"),
              (options.interior, "volume")]

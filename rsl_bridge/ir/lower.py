@@ -438,9 +438,13 @@ class Lowerer(CoshaderLowering):
 
     def expr_Name(self, e: A.Name) -> N.Expr:
         sym = e.sym
-        if sym is not None and sym.kind == "constant":
+        kind = sym.kind
+        if kind == "constant":
             return N.Const(sym.type, False, B.CONSTANT_VALUES[sym.name])
-        var = self.var_for(sym)
+        # (var_for's lookup of a variable already made, inlined: most names are those)
+        var = self.vars.get(sym.uid) if kind != "global" else None
+        if var is None:
+            var = self.var_for(sym)
         return N.Ref(var.ty, var.varying, var)
 
     def expr_Unary(self, e: A.Unary) -> N.Expr:
