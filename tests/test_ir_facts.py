@@ -28,6 +28,7 @@ from rsl_bridge.ir.walk import (
     expressions,
     facts,
     plain_body,
+    plain_params,
     read_facts,
     walk_stmts,
 )
@@ -198,6 +199,9 @@ def test_a_plain_body_names_no_space_and_asks_no_message_on_every_corpus_shader(
                 plain += 1
                 assert got.spaces == () and not got.calls & {*MESSAGES, *SPACE_CALLS}, \
                     f"{path.name}: {sh.name}"
+            if plain_params(sh):
+                alone = N.Shader(sh.kind, sh.name, params=sh.params, body=N.Block(0, ""))
+                assert _spaces_walked(alone) == [], f"{path.name}: {sh.name}"
     assert plain > 50
 
 
@@ -206,13 +210,15 @@ def test_a_plain_body_names_no_space_and_asks_no_message_on_every_corpus_shader(
     (MESSAGE, False),
     ('surface s() { Ci = color(xcomp(point "world" (0, 0, 0))); }', False),
     ('surface s() { Ci = color(xcomp(transform("world", P))); }', False),
+    ('surface s(point o = point "world" (0, 0, 0)) { Ci = color(xcomp(o)); }', False),
 ])
 def test_lowering_vouches_only_for_bodies_without_spaces_or_messages(text: str,
                                                                      plain: bool) -> None:
     (sh,) = lower_front(front_end_text(text))
-    assert plain_body(sh) is plain
+    assert plain_body(sh) is plain and plain_params(sh) is plain
     sh.body = N.Block(0, "", list(sh.body.stmts))  # another body: no longer vouched for
-    assert not plain_body(sh)
+    sh.params = [*sh.params]  # (as with_interior adds the interior's parameters)
+    assert not plain_body(sh) and not plain_params(sh)
 
 
 def test_lowering_makes_every_call_and_space_node_of_a_body() -> None:

@@ -23,7 +23,15 @@ from collections.abc import Iterator
 
 from ..sema.lenient import SPACE_CALLS, STANDARD_SPACES
 from . import nodes as N
-from .walk import exprs_of, facts, forget_facts, plain_body, walk_expr, walk_stmts
+from .walk import (
+    exprs_of,
+    facts,
+    forget_facts,
+    plain_body,
+    plain_params,
+    walk_expr,
+    walk_stmts,
+)
 
 LIGHTSOURCE = "lightsource"
 
@@ -58,7 +66,7 @@ def named_spaces(sh: N.Shader) -> list[str]:
     defaults', then its body's and its functions' (``walk.facts``: the bodies' are read
     once per translation, a RISpec definition's with its template)."""
     out: dict[str, None] = {}
-    for p in sh.params:
+    for p in () if plain_params(sh) else sh.params:
         if p.default is not None:
             for e in _space_exprs(p.default):
                 name = space_name(e)

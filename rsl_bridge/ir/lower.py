@@ -134,7 +134,7 @@ class Lowerer(CoshaderLowering):
         sh.functions = self.ordered_functions()
         sh.globals = dict(self.globals)
         if not self.asks:
-            sh.plain_body = sh.body
+            sh.plain_body, sh.plain_params = sh.body, sh.params
         self.close_globals(sh, info)
         self.note_prologue(sh, prologue)
         return sh

@@ -318,7 +318,9 @@ class Shader:
     uses_lights: bool = False
     source: str = ""
     span: Any = None  # the shader's name in the source (a syntax Span), for diagnostics
-    # ``body`` as lowering made it, where lowering made no SpaceTo and no call of a space
-    # or message built-in for the shader: it names no space and asks no message (no walk
-    # needed to know: walk.plain_body), while it is still the body
+    # ``body`` and ``params`` as lowering made them, where lowering made no SpaceTo and no
+    # call of a space or message built-in for the shader: they name no space and ask no
+    # message (no walk needed to know: walk.plain_body), while they are still the body
+    # and the parameter list
     plain_body: Block | None = field(default=None, repr=False, compare=False)
+    plain_params: list[Param] | None = field(default=None, repr=False, compare=False)

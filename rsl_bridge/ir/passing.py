@@ -84,6 +84,10 @@ def answer_messages(sh: N.Shader, peers: dict[str, tuple[str, dict[str, N.Var]] 
                     reporter: Reporter) -> None:
     """Answer ``sh``'s message calls in place. ``peers``: message -> (the peer's name,
     its parameters by RSL name), or None when no shader present answers it."""
+    bodies = [sh.body] + [fn.body for fn in sh.functions]
+    asking = bodies[1:] if plain_body(sh) else bodies  # (its functions' facts are read)
+    if all(_MESSAGE_SET.isdisjoint(facts(body).calls) for body in asking):
+        return  # the usual case: no message call, so no rewriting walk (issue 16)
     made: dict[tuple[str, str, str], N.Function] = {}
 
     def answer(call: N.Call, st: N.Stmt) -> N.Expr | None:
@@ -106,10 +110,6 @@ def answer_messages(sh: N.Shader, peers: dict[str, tuple[str, dict[str, N.Var]] 
             fn = made[key] = _answer_function(call.name, name, out.ty, found)
         return N.CallUser(FLOAT, True, fn, [out])
 
-    bodies = [sh.body] + [fn.body for fn in sh.functions]
-    asking = bodies[1:] if plain_body(sh) else bodies  # (its functions' facts are read)
-    if all(_MESSAGE_SET.isdisjoint(facts(body).calls) for body in asking):
-        return  # the usual case: no message call, so no rewriting walk (issue 16)
     for body in bodies:
         replace_calls(body, answer)
     sh.functions.extend(made.values())

@@ -20,7 +20,8 @@ added here once (docs/design.md).
   it changes: whatever rewrites a body in place (:func:`replace_calls`,
   ``coordsys.map_lightsource``) calls :func:`forget_facts` on it. A copy
   (:func:`copy_tree`) keeps the facts of what it copies: they are the same.
-  :func:`plain_body`: a shader body that lowering saw has neither, without a walk.
+  :func:`plain_body`, :func:`plain_params`: a shader body (its parameter defaults) that
+  lowering saw has neither, without a walk.
 """
 
 from __future__ import annotations
@@ -406,6 +407,12 @@ def plain_body(sh: N.Shader) -> bool:
     built-ins or ``passing``'s messages, unread. (Lowering makes every ``Call`` and
     ``SpaceTo`` of a shader's body; the passes after it add none to a body in place.)"""
     return sh.plain_body is not None and sh.plain_body is sh.body
+
+
+def plain_params(sh: N.Shader) -> bool:
+    """Whether ``sh``'s parameter list is the one lowering vouched for with its body
+    (``Shader.plain_params``): no default of it names a space."""
+    return sh.plain_params is not None and sh.plain_params is sh.params
 
 
 def forget_facts(body: N.Block | None) -> None:
