@@ -167,15 +167,27 @@ def test_a_stencils_copy_is_copy_trees() -> None:
     templates = [t for t in stdcache._TEMPLATES.values() if t.usable]
     assert {"diffuse", "specular", "phong"} <= {t.fn.name for t in templates}
     for t in templates:
-        s = stencil(t.fn.body, t.fn.params)
+        given = frozenset(id(v) for v in t.globals.values())
+        s = stencil(t.fn.body, t.fn.params, given)
         assert s.vars[:len(t.fn.params)] == t.fn.params
-        mine = [N.Var(v.name, v.ty, v.kind, v.varying, v.output, v.uid) for v in s.vars]
-        built = s.build(mine)
-        _same_tree(t.fn.body, built, {id(v): m for v, m in zip(s.vars, mine, strict=True)})
-        copies = {id(v): m for v, m in zip(s.vars, mine, strict=True)}
-        _same_tree(t.fn.body, copy_tree(t.fn.body, copies), copies)
-        again = s.build([copy_var(v, {}) for v in s.vars])  # each build is new
+        assert s.given and {id(v) for v in s.given} <= given
+        assert {id(v) for v in s.vars} - given  # (locals, made new)
+        supplied = [N.Var(v.name, v.ty, v.kind, v.varying, v.output, v.uid) for v in s.given]
+        built, used = s.build(supplied)
+        assert len(used) == len(s.vars)
+        for v, u in zip(s.vars, used, strict=True):
+            if id(v) in given:
+                assert u is supplied[s.given.index(v)]
+            else:  # walk.copy_var's copy
+                assert u is not v and type(u) is N.Var
+                assert vars(u) == vars(copy_var(v, {}))
+        copies = {id(v): u for v, u in zip(s.vars, used, strict=True)}
+        _same_tree(t.fn.body, built, copies)
+        _same_tree(t.fn.body, copy_tree(t.fn.body, dict(copies)), copies)
+        again, used2 = s.build(supplied)  # each build is new
         assert again is not built and again.stmts[0] is not built.stmts[0]
+        assert all(a is not b for a, b, v in zip(used, used2, s.vars, strict=True)
+                   if id(v) not in given)
 
 
 def test_a_stencil_refuses_a_user_call_as_copy_tree_does() -> None:

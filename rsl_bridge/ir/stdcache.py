@@ -35,7 +35,7 @@ from ..records import record
 from ..sema.scopes import FunctionSym
 from . import nodes as N
 from .stencil import Stencil, stencil
-from .walk import copy_var, facts
+from .walk import facts
 
 if TYPE_CHECKING:
     from ..syntax import ast as A
@@ -96,7 +96,9 @@ def _make(lw: Lowerer, fsym: FunctionSym, at: A.Node, kind: str) -> Template:
         return Template(fsym, fn or N.Function(fsym.name, fsym.ret), dict(alone.globals),
                         False)
     facts(fn.body)  # read once here: each copy keeps them (the block's facts are shared)
-    return Template(fsym, fn, dict(alone.globals), True, stencil(fn.body, fn.params))
+    made = dict(alone.globals)
+    body = stencil(fn.body, fn.params, frozenset(id(v) for v in made.values()))
+    return Template(fsym, fn, made, True, body)
 
 
 def _fits(t: Template, have: dict[str, N.Var]) -> bool:
@@ -120,7 +122,7 @@ def instantiate(t: Template, have: dict[str, N.Var]) -> N.Function:
         bound[id(var)] = mine
     fn, body = t.fn, t.body
     assert body is not None  # (a usable template has its stencil)
-    new_vars = [copy_var(v, bound) for v in body.vars]  # its parameters first
-    return N.Function(fn.name, fn.ret, new_vars[:len(fn.params)], body.build(new_vars),
+    block, used = body.build([bound[id(v)] for v in body.given])  # (its parameters first)
+    return N.Function(fn.name, fn.ret, used[:len(fn.params)], block,
                       set(fn.globals_read), set(fn.globals_written), fn.uses_lights, [],
                       fn.line, fn.file, fn.stdlib)

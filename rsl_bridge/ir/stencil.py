@@ -6,15 +6,17 @@ looking is done once here: :func:`stencil` reads the tree and writes Python sour
 builds the copy directly (a new object per node, its fields stored one by one in their
 order), compiled once per template.
 
-Contract: ``s = stencil(x, first)``, then ``s.build(vars)``, where ``vars[k]`` is the Var
-that stands for ``s.vars[k]`` in the copy (the caller decides: a Var of its own, or a
-``walk.copy_var`` copy), gives what ``walk.copy_tree(x, copies)`` gives with ``copies``
-mapping each ``s.vars[k]`` to ``vars[k]``: each nested statement and expression new (one
-copy per occurrence, as ``copy_tree`` makes), lists and tuples new, Vars replaced, every
-other field value (names, numbers, types, a call's signature, a block's ``facts``) the
-same object. ``s.vars`` lists ``first`` (a function's parameters, say), then the other
-Vars in the order the tree reaches them. A Function reached (a user call) is not
-copied: TypeError, as ``copy_tree`` raises. tests/test_stdcache.py compares both.
+Contract: ``s = stencil(x, first, given)``, then ``copy, vars = s.build(supplied)``:
+``s.vars`` lists the Vars of ``x``, ``first`` (a function's parameters, say) first, then
+the others in the order the tree reaches them; ``s.given`` those of them whose ids are in
+``given`` (the template's globals), in that order; ``supplied[k]`` is the Var that stands
+for ``s.given[k]`` in the copy, and every other Var gets a new Var with its fields (what
+``walk.copy_var`` makes). ``copy`` is what ``walk.copy_tree(x, copies)`` gives with
+``copies`` mapping each Var of ``s.vars`` to the one at its place in ``vars``: each nested
+statement and expression new (one copy per occurrence, as ``copy_tree`` makes), lists
+and tuples new, Vars replaced, every other field value (names, numbers, types, a call's
+signature, a block's ``facts``) the same object. A Function reached (a user call) is not
+copied: TypeError, as ``copy_tree`` raises. tests/test_ir_facts.py compares both.
 """
 
 from __future__ import annotations
@@ -28,37 +30,59 @@ _NODES = (N.Expr, N.Stmt)
 
 
 class Stencil:
-    """A tree's builder (:func:`stencil`): ``vars``, the Vars its copies replace, and
-    ``build(vars)``, a copy with ``vars[k]`` for ``self.vars[k]``."""
+    """A tree's builder (:func:`stencil`): ``vars``, the Vars its copies replace,
+    ``given``, those the caller supplies, and ``build(supplied)``."""
 
-    def __init__(self, vars: list[N.Var], build: Callable[[Sequence[N.Var]], Any]) -> None:
+    def __init__(self, vars: list[N.Var], given: list[N.Var],
+                 build: Callable[[Sequence[N.Var]], tuple[Any, list[N.Var]]]) -> None:
         self.vars = vars
+        self.given = given
         self.build = build
 
 
-class _Writer:
-    """Writes the builder's source: one line per node, children first."""
+#: the fields walk.copy_var gives a new Var, in N.Var's order
+_VAR_FIELDS = ("name", "ty", "kind", "varying", "output", "uid")
 
-    def __init__(self, first: Sequence[N.Var]) -> None:
+
+class _Writer:
+    """Writes the builder's source: the Vars first, then one line per node, children
+    first."""
+
+    def __init__(self, first: Sequence[N.Var], given: frozenset[int]) -> None:
         self.lines: list[str] = []
+        self.var_lines: list[str] = []
         self.shared: list[object] = []  # S[k]: values every copy shares
-        self.vars: list[N.Var] = list(first)
-        self.var_at = {id(v): k for k, v in enumerate(self.vars)}
+        self.given_ids = given
+        self.vars: list[N.Var] = []
+        self.given: list[N.Var] = []
+        self.var_at: dict[int, int] = {}
+        for v in first:
+            self.var(v)
 
     def share(self, v: object) -> str:
         self.shared.append(v)
         return f"S[{len(self.shared) - 1}]"
+
+    def var(self, v: N.Var) -> str:
+        k = self.var_at.get(id(v))
+        if k is None:
+            k = self.var_at[id(v)] = len(self.vars)
+            self.vars.append(v)
+            if id(v) in self.given_ids:
+                self.var_lines.append(f"    V{k} = G[{len(self.given)}]")
+                self.given.append(v)
+            else:  # walk.copy_var's new Var
+                stores = "; ".join(f"V{k}.{f} = {self.share(getattr(v, f))}"
+                                   for f in _VAR_FIELDS)
+                self.var_lines.append(f"    V{k} = new({self.share(type(v))}); {stores}")
+        return f"V{k}"
 
     def value(self, v: object) -> str:
         """An expression for the copy of the field value ``v``."""
         if isinstance(v, _NODES):
             return self.node(v)
         if isinstance(v, N.Var):
-            k = self.var_at.get(id(v))
-            if k is None:
-                k = self.var_at[id(v)] = len(self.vars)
-                self.vars.append(v)
-            return f"V[{k}]"
+            return self.var(v)
         if isinstance(v, list):
             return "[" + ", ".join(self.value(i) for i in v) + "]"
         if isinstance(v, tuple):
@@ -83,11 +107,16 @@ class _Writer:
         return name
 
 
-def stencil(x: N.Stmt | N.Expr, first: Sequence[N.Var] = ()) -> Stencil:
+def stencil(x: N.Stmt | N.Expr, first: Sequence[N.Var] = (),
+            given: frozenset[int] = frozenset()) -> Stencil:
     """The builder of copies of ``x`` (see the module docstring)."""
-    w = _Writer(first)
+    if N.Var.__setattr__ is not object.__setattr__:  # pragma: no cover - (a frozen Var)
+        raise TypeError("a stencil stores a Var's fields one by one")
+    w = _Writer(first, given)
     root = w.node(x)
-    source = "def build(V):\n" + "\n".join(w.lines) + f"\n    return {root}\n"
+    used = ", ".join(f"V{k}" for k in range(len(w.vars)))
+    source = "\n".join(["def build(G):", *w.var_lines, *w.lines,
+                        f"    return {root}, [{used}]", ""])
     scope: dict[str, Any] = {"S": w.shared, "new": object.__new__}
     exec(compile(source, "<ir stencil>", "exec"), scope)  # noqa: S102 - our own source
-    return Stencil(w.vars, scope["build"])
+    return Stencil(w.vars, w.given, scope["build"])
