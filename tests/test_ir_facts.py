@@ -20,6 +20,7 @@ from rsl_bridge.diagnostics import Reporter
 from rsl_bridge.ir import nodes as N
 from rsl_bridge.ir import stdcache
 from rsl_bridge.ir.coordsys import function_uses_named, named_spaces, space_name
+from rsl_bridge.ir.lower import line_finder
 from rsl_bridge.ir.passing import MESSAGES, answer_messages
 from rsl_bridge.ir.stencil import stencil
 from rsl_bridge.ir.walk import (
@@ -32,8 +33,9 @@ from rsl_bridge.ir.walk import (
     read_facts,
     walk_stmts,
 )
-from rsl_bridge.pipeline import front_end_text, lower_front
+from rsl_bridge.pipeline import definitions, front_end_text, lower_front
 from rsl_bridge.sema.lenient import SPACE_CALLS
+from rsl_bridge.source import SourceFile, SourceMap
 
 TESTS = Path(__file__).resolve().parent
 CORPUS = sorted(TESTS.rglob("*.sl"))
@@ -248,3 +250,25 @@ def test_lowering_makes_every_call_and_space_node_of_a_body() -> None:
              if made.search(line) and "class " not in line
              and "isinstance" not in line and "import" not in line}
     assert found == {"ir/lower.py"}, found
+
+
+def test_the_line_finder_answers_as_the_source_map_at_every_offset() -> None:
+    maps = [definitions().smap]
+    for path in CORPUS:
+        fe = front_end_text(path.read_text(encoding="utf-8"), str(path))
+        if fe.smap is not None:
+            maps.append(fe.smap)
+    one_segment = 0
+    for smap in maps:
+        find = line_finder(smap)
+        end = max((s.out_end for s in smap.segments), default=0)
+        if find != smap.line_of:
+            one_segment += 1
+        for offset in range(-2, end + 3):
+            assert find(offset) == smap.line_of(offset), (smap.segments[0].file.name, offset)
+    assert one_segment > 50  # (most files need no segment of their own)
+    shifted = SourceFile("shifted.sl", "a\nbb\n\nccc", line_shift=7)
+    find = line_finder(SourceMap.identity(shifted))
+    assert [find(k) for k in (0, 2, 5, 9, 40)] == [(8, "shifted.sl"), (9, "shifted.sl"),
+                                                    (10, "shifted.sl"), (11, "shifted.sl"),
+                                                    (11, "shifted.sl")]

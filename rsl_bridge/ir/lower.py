@@ -17,6 +17,9 @@ nested inside an expression, or recursion (OSL has no recursion).
 
 from __future__ import annotations
 
+from bisect import bisect_right
+from collections.abc import Callable
+
 from ..diagnostics import Reporter
 from ..profiles import get_profile
 from ..records import field, method_of, record
@@ -73,12 +76,17 @@ class Lowerer(CoshaderLowering):
         self.current_fn: N.Function | None = None
         self.shader: N.Shader | None = None
         self.asks = False  # see lower_shader
+        self._lines_of: SourceMap | None = None  # the map _line_of answers for (where)
+        self._line_of: Callable[[int], tuple[int, str] | None] = lambda offset: None
 
     # ----------------------------------------------------------------- helpers
     def where(self, node: A.Node) -> tuple[int, str]:
-        if self.smap is None:
+        smap = self.smap
+        if smap is None:
             return 0, ""
-        got = self.smap.line_of(node.span.start)
+        if smap is not self._lines_of:  # (lowering a RISpec definition swaps the map)
+            self._lines_of, self._line_of = smap, line_finder(smap)
+        got = self._line_of(node.span.start)
         return (0, "") if got is None else got
 
     def var_for(self, sym: Symbol) -> N.Var:
@@ -598,6 +606,32 @@ class Lowerer(CoshaderLowering):
 
 
 # ------------------------------------------------------------------ tree utilities
+
+
+def line_finder(smap: SourceMap) -> Callable[[int], tuple[int, str] | None]:
+    """``smap.line_of``, made one call with no Python step inside where every segment of
+    ``smap`` is a verbatim copy of one file at one shift (a file without includes and
+    macros, the usual case; lowering asks for every statement's line): whichever segment
+    holds the offset, the file line at the offset shifted, clamped to the file's text as
+    ``SourceFile.line_col`` clamps. tests/test_ir_facts.py compares both at every offset
+    of the corpus's files."""
+    segments = smap.segments
+    if not segments:
+        return smap.line_of
+    seg = segments[0]
+    file = seg.file
+    if any(not s.linear or s.file is not file
+           or s.src_start - s.out_start != seg.src_start - seg.out_start for s in segments):
+        return smap.line_of
+    starts, shift, base, name = file.line_starts, file.line_shift, seg.src_start - \
+        seg.out_start, file.name
+    last = len(file.text)
+
+    def line_of(offset: int) -> tuple[int, str]:
+        at = offset + base
+        return bisect_right(starts, 0 if at < 0 else last if at > last else at) + shift, name
+
+    return line_of
 
 
 def _declared_symbol(d: A.Declarator) -> Symbol | None:
