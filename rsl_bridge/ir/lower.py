@@ -107,7 +107,7 @@ class Lowerer(CoshaderLowering):
         return var
 
     def convert(self, e: N.Expr, ty: Type) -> N.Expr:
-        if ty is None or e.ty is ty or ty == ERROR or e.ty == ty:  # (identity first: cheap)
+        if ty is None or e.ty is ty or e.ty == ty or ty == ERROR:  # (identity first: cheap)
             return e
         if isinstance(e, N.Const) and isinstance(e.value, float) and ty.is_triple:
             return N.Const(ty, e.varying, (e.value,) * 3)
@@ -430,7 +430,7 @@ class Lowerer(CoshaderLowering):
     def expr(self, e: A.Expr, want: Type | None) -> N.Expr:
         fn = _EXPR_FNS.get((type(self), type(e)))
         out = (fn or method_of(self, "expr_", e, _EXPR_FNS))(self, e)
-        if want is not None and out.ty is not want and want != ERROR and out.ty != want \
+        if want is not None and out.ty is not want and out.ty != want and want != ERROR \
                 and out.ty != ERROR:
             if out.ty.is_float and (want.is_triple or want.base == "matrix"):
                 return self.convert(out, want)
@@ -449,8 +449,14 @@ class Lowerer(CoshaderLowering):
         kind = sym.kind
         if kind == "constant":
             return N.Const(sym.type, False, B.CONSTANT_VALUES[sym.name])
-        # (var_for's lookup of a variable already made, inlined: most names are those)
-        var = self.vars.get(sym.uid) if kind != "global" else None
+        # (var_for's lookups of a Var already made, inlined: most names are those)
+        if kind == "global":
+            var = self.globals.get(sym.name)
+            fn = self.current_fn
+            if var is not None and fn is not None:
+                fn.globals_read.add(sym.name)
+        else:
+            var = self.vars.get(sym.uid)
         if var is None:
             var = self.var_for(sym)
         return N.Ref(var.ty, var.varying, var)
@@ -470,10 +476,8 @@ class Lowerer(CoshaderLowering):
         if e.op in ("+", "-", "*", "/") and ty.is_triple:
             if left.ty.is_float:
                 left = self.convert(left, ty)
-            if right.ty.is_float and e.op in ("+", "-"):
+            if e.op in ("+", "-") and right.ty.is_float:  # (scaling by a float: a float)
                 right = self.convert(right, ty)
-            if right.ty.is_float and e.op in ("*", "/"):
-                pass  # scaling by a float stays a float operand
         elif e.op in ("+", "-") and ty.base == "matrix":
             left, right = self.convert(left, ty), self.convert(right, ty)
         elif e.op in ("==", "!=") and left.ty != right.ty:
@@ -552,7 +556,8 @@ class Lowerer(CoshaderLowering):
             if e.name == "specular" and self.profile.specular_exponent != 1.0:
                 self.profile_specular(call)
             return call
-        self.note_reads(sig.reads)
+        if sig.reads:
+            self.note_reads(sig.reads)
         args: list[N.Expr] = []
         channel = None
         params = list(sig.params)
