@@ -41,6 +41,9 @@ from .walk import facts, has_return, root_var, walk_stmts
 #: (lowering class, AST class) -> its stmt_/expr_ function (records.method_of)
 _STMT_FNS: dict = {}
 _EXPR_FNS: dict = {}
+#: lowering class -> (AST class -> its stmt_ function, AST class -> its expr_ function):
+#: the same functions, found with no key tuple made per node
+_TABLES: dict[type, tuple[dict, dict]] = {}
 #: the built-ins whose calls take a body's facts out of Shader.plain_body (named spaces,
 #: message passing)
 _ASKING = SPACE_CALLS | frozenset(MESSAGES)
@@ -76,6 +79,7 @@ class Lowerer(CoshaderLowering):
         self.current_fn: N.Function | None = None
         self.shader: N.Shader | None = None
         self.asks = False  # see lower_shader
+        self._stmt_fns, self._expr_fns = _TABLES.setdefault(type(self), ({}, {}))
         self._lines_of: SourceMap | None = None  # the map _line_of answers for (where)
         self._line_of: Callable[[int], tuple[int, str] | None] = lambda offset: None
 
@@ -293,8 +297,10 @@ class Lowerer(CoshaderLowering):
         """``s`` lowered; ``at``: its ``where``, when the caller has it."""
         # (the methods of _PLACED find their own places: their blocks', declarators')
         line, file = at or ((0, "") if type(s) in _PLACED else self.where(s))
-        fn = _STMT_FNS.get((type(self), type(s)))
-        return (fn or method_of(self, "stmt_", s, _STMT_FNS))(self, s, line, file)
+        fn = self._stmt_fns.get(type(s))
+        if fn is None:
+            fn = self._stmt_fns[type(s)] = method_of(self, "stmt_", s, _STMT_FNS)
+        return fn(self, s, line, file)
 
     def stmt_Block(self, s: A.Block, line: int, file: str) -> list[N.Stmt]:
         return [self.block(s)]
@@ -428,8 +434,10 @@ class Lowerer(CoshaderLowering):
 
     # ----------------------------------------------------------------- expressions
     def expr(self, e: A.Expr, want: Type | None) -> N.Expr:
-        fn = _EXPR_FNS.get((type(self), type(e)))
-        out = (fn or method_of(self, "expr_", e, _EXPR_FNS))(self, e)
+        fn = self._expr_fns.get(type(e))
+        if fn is None:
+            fn = self._expr_fns[type(e)] = method_of(self, "expr_", e, _EXPR_FNS)
+        out = fn(self, e)
         if want is not None and out.ty is not want and out.ty != want and want != ERROR \
                 and out.ty != ERROR:
             if out.ty.is_float and (want.is_triple or want.base == "matrix"):
