@@ -434,10 +434,13 @@ class Lowerer(CoshaderLowering):
 
     # ----------------------------------------------------------------- expressions
     def expr(self, e: A.Expr, want: Type | None) -> N.Expr:
-        fn = self._expr_fns.get(type(e))
-        if fn is None:
-            fn = self._expr_fns[type(e)] = method_of(self, "expr_", e, _EXPR_FNS)
-        out = fn(self, e)
+        if type(e) is A.FloatLit:  # expr_FloatLit inlined: the commonest leaf
+            out: N.Expr = N.Const(FLOAT, False, e.value)
+        else:
+            fn = self._expr_fns.get(type(e))
+            if fn is None:
+                fn = self._expr_fns[type(e)] = method_of(self, "expr_", e, _EXPR_FNS)
+            out = fn(self, e)
         if want is not None and out.ty is not want and out.ty != want and want != ERROR \
                 and out.ty != ERROR:
             if out.ty.is_float and (want.is_triple or want.base == "matrix"):
