@@ -103,9 +103,19 @@ def _record_fields(class_or_instance: Any) -> dict[str, Field]:
     return got
 
 
+#: record class -> its fields (``fields``): a class's fields are fixed once it is made
+_FIELDS: dict[type, tuple[Field, ...]] = {}
+
+
 def fields(class_or_instance: Any) -> tuple[Field, ...]:
     """The fields of a record class or instance, in order (``dataclasses.fields``)."""
-    return tuple(f for f in _record_fields(class_or_instance).values() if not f.classvar)
+    cls = class_or_instance if isinstance(class_or_instance, type) else type(class_or_instance)
+    got = _FIELDS.get(cls)
+    if got is None:  # (replace() asks on every call: pipeline.with_rig_coshaders, sema)
+        got = tuple(f for f in _record_fields(cls).values() if not f.classvar)
+        if "__record_fields__" in cls.__dict__:  # (a class made by record(), not a
+            _FIELDS[cls] = got  # subclass that record() may still make)
+    return got
 
 
 def replace(obj: Any, /, **changes: Any) -> Any:
