@@ -215,3 +215,25 @@ def test_compiled_inits_are_cached_by_source(tmp_path: Path) -> None:
     assert int(_child(_MAKES, tmp_path)) > 0
     assert _child(_MAKES, tmp_path) == "0"  # (rewritten whole)
     assert _child(_MAKES, "off") != "0" and not list(tmp_path.glob(".*tmp"))
+
+
+def test_fields_are_kept_per_class() -> None:
+    """records.fields keeps a class's fields once read (keyed on the class itself): a
+    subclass made by record() has its own, a plain subclass its record base's."""
+
+    @records.record
+    class Base:
+        a: int = 0
+
+    @records.record
+    class More(Base):
+        b: int = 1
+
+    class Plain(Base):
+        pass
+
+    assert [f.name for f in records.fields(Base)] == ["a"]
+    assert [f.name for f in records.fields(More())] == ["a", "b"]
+    assert [f.name for f in records.fields(Base())] == ["a"]  # (not More's)
+    assert records.fields(Plain) == records.fields(Base)
+    assert records.replace(More(5, 6), b=7) == More(5, 7)
