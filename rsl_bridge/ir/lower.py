@@ -47,6 +47,8 @@ _TABLES: dict[type, tuple[dict, dict]] = {}
 #: the built-ins whose calls take a body's facts out of Shader.plain_body (named spaces,
 #: message passing)
 _ASKING = SPACE_CALLS | frozenset(MESSAGES)
+#: coshaders.HANDLE_CALLS, for a quick test of every built-in call's name
+_HANDLE_CALLS = frozenset(HANDLE_CALLS)
 #: statements whose stmt_ method reads neither the line nor the file it is given
 _PLACED = frozenset((A.Block, A.VarDecl, A.Empty, A.FunctionDef))
 
@@ -555,7 +557,7 @@ class Lowerer(CoshaderLowering):
         if isinstance(target, FunctionSym):
             return self.call_user(e, target)
         sig = target
-        if e.name in HANDLE_CALLS:
+        if e.name in _HANDLE_CALLS:
             return self.coshader_handle(e)  # ir/coshaders.py
         if sig.lowered:
             std = self.std.functions.get(e.name)
@@ -571,13 +573,15 @@ class Lowerer(CoshaderLowering):
             self.note_reads(sig.reads)
         args: list[N.Expr] = []
         channel = None
-        params = list(sig.params)
+        params = sig.params
+        known = len(params)
         for i, arg in enumerate(e.args):
             if i == 0 and isinstance(arg, A.Index) and sig.channel:
                 channel = self.expr(arg.index, FLOAT)
                 arg = arg.base
-            want = params[i].type if i < len(params) else None
-            if i < len(params) and params[i].output:
+            param = params[i] if i < known else None
+            want = param.type if param is not None else None
+            if param is not None and param.output:
                 args.append(self.expr(arg, None))
             else:
                 args.append(self.convert(self.expr(arg, want), want) if want else
