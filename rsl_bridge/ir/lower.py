@@ -319,7 +319,7 @@ class Lowerer(CoshaderLowering):
             return out
         for d in s.declarators:
             line, file = self.where(d)
-            sym = _declared_symbol(d)
+            sym = d.sym  # (_declared_symbol(d), inlined: once per declarator)
             if sym is None:
                 continue
             var = self.var_for(sym)
