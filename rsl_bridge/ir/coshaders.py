@@ -105,6 +105,8 @@ class CoshaderLowering:
         """Each fetched co-shader's parameters (added to the shader), members (at the
         shader's top level, renamed ``<handle>_<name>``) and setup methods."""
         out: list[N.Stmt] = []
+        if not self.coshaders:  # the usual case: none fetched
+            return out
         for cs in setup_order(self.coshaders):
             with self.in_coshader(cs):
                 self.coshader_params(cs)

@@ -203,6 +203,8 @@ class Lowerer(CoshaderLowering):
     def ordered_functions(self) -> list[N.Function]:
         seen: set[int] = set()
         out: list[N.Function] = []
+        if not self.funcs:  # (a shader that calls no function)
+            return out
 
         def visit(fn: N.Function) -> None:
             if id(fn) in seen:
