@@ -52,6 +52,8 @@ HANDLE_CALLS = ("getshader", "getshaders", "getlights", "getvar", "hasvar", "has
 def fetched_coshaders(catalogue: list[CoShader], fetched: set[str]) -> list[CoShader]:
     """The co-shaders and lights to compile in: those fetched and, transitively, those
     their code fetches; in handle order."""
+    if not fetched:
+        return []
     by_handle = {c.handle: c for c in catalogue}
     todo, seen = list(fetched), set()
     while todo:
@@ -103,6 +105,8 @@ class CoshaderLowering:
         """Each fetched co-shader's parameters (added to the shader), members (at the
         shader's top level, renamed ``<handle>_<name>``) and setup methods."""
         out: list[N.Stmt] = []
+        if not self.coshaders:  # the usual case: none fetched
+            return out
         for cs in setup_order(self.coshaders):
             with self.in_coshader(cs):
                 self.coshader_params(cs)
@@ -157,6 +161,8 @@ class CoshaderLowering:
 
     def note_prologue(self, sh: N.Shader, prologue: list[N.Stmt]) -> None:
         """The globals and built-ins the prologue's statements use count for ``sh``."""
+        if not prologue:  # the usual case: no co-shader fetched
+            return
         block = N.Block(0, "", prologue)
         for st in walk_stmts(block):
             for e in exprs_of(st):

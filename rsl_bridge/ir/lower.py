@@ -17,11 +17,15 @@ nested inside an expression, or recursion (OSL has no recursion).
 
 from __future__ import annotations
 
+from bisect import bisect_right
+from collections.abc import Callable
+
 from ..diagnostics import Reporter
 from ..profiles import get_profile
 from ..records import field, method_of, record
 from ..sema import builtins as B
 from ..sema.classrun import STAGE_METHODS, formal_global, run_order
+from ..sema.lenient import SPACE_CALLS
 from ..sema.scopes import FunctionSym, Symbol
 from ..sema.typecheck import Checked, ShaderInfo
 from ..sema.types import ERROR, FLOAT, STRING, Type
@@ -31,11 +35,22 @@ from . import nodes as N
 from . import stdcache
 from .coordsys import map_lightsource
 from .coshaders import HANDLE_CALLS, CoshaderLowering, fetched_coshaders, is_coshader_call
-from .walk import expressions, has_return, root_var, walk_stmts
+from .passing import MESSAGES
+from .walk import facts, has_return, root_var, walk_stmts
 
 #: (lowering class, AST class) -> its stmt_/expr_ function (records.method_of)
 _STMT_FNS: dict = {}
 _EXPR_FNS: dict = {}
+#: lowering class -> (AST class -> its stmt_ function, AST class -> its expr_ function):
+#: the same functions, found with no key tuple made per node
+_TABLES: dict[type, tuple[dict, dict]] = {}
+#: the built-ins whose calls take a body's facts out of Shader.plain_body (named spaces,
+#: message passing)
+_ASKING = SPACE_CALLS | frozenset(MESSAGES)
+#: coshaders.HANDLE_CALLS, for a quick test of every built-in call's name
+_HANDLE_CALLS = frozenset(HANDLE_CALLS)
+#: statements whose stmt_ method reads neither the line nor the file it is given
+_PLACED = frozenset((A.Block, A.VarDecl, A.Empty, A.FunctionDef))
 
 
 @record(frozen=True)
@@ -65,12 +80,19 @@ class Lowerer(CoshaderLowering):
         self.temp = 0
         self.current_fn: N.Function | None = None
         self.shader: N.Shader | None = None
+        self.asks = False  # see lower_shader
+        self._stmt_fns, self._expr_fns = _TABLES.setdefault(type(self), ({}, {}))
+        self._lines_of: SourceMap | None = None  # the map _line_of answers for (where)
+        self._line_of: Callable[[int], tuple[int, str] | None] = lambda offset: None
 
     # ----------------------------------------------------------------- helpers
     def where(self, node: A.Node) -> tuple[int, str]:
-        if self.smap is None:
+        smap = self.smap
+        if smap is None:
             return 0, ""
-        got = self.smap.line_of(node.span.start)
+        if smap is not self._lines_of:  # (lowering a RISpec definition swaps the map)
+            self._lines_of, self._line_of = smap, line_finder(smap)
+        got = self._line_of(node.span.start)
         return (0, "") if got is None else got
 
     def var_for(self, sym: Symbol) -> N.Var:
@@ -91,7 +113,7 @@ class Lowerer(CoshaderLowering):
         return var
 
     def convert(self, e: N.Expr, ty: Type) -> N.Expr:
-        if ty is None or e.ty is ty or ty == ERROR or e.ty == ty:  # (identity first: cheap)
+        if ty is None or e.ty is ty or e.ty == ty or ty == ERROR:  # (identity first: cheap)
             return e
         if isinstance(e, N.Const) and isinstance(e.value, float) and ty.is_triple:
             return N.Const(ty, e.varying, (e.value,) * 3)
@@ -105,6 +127,7 @@ class Lowerer(CoshaderLowering):
         sh = N.Shader(info.kind, info.name, source=self.where(node)[1],
                       span=getattr(node, "name_span", None) or node.span)
         self.shader = sh
+        self.asks = False  # made a SpaceTo or a call of _ASKING (Shader.plain_body)
         for sym in info.params:
             var = self.var_for(sym)
             var.kind = "param"
@@ -124,6 +147,8 @@ class Lowerer(CoshaderLowering):
             sh.body = N.Block(sh.body.line, sh.body.file, [*file_scope, *sh.body.stmts])
         sh.functions = self.ordered_functions()
         sh.globals = dict(self.globals)
+        if not self.asks:
+            sh.plain_body, sh.plain_params = sh.body, sh.params
         self.close_globals(sh, info)
         self.note_prologue(sh, prologue)
         return sh
@@ -178,6 +203,8 @@ class Lowerer(CoshaderLowering):
     def ordered_functions(self) -> list[N.Function]:
         seen: set[int] = set()
         out: list[N.Function] = []
+        if not self.funcs:  # (a shader that calls no function)
+            return out
 
         def visit(fn: N.Function) -> None:
             if id(fn) in seen:
@@ -205,9 +232,8 @@ class Lowerer(CoshaderLowering):
             sh.globals_read |= fn.globals_read
             sh.globals_written |= fn.globals_written
             sh.uses_lights |= fn.uses_lights
-        call = N.Call
-        for fn in sh.functions:
-            sh.builtins.update(x.name for x in expressions(fn.body) if isinstance(x, call))
+        for fn in sh.functions:  # (a RISpec definition's copy keeps its template's facts)
+            sh.builtins |= facts(fn.body).calls
 
     # ----------------------------------------------------------------- functions
     def function(self, fsym: FunctionSym, at: A.Node) -> N.Function | None:
@@ -264,17 +290,21 @@ class Lowerer(CoshaderLowering):
         if b is None:
             return N.Block(0, "")
         line, file = self.where(b)
-        if not isinstance(b, A.Block):
-            return N.Block(line, file, self.stmt(b))
+        if not isinstance(b, A.Block):  # one statement: its place is the block's
+            return N.Block(line, file, self.stmt(b, (line, file)))
         out: list[N.Stmt] = []
         for s in b.stmts:
             out.extend(self.stmt(s))
         return N.Block(line, file, out)
 
-    def stmt(self, s: A.Stmt) -> list[N.Stmt]:
-        line, file = self.where(s)
-        fn = _STMT_FNS.get((type(self), type(s)))
-        return (fn or method_of(self, "stmt_", s, _STMT_FNS))(self, s, line, file)
+    def stmt(self, s: A.Stmt, at: tuple[int, str] | None = None) -> list[N.Stmt]:
+        """``s`` lowered; ``at``: its ``where``, when the caller has it."""
+        # (the methods of _PLACED find their own places: their blocks', declarators')
+        line, file = at or ((0, "") if type(s) in _PLACED else self.where(s))
+        fn = self._stmt_fns.get(type(s))
+        if fn is None:
+            fn = self._stmt_fns[type(s)] = method_of(self, "stmt_", s, _STMT_FNS)
+        return fn(self, s, line, file)
 
     def stmt_Block(self, s: A.Block, line: int, file: str) -> list[N.Stmt]:
         return [self.block(s)]
@@ -291,7 +321,7 @@ class Lowerer(CoshaderLowering):
             return out
         for d in s.declarators:
             line, file = self.where(d)
-            sym = _declared_symbol(d)
+            sym = d.sym  # (_declared_symbol(d), inlined: once per declarator)
             if sym is None:
                 continue
             var = self.var_for(sym)
@@ -408,9 +438,14 @@ class Lowerer(CoshaderLowering):
 
     # ----------------------------------------------------------------- expressions
     def expr(self, e: A.Expr, want: Type | None) -> N.Expr:
-        fn = _EXPR_FNS.get((type(self), type(e)))
-        out = (fn or method_of(self, "expr_", e, _EXPR_FNS))(self, e)
-        if want is not None and out.ty is not want and want != ERROR and out.ty != want \
+        if type(e) is A.FloatLit:  # expr_FloatLit inlined: the commonest leaf
+            out: N.Expr = N.Const(FLOAT, False, e.value)
+        else:
+            fn = self._expr_fns.get(type(e))
+            if fn is None:
+                fn = self._expr_fns[type(e)] = method_of(self, "expr_", e, _EXPR_FNS)
+            out = fn(self, e)
+        if want is not None and out.ty is not want and out.ty != want and want != ERROR \
                 and out.ty != ERROR:
             if out.ty.is_float and (want.is_triple or want.base == "matrix"):
                 return self.convert(out, want)
@@ -426,9 +461,19 @@ class Lowerer(CoshaderLowering):
 
     def expr_Name(self, e: A.Name) -> N.Expr:
         sym = e.sym
-        if sym is not None and sym.kind == "constant":
+        kind = sym.kind
+        if kind == "constant":
             return N.Const(sym.type, False, B.CONSTANT_VALUES[sym.name])
-        var = self.var_for(sym)
+        # (var_for's lookups of a Var already made, inlined: most names are those)
+        if kind == "global":
+            var = self.globals.get(sym.name)
+            fn = self.current_fn
+            if var is not None and fn is not None:
+                fn.globals_read.add(sym.name)
+        else:
+            var = self.vars.get(sym.uid)
+        if var is None:
+            var = self.var_for(sym)
         return N.Ref(var.ty, var.varying, var)
 
     def expr_Unary(self, e: A.Unary) -> N.Expr:
@@ -446,10 +491,8 @@ class Lowerer(CoshaderLowering):
         if e.op in ("+", "-", "*", "/") and ty.is_triple:
             if left.ty.is_float:
                 left = self.convert(left, ty)
-            if right.ty.is_float and e.op in ("+", "-"):
+            if e.op in ("+", "-") and right.ty.is_float:  # (scaling by a float: a float)
                 right = self.convert(right, ty)
-            if right.ty.is_float and e.op in ("*", "/"):
-                pass  # scaling by a float stays a float operand
         elif e.op in ("+", "-") and ty.base == "matrix":
             left, right = self.convert(left, ty), self.convert(right, ty)
         elif e.op in ("==", "!=") and left.ty != right.ty:
@@ -496,6 +539,7 @@ class Lowerer(CoshaderLowering):
             return inner
         if target.base == "color":
             return N.ColorFrom(target, e.varying, space, inner)
+        self.asks = True
         return N.SpaceTo(target, e.varying, space, inner)
 
     def expr_Index(self, e: A.Index) -> N.Expr:
@@ -515,7 +559,7 @@ class Lowerer(CoshaderLowering):
         if isinstance(target, FunctionSym):
             return self.call_user(e, target)
         sig = target
-        if e.name in HANDLE_CALLS:
+        if e.name in _HANDLE_CALLS:
             return self.coshader_handle(e)  # ir/coshaders.py
         if sig.lowered:
             std = self.std.functions.get(e.name)
@@ -527,20 +571,25 @@ class Lowerer(CoshaderLowering):
             if e.name == "specular" and self.profile.specular_exponent != 1.0:
                 self.profile_specular(call)
             return call
-        self.note_reads(sig.reads)
+        if sig.reads:
+            self.note_reads(sig.reads)
         args: list[N.Expr] = []
         channel = None
-        params = list(sig.params)
+        params = sig.params
+        known = len(params)
         for i, arg in enumerate(e.args):
             if i == 0 and isinstance(arg, A.Index) and sig.channel:
                 channel = self.expr(arg.index, FLOAT)
                 arg = arg.base
-            want = params[i].type if i < len(params) else None
-            if i < len(params) and params[i].output:
+            param = params[i] if i < known else None
+            want = param.type if param is not None else None
+            if param is not None and param.output:
                 args.append(self.expr(arg, None))
             else:
                 args.append(self.convert(self.expr(arg, want), want) if want else
                             self.expr(arg, None))
+        if e.name in _ASKING:
+            self.asks = True
         return N.Call(e.ty, e.varying, e.name, args, sig, channel)
 
     def profile_specular(self, call: N.Expr) -> None:
@@ -579,6 +628,32 @@ class Lowerer(CoshaderLowering):
 
 
 # ------------------------------------------------------------------ tree utilities
+
+
+def line_finder(smap: SourceMap) -> Callable[[int], tuple[int, str] | None]:
+    """``smap.line_of``, made one call with no Python step inside where every segment of
+    ``smap`` is a verbatim copy of one file at one shift (a file without includes and
+    macros, the usual case; lowering asks for every statement's line): whichever segment
+    holds the offset, the file line at the offset shifted, clamped to the file's text as
+    ``SourceFile.line_col`` clamps. tests/test_ir_facts.py compares both at every offset
+    of the corpus's files."""
+    segments = smap.segments
+    if not segments:
+        return smap.line_of
+    seg = segments[0]
+    file = seg.file
+    if any(not s.linear or s.file is not file
+           or s.src_start - s.out_start != seg.src_start - seg.out_start for s in segments):
+        return smap.line_of
+    starts, shift, base, name = file.line_starts, file.line_shift, seg.src_start - \
+        seg.out_start, file.name
+    last = len(file.text)
+
+    def line_of(offset: int) -> tuple[int, str]:
+        at = offset + base
+        return bisect_right(starts, 0 if at < 0 else last if at > last else at) + shift, name
+
+    return line_of
 
 
 def _declared_symbol(d: A.Declarator) -> Symbol | None:

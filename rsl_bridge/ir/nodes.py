@@ -155,6 +155,8 @@ class Stmt:
 @node(eq=False)
 class Block(Stmt):
     stmts: list[Stmt] = field(default_factory=list)
+    # what ``walk.facts`` read off this block as a body, kept until it changes (walk.py)
+    facts: Any = field(default=None, repr=False, compare=False)
 
 
 @node(eq=False)
@@ -316,3 +318,9 @@ class Shader:
     uses_lights: bool = False
     source: str = ""
     span: Any = None  # the shader's name in the source (a syntax Span), for diagnostics
+    # ``body`` and ``params`` as lowering made them, where lowering made no SpaceTo and no
+    # call of a space or message built-in for the shader: they name no space and ask no
+    # message (no walk needed to know: walk.plain_body), while they are still the body
+    # and the parameter list
+    plain_body: Block | None = field(default=None, repr=False, compare=False)
+    plain_params: list[Param] | None = field(default=None, repr=False, compare=False)
