@@ -27,6 +27,7 @@ from .pipeline import (
     choose_shader,
     front_end,
     front_end_path,
+    gc_paused,
     light_shaders,
     load_rig,
     lower_front,
@@ -201,6 +202,7 @@ def cycles_medium(volume: N.Shader, values: dict[str, object],
     return VolumeMap(volume.name, 0.0, marched.background, osl)
 
 
+@gc_paused
 def translate_file(path: str | Path, options: Options | None = None, lights=None,
                    shader: str | None = None, generic: bool = False) -> Translation:
     options = with_rig_coshaders(options or Options(), lights)
@@ -211,6 +213,7 @@ def translate_file(path: str | Path, options: Options | None = None, lights=None
     return translate_front(front_end(src, options, rep), options, lights, shader, generic)
 
 
+@gc_paused
 def translate_text(text: str, name: str = "<string>", options: Options | None = None,
                    lights=None, shader: str | None = None) -> Translation:
     options = with_rig_coshaders(options or Options(), lights)

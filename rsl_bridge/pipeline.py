@@ -14,10 +14,12 @@ This module imports neither bpy nor OpenImageIO, nor any back end.
 
 from __future__ import annotations
 
+import functools
 import gc
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from functools import lru_cache
 from pathlib import Path
+from typing import Any, TypeVar
 
 from .diagnostics import Diagnostic, Reporter
 from .ir import lights as IL
@@ -96,6 +98,26 @@ def read_source(path: Path | str, reporter: Reporter) -> SourceFile | None:
         return None
 
 
+T = TypeVar("T")
+
+
+def gc_paused(fn: Callable[..., T]) -> Callable[..., T]:
+    """``fn`` with Python's cyclic garbage collector paused while it runs (and resumed
+    as it was): a translation's tokens, trees and IR live until it ends, so the
+    collections their allocation would trigger free nothing."""
+    @functools.wraps(fn)
+    def paused(*args: Any, **kwargs: Any) -> T:
+        was = gc.isenabled()
+        gc.disable()
+        try:
+            return fn(*args, **kwargs)
+        finally:
+            if was:
+                gc.enable()
+    return paused
+
+
+@gc_paused
 def front_end(source: SourceFile, options: Options | None = None,
               reporter: Reporter | None = None,
               catalogue: list[CoShader] | None = None) -> FrontEnd:
@@ -107,13 +129,8 @@ def front_end(source: SourceFile, options: Options | None = None,
     until the front end ends, so the collections their allocation would trigger free
     nothing (they were a fifth of the front end's time; the collector runs again, once,
     after it)."""
-    was = gc.isenabled()
-    gc.disable()
-    try:
-        return _front_end(source, options, reporter, catalogue)
-    finally:
-        if was:
-            gc.enable()
+    return _front_end(source, options, reporter, catalogue)
+
 
 
 def _front_end(source: SourceFile, options: Options | None, reporter: Reporter | None,
