@@ -12,6 +12,7 @@ together. Also the Python calls per lowering (cProfile: a count the machine's lo
 not move), each checked program lowered ``--repeat`` times.
 
     python bench/translate_phases.py [--before DIR] [--rounds N] [--repeat N]
+    # prints the table and writes it to bench/results/translate_phases.md
 
 Compare the two checkouts within one run: absolute times move with the load (printed).
 """
@@ -102,24 +103,27 @@ def main() -> None:
         for tree in trees:
             got[tree].append(measure(tree, args.repeat))
     best = {t: {k: min(r["ms"][k] for r in rs) for k in rs[0]["ms"]} for t, rs in got.items()}
-    print(f"load average {open('/proc/loadavg').read().split()[:3]}, "
-          f"{got[ROOT][0]['shaders']} shaders, CPU ms (median over the shaders; the "
-          f"fastest of {args.rounds} rounds)")
+    lines = [f"load average {open('/proc/loadavg').read().split()[:3]}, "
+             f"{got[ROOT][0]['shaders']} shaders, CPU ms (median over the shaders; the "
+             f"fastest of {args.rounds} rounds)", ""]
     names = ["ir", *STEPS, "total"]
     label = {"ir": "lowering + analyses", "total": "whole translation"}
     head = "| step | " + " | ".join(str(t) for t in trees) + (" | after/before |" if
                                                               len(trees) == 2 else " |")
-    print(head)
-    print("|---" * (len(trees) + 1 + (len(trees) == 2)) + "|")
+    lines += [head, "|---" * (len(trees) + 1 + (len(trees) == 2)) + "|"]
     for name in names:
         cells = [f"{best[t][name]:.4f}" for t in trees]
         if len(trees) == 2:
             before = best[trees[0]][name]
             cells.append(f"{best[ROOT][name] / before:.2f}" if before > 0 else "-")
-        print(f"| {label.get(name, name)} | " + " | ".join(cells) + " |")
+        lines.append(f"| {label.get(name, name)} | " + " | ".join(cells) + " |")
     calls = [got[t][0]["calls"] for t in trees]
-    print("Python calls per lowering: " + ", ".join(f"{c:.0f}" for c in calls) +
-          (f" (after/before {calls[1] / calls[0]:.2f})" if len(calls) == 2 else ""))
+    lines += ["", "Python calls per lowering: " + ", ".join(f"{c:.0f}" for c in calls) +
+              (f" (after/before {calls[1] / calls[0]:.2f})" if len(calls) == 2 else "")]
+    text = "# Translation steps (bench/translate_phases.py)\n\n" + "\n".join(lines) + "\n"
+    print(text)
+    out = ROOT / "bench" / "results" / "translate_phases.md"
+    out.write_text(text, encoding="utf-8")
 
 
 if __name__ == "__main__":
