@@ -164,3 +164,29 @@ def test_the_builtins_definitions_capture_nothing() -> None:
     assert {fn.name for fn in fns} == defined
     for fn in fns:
         assert not fn.callees and captured_vars(fn) == [], fn.name
+
+
+def test_bodies_assigned_equals_a_walk_of_each_body() -> None:
+    """``Bodies.assigned`` (copied_params, a function's ``_in`` parameters, a light's
+    assigned parameters) answers as ``walk.assigned_vars`` for the shader's body and each
+    function's, from the one walk; a body that is not the shader's (a rig light's) is
+    walked afresh, and an answer kept for one body is never given for another."""
+    from rsl_bridge.ir.walk import assigned_vars
+    from rsl_bridge.osl.bodies import body_statements
+
+    checked = 0
+    for p in SHADERS:
+        sh = translate_file(p).shader
+        if sh is None:
+            continue
+        walked = body_statements(sh)
+        for body in [sh.body, *(fn.body for fn in sh.functions)]:
+            assert walked.assigned(body) == assigned_vars(body), p.name
+            checked += 1
+    assert checked > 60
+    light = translate_text("light l(float k = 1) { k = 2; illuminate(P) { Cl = k; } }").shader
+    surf = translate_text("surface s(float a = 1) { a = 3; Ci = a; }").shader
+    assert light is not None and surf is not None
+    walked = body_statements(surf)
+    assert walked.assigned(surf.body) == {id(surf.params[0].var)}
+    assert walked.assigned(light.body) == {id(light.params[0].var)}

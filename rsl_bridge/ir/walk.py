@@ -26,7 +26,7 @@ added here once (docs/design.md).
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 
 from ..records import record
 from ..sema.lenient import SPACE_CALLS, STANDARD_SPACES
@@ -244,8 +244,14 @@ def _push_nested(s: N.Stmt, stack: list) -> None:
 def assigned_vars(body: N.Block) -> set[int]:
     """ids of the Vars a block assigns: targets of assignments and call arguments (which
     may be outputs)."""
+    return assigned_in(walk_stmts(body))
+
+
+def assigned_in(stmts: Iterable[N.Stmt]) -> set[int]:
+    """:func:`assigned_vars` of the statements ``stmts`` (a body's ``walk_stmts``, walked
+    already by the caller)."""
     out: set[int] = set()
-    for st in walk_stmts(body):
+    for st in stmts:
         for t in _targets(st):
             root = root_var(t)
             if root is not None:

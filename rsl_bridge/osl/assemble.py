@@ -213,7 +213,7 @@ def _assemble(w: Writer, overrides: dict[str, object]) -> str:
     sh = w.sh
     fixups: list[Fixup] = []
     params = shader_parameters(w, overrides, fixups)
-    w.local_params = copied_params(sh, fixups, w.captured)
+    w.local_params = copied_params(sh, fixups, w.captured, w.walked)
     body = w.body_section(prologue(w, fixups), sh.kind)
     lit = lit_shaders(w)
     lights = [w.light_section(sh) for sh in lit]  # light_sections: first, as writing them
@@ -363,14 +363,18 @@ def lit_shaders(w: Writer) -> list[N.Shader]:
 
 
 def copied_params(sh: N.Shader, fixups: list[Fixup],
-                  memo: dict[int, list[tuple[N.Var, bool]]] | None = None) -> set[int]:
-    """Parameters the body or a method assigns, or that need a fix-up: a local copy."""
+                  memo: dict[int, list[tuple[N.Var, bool]]] | None = None,
+                  walked: Bodies | None = None) -> set[int]:
+    """Parameters the body or a method assigns, or that need a fix-up: a local copy.
+    ``walked``: the shader's ``body_statements``, when the caller has it."""
     if not sh.params:  # (what is assigned matters only for a parameter)
         return {id(v) for v, _ in fixups}
-    assigned = assigned_vars(sh.body)
-    for fn in sh.functions:  # a method writing a class parameter writes the local copy
-        assigned |= {id(v) for v, written in captured_vars(fn, memo=memo) if written}
-    return {id(p.var) for p in sh.params if id(p.var) in assigned} | {id(v) for v, _ in fixups}
+    assigned = walked.assigned(sh.body) if walked is not None else assigned_vars(sh.body)
+    # a method writing a class parameter writes the local copy
+    by_methods = {id(v) for fn in sh.functions
+                  for v, written in captured_vars(fn, memo=memo) if written}
+    return ({id(p.var) for p in sh.params if id(p.var) in assigned or id(p.var) in by_methods}
+            | {id(v) for v, _ in fixups})
 
 
 def prologue(w: Writer, fixups: list[Fixup]) -> list[str]:

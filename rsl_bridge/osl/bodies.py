@@ -4,14 +4,16 @@ Input: an IR shader. Output (:class:`Bodies`): for its body, then each function'
 ``shader.functions`` order), ``ir.walk.walk_stmts``' statements and the set of their
 classes. The lighting plan (``assemble.plan_lighting``), the light cache
 (``lightloop``), the shadowing renames and the return tests (``writer``) read these
-instead of walking the bodies again; a class missing from a body's set skips a scan.
+instead of walking the bodies again; a class missing from a body's set skips a scan;
+:meth:`Bodies.assigned` is ``walk.assigned_vars`` of a body from the same walk (the
+parameter copies in ``assemble.copied_params``, a function's ``_in`` parameters).
 The IR does not change while a shader is written.
 """
 
 from __future__ import annotations
 
 from ..ir import nodes as N
-from ..ir.walk import walk_stmts
+from ..ir.walk import assigned_in, assigned_vars, walk_stmts
 
 
 class Bodies:
@@ -20,13 +22,26 @@ class Bodies:
     light cache, the renames and the return test of one write share (the IR does not
     change while it is written); the classes let each skip a scan that finds nothing."""
 
-    __slots__ = ("stmts", "kinds", "all")
+    __slots__ = ("stmts", "kinds", "all", "_index", "_assigned")
 
     def __init__(self, sh: N.Shader) -> None:
-        self.stmts = [list(walk_stmts(body))
-                      for body in [sh.body, *(fn.body for fn in sh.functions)]]
+        bodies = [sh.body, *(fn.body for fn in sh.functions)]
+        self.stmts = [list(walk_stmts(body)) for body in bodies]
         self.kinds = [set(map(type, stmts)) for stmts in self.stmts]
         self.all = set().union(*self.kinds)
+        self._index = {id(body): i for i, body in enumerate(bodies)}  # id of a body -> i
+        self._assigned: dict[int, set[int]] = {}  # i -> assigned_in(stmts[i])
+
+    def assigned(self, body: N.Block) -> set[int]:
+        """``walk.assigned_vars(body)`` (do not change the set): from this walk for the
+        shader's body and its functions', else (a light shader's function) a new walk."""
+        i = self._index.get(id(body))
+        if i is None:
+            return assigned_vars(body)
+        got = self._assigned.get(i)
+        if got is None:
+            got = self._assigned[i] = assigned_in(self.stmts[i])
+        return got
 
     def has(self, cls: type, i: int | None = None) -> bool:
         """Whether body ``i`` (None: any body) holds a statement that is a ``cls``."""

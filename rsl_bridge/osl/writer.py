@@ -30,7 +30,7 @@ from ..diagnostics import Reporter
 from ..ir import nodes as N
 from ..ir.coordsys import function_uses_named
 from ..ir.lights import LightShader
-from ..ir.walk import assigned_vars, captured_vars, has_return
+from ..ir.walk import captured_vars, has_return
 from ..records import field, method_of, record
 from ..sema.types import Type
 from . import arrays, coordsys, tracecalls
@@ -230,7 +230,7 @@ class Writer(LightLoopMixin):
     def function_section(self, fn: N.Function) -> list[str]:
         """A user function (or an RSL definition of a built-in) as an OSL function."""
         with self.section(fn=fn) as lines:
-            assigned = assigned_vars(fn.body)
+            assigned = self.walked.assigned(fn.body)
             params: list[str] = []
             copies: list[str] = []
             if needs_globals(fn):
@@ -282,7 +282,7 @@ class Writer(LightLoopMixin):
                         init = ('transform("camera", "common", point(0, 0, 0))'
                                 if name == "E" else zero(var.ty))
                         self.line(f"{self.decl(var.ty, 'g_' + name)} = {init};")
-                assigned = assigned_vars(sh.body)
+                assigned = self.walked.assigned(sh.body)  # (its own walk unless w.sh)
                 for p in sh.params:
                     if id(p.var) in assigned:
                         self.reject(f"assigning the light parameter '{p.var.name}'",
