@@ -188,5 +188,8 @@ def test_bodies_assigned_equals_a_walk_of_each_body() -> None:
     surf = translate_text("surface s(float a = 1) { a = 3; Ci = a; }").shader
     assert light is not None and surf is not None
     walked = body_statements(surf)
-    assert walked.assigned(surf.body) == {id(surf.params[0].var)}
-    assert walked.assigned(light.body) == {id(light.params[0].var)}
+    assert id(surf.params[0].var) in walked.assigned(surf.body)
+    assert walked.assigned(surf.body) == assigned_vars(surf.body)
+    assert id(light.params[0].var) in walked.assigned(light.body)
+    assert walked.assigned(light.body) == assigned_vars(light.body)
+    assert id(light.params[0].var) not in walked.assigned(surf.body)
