@@ -4,7 +4,9 @@ depends on, so reusing one never changes the output.
 - ``writer._DECLS``: a declaration's text per (type's base, array length, name);
 - ``assemble._INITS``: the globals' set-up lines per (globals used, shader kind);
 - ``Writer.var_name``: per Var, apart for light functions, forgotten when
-  ``local_params`` is set.
+  ``local_params`` is set;
+- ``lightloop._LIGHT_SECTIONS``: a standard light's function per (light, mode, lamp,
+  generic), with the prelude helpers it uses.
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ from pathlib import Path
 
 from rsl_bridge.api import Options, translate_file, translate_text
 from rsl_bridge.diagnostics import Reporter
-from rsl_bridge.osl import assemble, writer
+from rsl_bridge.osl import assemble, lightloop, writer
 from rsl_bridge.osl.writer import Writer
 from rsl_bridge.sema.types import Type
 
@@ -28,6 +30,7 @@ SHADERS = [*sorted((TESTS / "seed").glob("*.sl")), *sorted((TESTS / "shaders").g
 def _clear() -> None:
     writer._DECLS.clear()
     assemble._INITS.clear()
+    lightloop._LIGHT_SECTIONS.clear()
 
 
 def _all(paths: list[Path]) -> dict[str, str | None]:
@@ -193,3 +196,44 @@ def test_bodies_assigned_equals_a_walk_of_each_body() -> None:
     assert id(light.params[0].var) in walked.assigned(light.body)
     assert walked.assigned(light.body) == assigned_vars(light.body)
     assert id(light.params[0].var) not in walked.assigned(surf.body)
+
+
+def _every_light_rig():
+    from rsl_bridge.pipeline import standard_lights
+    from rsl_bridge.rig import Light, Rig
+
+    return Rig([Light(f"l{i}", name, {}) for i, name in enumerate(sorted(standard_lights()))])
+
+
+def test_standard_light_functions_write_as_afresh(tmp_path: Path) -> None:
+    """Every standard light's function, kept per (light, mode, lamp, generic): a surface
+    lit by a rig of all of them, in each mode and as the generic baseline, and each light
+    written as a lamp, give the OSL they give with the memos empty, in either order (the
+    helpers a kept function uses, rsl_incone of spotlight's cone, still in the prelude);
+    a light of a user's file named as a standard one is never kept."""
+    from rsl_bridge.osl.lamp import write_lamp_osl
+    from rsl_bridge.pipeline import light_shaders
+
+    rig = _every_light_rig()
+    src = tmp_path / "lit.sl"
+    src.write_text("surface lit(float Kd = 1) { color c = 0; illuminance(P, N, PI / 2) "
+                   "{ c += Cl * (normalize(L) . N); } Ci = Kd * c + ambient(); }\n")
+    cases = [("exact", False), ("physical", False), ("exact", True), ("lamp", False)]
+
+    def write(mode: str, generic: bool) -> list[str | None]:
+        if mode == "lamp":
+            return [write_lamp_osl(u, Reporter()) for u in light_shaders(rig, Reporter())]
+        return [translate_file(src, Options(mode=mode), lights=rig, generic=generic).osl]
+
+    fresh = {}
+    for case in cases:
+        _clear()
+        fresh[case] = write(*case)
+        assert all(fresh[case]) and any("rsl_light_spotlight" in t for t in fresh[case])
+    assert "rsl_incone" in fresh[("exact", False)][0].split("struct RslGlobals")[0]
+    for case in reversed(cases):
+        assert write(*case) == fresh[case], case
+    assert len(lightloop._LIGHT_SECTIONS) >= 3 * len(rig.lights)
+    own = translate_text("light pointlight(float k = 2) { illuminate(P) { Cl = k; } }").shader
+    assert own is not None and lightloop._light_key(Writer(own, [], "exact", Reporter(), "x"),
+                                                    own) is None

@@ -23,6 +23,11 @@ A mixin of ``writer.Writer``. What it writes (docs/design.md, "Lighting modes"):
 - ``ambient()``: the rig's ambient lights are run once at the start of the body into
   ``g.rsl_ambient`` (:meth:`light_setup`).
 - The generic baseline (``osl/generic.py``) loops over every slot and light type.
+- A standard light's function (``ir/stdlights.sl``, the process's built-in IR) is written
+  once per process for each (light, mode, lamp, generic) and kept (:meth:`light_section`,
+  ``_LIGHT_SECTIONS``) with the prelude helpers it used: its text reads nothing else of
+  the writer (no surface() query, no function of its own, its statements' file named).
+  A light that rejected a construct, made an own helper or captured a closure is not kept.
 """
 
 from __future__ import annotations
@@ -53,8 +58,34 @@ class Loop:
     reach: list[LightShader]
 
 
+#: (id of a standard light shader, mode, lamp, generic) -> (the shader, its function's
+#: lines, the prelude helpers they use): see :meth:`LightLoopMixin.light_section`
+_LIGHT_SECTIONS: dict[tuple[int, str, bool, bool], tuple[N.Shader, tuple[str, ...],
+                                                         frozenset[str]]] = {}
+
+
 class LightLoopMixin:
     generic: Any = None  # generic.GenericRig when writing the generic baseline
+
+    def light_section(self: Any, sh: N.Shader) -> list[str]:
+        """``Writer.write_light_section(sh)``; a standard light's kept from its first
+        writing in this process for the same mode, lamp and generic flags (see the module
+        docstring), with the helpers it used marked used again."""
+        key = _light_key(self, sh)
+        got = _LIGHT_SECTIONS.get(key) if key is not None else None
+        if got is not None and got[0] is sh:
+            self.helpers |= got[2]
+            return list(got[1])
+        helpers = set(self.helpers)
+        marks = (len(self.own_helpers), len(self.unsupported), len(self.closures),
+                 len(self.used_fns))
+        lines = self.write_light_section(sh)
+        if key is not None and marks == (len(self.own_helpers), len(self.unsupported),
+                                         len(self.closures), len(self.used_fns)):
+            if len(_LIGHT_SECTIONS) > 256:  # (bounded in a long-lived process)
+                _LIGHT_SECTIONS.clear()
+            _LIGHT_SECTIONS[key] = (sh, tuple(lines), frozenset(self.helpers - helpers))
+        return lines
 
     def init_light_loops(self) -> None:
         self.loop: Loop | None = None
@@ -391,6 +422,17 @@ class LightLoopMixin:
             self.emitting = None
             self.line("rsl_lit = 1;")
         self.line("}")
+
+
+def _light_key(w: Any, sh: N.Shader) -> tuple[int, str, bool, bool] | None:
+    """The key of ``sh``'s kept light function, or None where it is not kept: a light
+    that is not one of the process's standard lights, or (none of them does) one that
+    asks surface() or has functions of its own."""
+    from ..pipeline import standard_lights  # (the pipeline imports the writer)
+
+    if standard_lights().get(sh.name) is not sh or sh.functions or "surface" in sh.builtins:
+        return None
+    return (id(sh), w.mode, bool(w.lamp), w.generic is not None)
 
 
 def light_function_name(sh: N.Shader) -> str:

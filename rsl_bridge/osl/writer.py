@@ -2,7 +2,7 @@
 
 Input: a ``nodes.Shader``, the rig's lights that reach it (``ir.lights.LightShader``),
 the mode and a Reporter. ``assemble.py`` asks the writer for the sections of a file
-(:meth:`Writer.function_section`, :meth:`Writer.light_section`, :meth:`Writer.body_section`)
+(:meth:`Writer.function_section`, :meth:`Writer.write_light_section`, :meth:`Writer.body_section`)
 and arranges them; it never touches the writer's state. What a section needs besides
 its own lines is collected on the writer as it writes: the prelude helpers used
 (:meth:`use`), helpers written for this shader only (:meth:`own_helper`), the user
@@ -262,9 +262,10 @@ class Writer(LightLoopMixin):
             self.line("}")
         return lines
 
-    def light_section(self, sh: N.Shader) -> list[str]:
+    def write_light_section(self, sh: N.Shader) -> list[str]:
         """A light shader as ``int rsl_light_<name>(Ps, params..., L, Cl)``: 1 when it lit
-        ``Ps`` (its illuminate or solar ran)."""
+        ``Ps`` (its illuminate or solar ran); ``light_section`` (osl/lightloop.py) keeps a
+        standard light's."""
         with self.section(light=sh) as lines:
             params = [self.decl(p.var.ty, safe(p.var.name)) for p in sh.params]
             for name, ty in self.queries(sh):  # surface() answers (osl/messages.py)
