@@ -445,7 +445,7 @@ def light_shaders(rig: Rig, reporter: Reporter,
             return None
         return next(iter(found.values()))
 
-    return IL.bind(rig, reporter, resolve)
+    return IL.bind(rig, reporter, resolve, std)
 
 
 def load_rig(lights: str | Path | Rig | None, reporter: Reporter) -> Rig | None:

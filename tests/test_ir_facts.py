@@ -272,3 +272,40 @@ def test_the_line_finder_answers_as_the_source_map_at_every_offset() -> None:
     assert [find(k) for k in (0, 2, 5, 9, 40)] == [(8, "shifted.sl"), (9, "shifted.sl"),
                                                     (10, "shifted.sl"), (11, "shifted.sl"),
                                                     (11, "shifted.sl")]
+
+
+def test_bound_lights_kept_facts_equal_a_fresh_reading(tmp_path: Path) -> None:
+    """``ir.lights.bind`` keeps a standard light's folded defaults and kinds (ambient,
+    solar): a rig of every standard light binds to the same values and kinds with the
+    kept facts as with none, the rig's own values still win, and a light shader that is
+    not the process's standard one (a user's file naming one, or no ``standard`` given)
+    is read afresh and never kept."""
+    from rsl_bridge.ir import lights as IL
+    from rsl_bridge.pipeline import light_shaders, standard_lights
+    from rsl_bridge.rig import Light, Rig
+
+    std = standard_lights()
+    rig = Rig([Light(f"l{i}", name, {"intensity": 7} if i % 2 else {})
+               for i, name in enumerate(sorted(std))])
+
+    def bound() -> list[tuple]:
+        return [(u.light.name, u.shader.name, u.values, u.ambient, u.solar)
+                for u in light_shaders(rig, Reporter())]
+
+    IL._KEPT.clear()
+    fresh = bound()
+    assert set(IL._KEPT) == {id(sh) for sh in std.values()}
+    assert bound() == fresh
+    assert [vals["intensity"] for _, _, vals, _, _ in fresh][1::2] == [7.0] * (len(std) // 2)
+    assert any(amb for *_, amb, _ in fresh) and any(sol for *_, sol in fresh)
+    user = tmp_path / "pointlight.sl"
+    user.write_text("light pointlight(float intensity = 3) { solar() { Cl = intensity; } }\n")
+    mine = Rig([Light("u", str(user), {})])
+    for _ in range(2):  # (the standard pointlight's facts kept: never given for this one)
+        (u,) = light_shaders(mine, Reporter())
+        assert u.values == {"intensity": 3.0} and u.ambient is False and u.solar is True
+    assert set(IL._KEPT) == {id(sh) for sh in std.values()}
+    IL._KEPT.clear()
+    u_std = IL.bind(rig, Reporter(), lambda light: std.get(light.shader))
+    assert [(u.values, u.ambient, u.solar) for u in u_std] == [f[2:] for f in fresh]
+    assert IL._KEPT == {}

@@ -18,7 +18,7 @@ This module never runs the front end.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from functools import lru_cache
 
 from ..diagnostics import Reporter
@@ -80,34 +80,69 @@ def sanitize(name: str) -> str:
     return osl_name(name)  # the rig reader checks that these are unique
 
 
+#: id of a standard light shader -> (the shader, its folded defaults, ambient, solar):
+#: what :func:`bind` reads off a light shader alone, kept for the process's built-in
+#: lights (``standard`` of bind; their IR is made once and never changed)
+_KEPT: dict[int, tuple[N.Shader, dict[str, object], bool, bool]] = {}
+
+
 def bind(rig: Rig, reporter: Reporter,
-         resolve: Callable[[Light], N.Shader | None]) -> list[LightShader]:
+         resolve: Callable[[Light], N.Shader | None],
+         standard: Mapping[str, N.Shader] | None = None) -> list[LightShader]:
     """One ``LightShader`` per rig light that ``resolve`` finds (it reports why not
-    otherwise), with every parameter's value: the rig's, else the folded default."""
+    otherwise), with every parameter's value: the rig's, else the folded default.
+    ``standard``: the process's standard light shaders, whose defaults and kinds
+    (ambient, solar) are read once and kept (``_KEPT``)."""
     out: list[LightShader] = []
     for i, light in enumerate(rig.lights):
         shader = resolve(light)
         if shader is None:
             continue
-        values = {}
-        for p in shader.params:
-            if p.var.name in light.params:
-                values[p.var.name] = coerce(light.params[p.var.name], p.var.ty)
-                continue
-            folded = fold(p.default) if p.default is not None else zero_value(p.var.ty)
-            if folded is None:
-                reporter.report("E4002", shader=light.shader, reason=f"the default of "
-                                f"'{p.var.name}' is not a constant; give it in the rig")
-                folded = zero_value(p.var.ty)
-            values[p.var.name] = folded
-        stmts = list(walk_stmts(shader.body))
+        own = _shader_facts(shader, light, reporter, standard)
+        if own is None:
+            continue
+        defaults, ambient, solar = own
+        values = dict(defaults)
+        for name, value in light.params.items():
+            if name in values:
+                values[name] = coerce(value, _param_type(shader, name))
         if "P" in shader.globals_read and not any(p.var.name == SAMPLE_PARAM
                                                   for p in shader.params):
             reporter.report("W4010", light=light.name, shader=shader.name)
-        ambient = not any(isinstance(s, N.Illuminate | N.Solar) for s in stmts)
-        solar = any(isinstance(s, N.Solar) for s in stmts)
         out.append(LightShader(light, i, shader, values, ambient, solar))
     return out
+
+
+def _param_type(shader: N.Shader, name: str) -> Type:
+    return next(p.var.ty for p in shader.params if p.var.name == name)
+
+
+def _shader_facts(shader: N.Shader, light: Light, reporter: Reporter,
+                  standard: Mapping[str, N.Shader] | None
+                  ) -> tuple[dict[str, object], bool, bool] | None:
+    """(every parameter's folded default, ambient, solar) of ``shader``: kept for a
+    standard light; E4002 for a default that is not constant and that the rig does not
+    give (its value then zero)."""
+    got = _KEPT.get(id(shader))
+    if got is not None and got[0] is shader:
+        return got[1], got[2], got[3]
+    defaults: dict[str, object] = {}
+    constant = True
+    for p in shader.params:
+        folded = fold(p.default) if p.default is not None else zero_value(p.var.ty)
+        if folded is None:
+            constant = False
+            if p.var.name not in light.params:
+                reporter.report("E4002", shader=light.shader, reason=f"the default of "
+                                f"'{p.var.name}' is not a constant; give it in the rig")
+            folded = zero_value(p.var.ty)
+        defaults[p.var.name] = folded
+    stmts = list(walk_stmts(shader.body))
+    ambient = not any(isinstance(s, N.Illuminate | N.Solar) for s in stmts)
+    solar = any(isinstance(s, N.Solar) for s in stmts)
+    if constant and standard is not None and standard.get(shader.name) is shader:
+        _KEPT[id(shader)] = (shader, defaults, ambient, solar)
+    return defaults, ambient, solar
 
 
 def category_ok(cat: N.Expr | None, light: Light) -> bool:
