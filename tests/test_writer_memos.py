@@ -6,7 +6,9 @@ depends on, so reusing one never changes the output.
 - ``Writer.var_name``: per Var, apart for light functions, forgotten when
   ``local_params`` is set;
 - ``lightloop._LIGHT_SECTIONS``: a standard light's function per (light, mode, lamp,
-  generic), with the prelude helpers it uses.
+  generic), with the prelude helpers it uses;
+- ``lightloop._SOCKETS``: a rig light's socket group per (standard light shader, the
+  light's name and shader, its values).
 """
 
 from __future__ import annotations
@@ -31,6 +33,7 @@ def _clear() -> None:
     writer._DECLS.clear()
     assemble._INITS.clear()
     lightloop._LIGHT_SECTIONS.clear()
+    lightloop._SOCKETS.clear()
 
 
 def _all(paths: list[Path]) -> dict[str, str | None]:
@@ -237,3 +240,30 @@ def test_standard_light_functions_write_as_afresh(tmp_path: Path) -> None:
     own = translate_text("light pointlight(float k = 2) { illuminate(P) { Cl = k; } }").shader
     assert own is not None and lightloop._light_key(Writer(own, [], "exact", Reporter(), "x"),
                                                     own) is None
+
+
+def test_socket_group_key_holds_the_light_name_shader_and_values() -> None:
+    """Rigs that differ in one light's value, its name or its shader (the same parameter
+    names): each surface's OSL equals the OSL written with empty memos, and shows that
+    rig's value, socket names and page."""
+    from rsl_bridge.rig import Light, Rig
+
+    surf = ("surface s() { color c = 0; illuminance(P, N, PI / 2) { c += Cl; } "
+            "Ci = c + ambient(); }")
+    rigs = [Rig([Light("key", "pointlight", {"intensity": 50.0}),
+                 Light("fill", "ambientlight", {"intensity": 0.05})]),
+            Rig([Light("key", "pointlight", {"intensity": 20.0}),
+                 Light("fill", "ambientlight", {"intensity": 0.05})]),
+            Rig([Light("lamp", "pointlight", {"intensity": 20.0}),
+                 Light("fill", "ambientlight", {"intensity": 0.05})]),
+            Rig([Light("lamp", "distantlight", {"intensity": 20.0}),
+                 Light("fill", "ambientlight", {"intensity": 0.05})])]
+    fresh = []
+    for rig in rigs:
+        _clear()
+        fresh.append(translate_text(surf, lights=rig).osl)
+    for rig, want in reversed(list(zip(rigs, fresh, strict=True))):
+        assert translate_text(surf, lights=rig).osl == want
+    assert "float key_intensity = 50.0" in fresh[0] and "float key_intensity = 20.0" in fresh[1]
+    assert "float lamp_intensity = 20.0" in fresh[2] and "lights.lamp_from = lamp_from;" in fresh[2]
+    assert "Light lamp (distantlight)" in fresh[3] and "lamp_to" in fresh[3]

@@ -24,14 +24,15 @@ from typing import TYPE_CHECKING
 from ..diagnostics import Reporter
 from ..ir import nodes as N
 from ..ir.coordsys import named_spaces
-from ..ir.lights import LightShader, coerce, fold, reaching, socket_params
+from ..ir.lights import LightShader, coerce, fold, reaching
 from ..ir.walk import assigned_vars, captured_vars
 from ..kinds import DEFAULT_MODE, DTIME_SOCKET, NORMAL_SOCKET, TIME_SOCKET, ShaderKind
 from ..rig import physical_drops
 from ..sema.builtins import global_var
-from ..sema.types import STRING, Type
+from ..sema.types import Type
 from . import coordsys, prelude
 from .bodies import Bodies, body_statements
+from .lightloop import socket_lines
 from .messages import query_field
 from .names import comment, osl_space, safe
 from .writer import SPACE_HELPER, WriteError, Writer, const_text, zero
@@ -312,8 +313,7 @@ def lights_struct(w: Writer) -> list[str]:
         return []
     out = ["// ---- the light rig: each light's parameters ----", "struct RslLights {"]
     for u in w.lights:
-        for p in socket_params(u.shader):
-            out.append(f"    {w.decl(p.var.ty, u.prefix + safe(p.var.name))};")
+        out += socket_lines(w, u).fields
     for name, ty in surface_messages(w):  # surface() in a light (osl/messages.py)
         value, has = query_field(name, ty)
         out += [f"    {w.decl(ty, value)};", f"    int {has};"]
@@ -398,12 +398,7 @@ def shader_parameters(w: Writer, overrides: dict[str, object],
     if w.generic is not None:
         return out + w.generic.param_lines(w)
     for u in w.lights:
-        for p in socket_params(u.shader):
-            label = const_text(f"{u.light.name} {p.var.name}", STRING)
-            page = const_text(f"Light {u.light.name} ({u.light.shader})", STRING)
-            meta = f"[[ string label = {label}, string page = {page} ]]"
-            out.append(f"    {w.decl(p.var.ty, u.prefix + safe(p.var.name))} = "
-                       f"{const_text(u.values[p.var.name], p.var.ty)} {meta},")
+        out += socket_lines(w, u).params
     return out
 
 

@@ -38,6 +38,7 @@ from ..ir import nodes as N
 from ..ir.lights import SAMPLE_PARAM, LightShader, reaching, socket_params
 from ..ir.walk import expressions, walk_stmts
 from ..records import record
+from ..sema.types import STRING
 from .messages import query_field, surface_answer
 from .names import comment, safe
 
@@ -104,9 +105,8 @@ class LightLoopMixin:
             return
         self.line("RslLights lights;")
         for u in self.lights:
-            for p in socket_params(u.shader):
-                name = u.prefix + safe(p.var.name)
-                self.line(f"lights.{name} = {name};")
+            for text in socket_lines(self, u).setup:
+                self.line(text)
         self.surface_message_setup()
         self.light_cache_setup()
         ambient = [u for u in self.lights if u.ambient]
@@ -433,6 +433,62 @@ def _light_key(w: Any, sh: N.Shader) -> tuple[int, str, bool, bool] | None:
     if standard_lights().get(sh.name) is not sh or sh.functions or "surface" in sh.builtins:
         return None
     return (id(sh), w.mode, bool(w.lamp), w.generic is not None)
+
+
+#: (id of a standard light shader, the rig light's name and shader, its values) -> (the
+#: shader, :func:`socket_lines`' lines): see :func:`socket_lines`
+_SOCKETS: dict[tuple, tuple[N.Shader, Sockets]] = {}
+
+
+@record(frozen=True)
+class Sockets:
+    """A rig light's socket group in the OSL: the shader's parameter lines, the fields of
+    ``struct RslLights`` and the body's ``lights.<field> = <socket>;`` lines."""
+
+    params: tuple[str, ...]
+    fields: tuple[str, ...]
+    setup: tuple[str, ...]
+
+
+def socket_lines(w: Any, u: LightShader) -> Sockets:
+    """The :class:`Sockets` of rig light ``u``: a function of the light's name, its
+    shader's name and parameters and its values alone, kept per process for a standard
+    light (``_SOCKETS``: by the shader's identity, the light's name and shader, and the
+    values); a light file's written each time."""
+    from ..pipeline import standard_lights  # (the pipeline imports the writer)
+
+    light, shader = u.light, u.shader
+    key = None
+    if standard_lights().get(shader.name) is shader:
+        key = (id(shader), light.name, light.shader, tuple(u.values.items()))
+        try:
+            got = _SOCKETS.get(key)
+        except TypeError:  # a value that is a list (an array parameter): not kept
+            key = got = None
+        if got is not None and got[0] is shader:
+            return got[1]
+    made = _write_sockets(w, u)
+    if key is not None:
+        if len(_SOCKETS) > 256:  # (bounded in a long-lived process)
+            _SOCKETS.clear()
+        _SOCKETS[key] = (shader, made)
+    return made
+
+
+def _write_sockets(w: Any, u: LightShader) -> Sockets:
+    from .writer import const_text  # (the writer imports this module)
+
+    params, fields, setup = [], [], []
+    page = const_text(f"Light {u.light.name} ({u.light.shader})", STRING)
+    for p in socket_params(u.shader):
+        name = u.prefix + safe(p.var.name)
+        decl = w.decl(p.var.ty, name)
+        label = const_text(f"{u.light.name} {p.var.name}", STRING)
+        meta = f"[[ string label = {label}, string page = {page} ]]"
+        params.append(f"    {decl} = {const_text(u.values[p.var.name], p.var.ty)} {meta},")
+        fields.append(f"    {decl};")
+        setup.append(f"lights.{name} = {name};")
+    return Sockets(tuple(params), tuple(fields), tuple(setup))
 
 
 def light_function_name(sh: N.Shader) -> str:
