@@ -93,6 +93,7 @@ class LightLoopMixin:
         self.loop_count = 0
         self._cached: list[LightShader] | None = None
         self.cache_used: list[LightShader] = []  # cached lights a written loop took
+        self.sockets: dict[int, Sockets] = {}  # id of a rig light -> its socket_lines
 
     # ----------------------------------------------------------------- body set-up
     def light_setup(self) -> None:
@@ -455,6 +456,13 @@ def socket_lines(w: Any, u: LightShader) -> Sockets:
     shader's name and parameters and its values alone, kept per process for a standard
     light (``_SOCKETS``: by the shader's identity, the light's name and shader, and the
     values); a light file's written each time."""
+    mine = w.sockets.get(id(u))  # (asked three times per write)
+    if mine is None:
+        mine = w.sockets[id(u)] = _kept_sockets(w, u)
+    return mine
+
+
+def _kept_sockets(w: Any, u: LightShader) -> Sockets:
     from ..pipeline import standard_lights  # (the pipeline imports the writer)
 
     light, shader = u.light, u.shader
