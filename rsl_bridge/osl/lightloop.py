@@ -176,12 +176,17 @@ class LightLoopMixin:
         if not self._cached:  # no cached light: light_cache_setup wrote no mark
             return lines
         setup = []
-        if self.used_cached_lights():
+        used = self.used_cached_lights()
+        if used:
             setup.append("// the rig's lights at P, run once: the illuminance loops at P take these")
-        for u in self.used_cached_lights():
+        for u in used:
             call = self.light_call(u, "g.P", L=f"lights.{u.prefix}rsl_L",
                                    Cl=f"lights.{u.prefix}rsl_Cl")
             setup.append(f"lights.{u.prefix}rsl_lit = {call};")
+        mark = "    " + CACHE_MARK  # (light_setup writes it in the body, one level in)
+        if lines.count(mark) == 1:  # (one C-level scan; the line by line one otherwise)
+            at = lines.index(mark)
+            return [*lines[:at], *["    " + text for text in setup], *lines[at + 1:]]
         out = []
         for line in lines:
             if line.strip() != CACHE_MARK:
