@@ -30,10 +30,15 @@ POINT_SPACES = ("current", "object", "shader", "world", "camera", "screen", "ras
 COLOR_SPACES = ("rgb", "hsv", "hsl", "YIQ", "xyz", "XYZ", "xyY")
 _FLT_MAX = 3.4028234663852886e38  # float32's largest finite value
 _FLT_TRUE_MIN = 1.401298464324817e-45  # its smallest denormal
+_FLT_TINY = _FLT_TRUE_MIN / 2  # a literal nearer 0 than this rounds to 0 (W3014)
+_NAME, _FLOAT = A.Name, A.FloatLit
 LIGHT_LOOPS = {"illuminance": "an illuminance loop", "illuminate": "illuminate or solar"}
 
-#: (checker class, expression class) -> its expr_ function (records.method_of)
+#: (checker class, expression class) -> its expr_ function (records.method_of); each
+#: checker also keeps its class's own table, expression class -> function (``expr_fns``)
 _EXPR_FNS: dict = {}
+#: checker class -> its ``expr_fns`` table (shared by the checkers of one class)
+_CLASS_EXPR_FNS: dict[type, dict] = {}
 
 
 class ExpressionsMixin:
@@ -52,10 +57,53 @@ class ExpressionsMixin:
             self.rep.report("E3005", e.span, src=str(got), dst=str(want))
 
     def check_expr(self, e: A.Expr, expected: Type | None) -> Type:
-        fn = _EXPR_FNS.get((type(self), type(e)))
-        ty = (fn or method_of(self, "expr_", e, _EXPR_FNS))(self, e, expected)
+        cls = e.__class__
+        if cls is _NAME:  # the commonest leaves, typed here (no dispatch, no calls)
+            sym = self.quick_name(e)
+            if sym is not None:
+                e.sym = sym
+                e.varying = sym.varying
+                ty = e.ty = sym.type
+                return ty
+        elif cls is _FLOAT:
+            v = e.value
+            if -_FLT_MAX <= v <= _FLT_MAX and not (0 < abs(v) < _FLT_TINY):
+                e.varying = False
+                e.ty = FLOAT
+                return FLOAT
+        fn = self.expr_fns.get(cls)
+        if fn is None:
+            fn = self.expr_fns[cls] = method_of(self, "expr_", e, _EXPR_FNS)
+        ty = fn(self, e, expected)
         e.ty = ty
         return ty
+
+    def quick_name(self, e: A.Name) -> Symbol | None:
+        """``resolve_name(e)`` where that finds a symbol with nothing to report or note
+        but a global read; None where ``resolve_name`` must decide (it then looks the
+        name up again, finding the same: a lookup changes nothing a second one sees)."""
+        name = e.name
+        ctx = self.ctx
+        fn = ctx.function
+        scope = self.scope
+        while scope is not None:  # (Scope.lookup, inlined)
+            sym = scope.names.get(name)
+            if sym is None and scope.lazy:
+                sym = scope._make_lazy(name)
+            if sym is not None:
+                break
+            if fn is not None and scope.kind == "function":
+                return None
+            scope = scope.parent
+        else:
+            return None
+        if sym.only_in is not None:
+            return None
+        if fn is not None and sym.varying and sym.owner is not fn:
+            fn.varying_result = True
+        if sym.kind == "global" and ctx.shader is not None:
+            ctx.shader.globals_read.add(name)
+        return sym
 
     def expr_FloatLit(self, e: A.FloatLit, expected: Type | None) -> Type:
         e.varying = False

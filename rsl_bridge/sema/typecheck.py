@@ -56,7 +56,7 @@ from . import builtins as B
 from .calls import CallsMixin
 from .classrun import SETUP, formal_global, run_order
 from .coshaders import CoShader, CoshaderChecks
-from .expressions import ExpressionsMixin
+from .expressions import _CLASS_EXPR_FNS, ExpressionsMixin
 from .lenient import Leniency, LenientMixin, check_with_leniency
 from .scopes import FunctionSym, Scope, Symbol
 from .types import (
@@ -73,6 +73,8 @@ from .types import (
 _UIDS = itertools.count(1)
 #: (checker class, statement class) -> its stmt_ function (records.method_of)
 _STMT_FNS: dict = {}
+#: checker class -> its ``stmt_fns`` table (statement class -> function)
+_CLASS_STMT_FNS: dict[type, dict] = {}
 _GLOBAL_PROTOS: dict[str, list[tuple[str, dict[str, object]]]] = {}
 
 
@@ -193,6 +195,9 @@ class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
     def __init__(self, reporter: Reporter, lenient: Leniency | None = None,
                  coshaders: list[CoShader] | None = None) -> None:
         self.rep = reporter
+        # this class's dispatch tables, node class -> its expr_/stmt_ function
+        self.expr_fns = _CLASS_EXPR_FNS.setdefault(type(self), {})
+        self.stmt_fns = _CLASS_STMT_FNS.setdefault(type(self), {})
         self.init_leniency(lenient)
         self.init_coshaders(coshaders)
         self.globals_scope = Scope(kind="global")
@@ -456,11 +461,11 @@ class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
                 self.check_stmt(stmt)
 
     def check_stmt(self, s: A.Stmt) -> None:
-        fn = _STMT_FNS.get((type(self), type(s)))
+        fn = self.stmt_fns.get(s.__class__)
         if fn is None:
             if getattr(self, "stmt_" + type(s).__name__, None) is None:  # pragma: no cover
                 raise TypeError(f"no checker for {type(s).__name__}")  # (every class has one)
-            fn = method_of(self, "stmt_", s, _STMT_FNS)
+            fn = self.stmt_fns[s.__class__] = method_of(self, "stmt_", s, _STMT_FNS)
         fn(self, s)
 
     def stmt_Block(self, s: A.Block) -> None:
