@@ -693,6 +693,11 @@ def __getattr__(attr: str) -> tuple[Signature, ...]:
     return got
 
 
+def signatures(name: str) -> tuple[Signature, ...]:
+    """``overloads(name)`` as the shared tuple (not a copy: the caller must not change it)."""
+    return _PARSED.get(name) or _signatures(name)
+
+
 def overloads(name: str) -> list[Signature]:
     """The signatures of builtin ``name`` in priority order (empty when not a builtin)."""
     return list(_signatures(name))

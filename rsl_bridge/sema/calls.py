@@ -15,8 +15,9 @@ from .types import ERROR, FLOAT, STRING, Type, can_convert, conversion_cost
 
 class CallsMixin:
     def expr_Call(self, e: A.Call, expected: Type | None) -> Type:
-        user = self.scope.lookup_functions(e.name)
-        sigs = B.overloads(e.name)
+        # (no scope walk for a name no user function has: ``function_names``)
+        user = self.scope.lookup_functions(e.name) if e.name in self.function_names else []
+        sigs = B.signatures(e.name)
         if not user and not sigs:
             var = self.scope.lookup(e.name)
             if var is not None:
@@ -29,7 +30,11 @@ class CallsMixin:
             for arg in e.args:
                 self.check_expr(arg, None)
             return ERROR
-        arg_types = [self.check_arg(a, e.name, i) for i, a in enumerate(e.args)]
+        args = e.args
+        if args and isinstance(args[0], A.Index) and _takes_channel(e.name):
+            arg_types = [self.check_arg(a, e.name, i) for i, a in enumerate(args)]
+        else:  # (check_arg's own answer then: each argument's check_expr)
+            arg_types = [self.check_expr(a, None) for a in args]
         choice = self.choose(e, user, sigs, arg_types, expected)
         if choice is None:
             return ERROR
@@ -98,8 +103,12 @@ class CallsMixin:
 
     def apply_call(self, e: A.Call, choice, arg_types: list[Type]) -> Type:
         e.target = choice
-        params, variadic, ret = _shape(choice)
-        any_varying = any(a.varying for a in e.args)
+        args = e.args
+        any_varying = False
+        for a in args:
+            if a.varying:
+                any_varying = True
+                break
         if isinstance(choice, FunctionSym):
             self.note_user_call(choice)
             detail = choice.node.return_type.detail
@@ -108,20 +117,21 @@ class CallsMixin:
             else:
                 e.varying = (detail == "varying" or any_varying or choice.uses_lights
                              or choice.varying_result)
-            for formal, arg in zip(choice.params, e.args, strict=False):
+            for formal, arg in zip(choice.params, args, strict=False):
                 if not formal.output and not formal.varying and arg.varying:
                     # a varying value flowing into a `uniform` formal
                     self.rep.report("E3009", arg.span, name=formal.name)
             # what flows back through an output formal is varying unless it is uniform
-            outs = [p.varying for p in choice.params]
-        else:
-            self.note_builtin_call(choice, e)
-            e.varying = (choice.varying == "varying"
-                         or (choice.varying == "args" and any_varying))
-            outs = [e.varying] * len(params)
-        for i, arg in enumerate(e.args):
-            if i < len(params) and params[i][1]:  # output parameter
-                self.check_output_arg(e, arg, i, outs[i])
+            for i, (formal, arg) in enumerate(zip(choice.params, args, strict=False)):
+                if formal.output:
+                    self.check_output_arg(e, arg, i, formal.varying)
+            return choice.ret
+        self.note_builtin_call(choice, e)
+        e.varying = (choice.varying == "varying"
+                     or (choice.varying == "args" and any_varying))
+        for i, (param, arg) in enumerate(zip(choice.params, args, strict=False)):
+            if param.output:
+                self.check_output_arg(e, arg, i, e.varying)
         return choice.ret
 
     def check_output_arg(self, e: A.Call, arg: A.Expr, index: int, varying: bool) -> None:

@@ -203,6 +203,8 @@ class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
         self.globals_scope = Scope(kind="global")
         self.structs: dict[str, A.StructDef] = {}
         self.functions: list[FunctionSym] = []
+        #: every name a user function of any scope has (``Scope.declare_function``)
+        self.function_names: set[str] = set()
         self.shaders: list[ShaderInfo] = []
         self.ctx = _Ctx("surface")
         self.scope = self.globals_scope
@@ -428,6 +430,7 @@ class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
                 self.rep.report("E3002", node.name_span or node.span, name=node.name)
                 break
         self.scope.declare_function(fn)
+        self.function_names.add(node.name)
         self.functions.append(fn)
         self.node_fn[id(node)] = fn
         return fn
