@@ -48,7 +48,8 @@ class ExpressionsMixin:
         if e is None:
             return
         got = self.check_expr(e, ty)
-        self.require_convertible(e, got, ty)
+        if got is not ty:  # (require_convertible's first test)
+            self.require_convertible(e, got, ty)
 
     def require_convertible(self, e: A.Expr, got: Type, want: Type) -> None:
         if got is want:  # (the usual case: one of the shared types; saves 5 __eq__)
@@ -226,7 +227,8 @@ class ExpressionsMixin:
                 self.rep.report("E3006", e.span, op=e.op, left=str(tt), right=str(vt))
                 return ERROR
             vt = res
-        self.require_convertible(e.value, vt, tt)
+        if vt is not tt:  # (require_convertible's first test)
+            self.require_convertible(e.value, vt, tt)
         self.check_uniform_store(e.target, e.value.varying)
         return tt
 

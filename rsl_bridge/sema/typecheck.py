@@ -394,7 +394,7 @@ class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
         self._post_order(info.functions, ordered, seen_ids)
         info.functions = ordered
         for name in info.calls:
-            for sig in B.overloads(name):
+            for sig in B.signatures(name):
                 if sig.needs_derivs:
                     info.uses_derivs = True
                 if sig.needs_lights:
@@ -460,8 +460,13 @@ class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
     # ----------------------------------------------------------------- statements
     def check_block_in_scope(self, block: A.Block | None) -> None:
         if block is not None:
-            for stmt in block.stmts:
-                self.check_stmt(stmt)
+            fns = self.stmt_fns
+            for stmt in block.stmts:  # (check_stmt's dispatch, inlined)
+                fn = fns.get(stmt.__class__)
+                if fn is None:
+                    self.check_stmt(stmt)
+                else:
+                    fn(self, stmt)
 
     def check_stmt(self, s: A.Stmt) -> None:
         fn = self.stmt_fns.get(s.__class__)
@@ -480,7 +485,7 @@ class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
         pass
 
     def stmt_ExprStmt(self, s: A.ExprStmt) -> None:
-        if self.light_L_outside(s):
+        if isinstance(s.expr, A.Assign) and self.light_L_outside(s):  # (its first test)
             return
         self.check_expr(s.expr, None)
         e = s.expr
@@ -652,8 +657,12 @@ class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
         out: list[Symbol] = []
         if ts.base == "void":
             self.rep.report("E3024", ts.span, name=s.declarators[0].name, type="void")
+        shared = BY_NAME.get(ts.base)  # (typespec_type's answer for a scalar declarator)
+        owner = self.ctx.function or self.ctx.shader
         for d in s.declarators:
-            ty = self.typespec_type(ts, d.array)
+            init = d.init
+            ty = shared if shared is not None and d.array is None \
+                else self.typespec_type(ts, d.array)
             if ts.extern:
                 out.append(self.declare_extern(d, ty))
                 continue
@@ -664,19 +673,25 @@ class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
             # (new_symbol's Symbol, made here, with positional arguments in the fields'
             # order: keywords cost a dict per call, more than the rest of the Symbol)
             sym = Symbol(d.name, kind, ty, varying, ts.output, True, d.name_span, d, None,
-                         False, d.init, self.ctx.function or self.ctx.shader, next(_UIDS))
-            if d.init is not None:
-                init_ty = self.check_init(d.init, ty, d.name)
-                if not varying and d.init.varying and init_ty != ERROR \
+                         False, init, owner, next(_UIDS))
+            if init is not None:
+                init_ty = self.check_init(init, ty, d.name)
+                if not varying and init.varying and init_ty != ERROR \
                         and not self.promote_init(sym, d, kind):
-                    self.rep.report("E3009", d.init.span, name=d.name)
-            self.declare(sym, d.name_span)
+                    self.rep.report("E3009", init.span, name=d.name)
+            scope = self.scope  # (declare, inlined where the name is new in its scope)
+            if d.name in scope.names or scope.lazy:
+                self.declare(sym, d.name_span)
+            else:
+                scope.names[d.name] = sym
             d.sym = sym
             out.append(sym)
         return out
 
     def check_init(self, init: A.Expr, ty: Type, name: str) -> Type:
         got = self.check_expr(init, ty)
+        if got is ty:  # (the usual case: no conversion, and no ArrayLit, whose type is new)
+            return got
         if isinstance(init, A.ArrayLit) and ty.is_array and ty.array and got != ERROR:
             if len(init.items) != ty.array and not self.truncate_init(init, ty, name):
                 self.rep.report("E3022", init.span, name=name, got=len(init.items),
