@@ -34,11 +34,22 @@ class CallsMixin:
         if args and isinstance(args[0], A.Index) and _takes_channel(e.name):
             arg_types = [self.check_arg(a, e.name, i) for i, a in enumerate(args)]
         else:  # (check_arg's own answer then: each argument's check_expr)
-            arg_types = [self.check_expr(a, None) for a in args]
-        choice = self.choose(e, user, sigs, arg_types, expected)
+            arg_types = []
+            for a in args:
+                arg_types.append(self.check_expr(a, None))
+        choice = None
+        if not user and e.name not in self.lenient_call_names:
+            # (choose's remembered answer, looked up here: lenient.py's choose has
+            # nothing to add for these names)
+            choice = _BUILTIN_CHOICE.get((e.name, *arg_types, expected))
         if choice is None:
-            return ERROR
-        return self.apply_call(e, choice, arg_types)
+            choice = self.choose(e, user, sigs, arg_types, expected)
+            if choice is None:
+                return ERROR
+        ty = self.apply_call(e, choice, arg_types)
+        if e.name in self.after_call_names:  # (getshader()... : coshaders.py)
+            self.after_call(e)
+        return ty
 
     def check_arg(self, arg: A.Expr, fname: str, index: int) -> Type:
         if index == 0 and isinstance(arg, A.Index) and _takes_channel(fname):

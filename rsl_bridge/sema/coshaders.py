@@ -99,10 +99,13 @@ class CoshaderChecks:
         self.coshaders = list(catalogue or ())
         self.fetched = set()
 
-    def expr_Call(self, e: A.Call, expected: Type | None) -> Type:
-        ty = super().expr_Call(e, expected)  # type: ignore[misc]
+    #: the names ``after_call`` looks at (calls.py calls it after a call to one resolved)
+    after_call_names = frozenset(("getshader", "getshaders", "getlights", *QUERIES))
+
+    def after_call(self, e: A.Call) -> None:
+        """A resolved call's co-shader checks: what it fetches, a query's constant name."""
         if isinstance(e.target, FunctionSym) or e.target is None:
-            return ty
+            return
         if e.name == "getshader" and e.args:
             self.note_getshader(e)
         elif e.name == "getshaders":
@@ -112,7 +115,6 @@ class CoshaderChecks:
         elif e.name in QUERIES and len(e.args) > 1 and not isinstance(e.args[1],
                                                                       A.StringLit):
             self.rep.report("E3033", e.args[1].span, name=e.name)  # type: ignore[attr-defined]
-        return ty
 
     def note_getlights(self, e: A.Call) -> None:
         """``getlights()`` or ``getlights("category", NAME)``: the rig lights of that

@@ -216,10 +216,23 @@ class ExpressionsMixin:
         return ERROR
 
     def expr_Assign(self, e: A.Assign, expected: Type | None) -> Type:
-        tt = self.check_lvalue(e.target)
-        vt = self.check_expr(e.value, tt if tt != ERROR else None)
-        e.varying = e.value.varying or e.target.varying
-        if tt == ERROR or vt == ERROR:
+        target = e.target
+        if target.__class__ is _NAME:  # (check_lvalue of a name, inlined)
+            tt = self.check_expr(target, None)
+            sym = target.sym
+            if sym is not None:
+                if not sym.writable and not self.writable_global(sym, target.span):
+                    self.rep.report("E3010", target.span, name=sym.name)
+                if sym.kind == "global" and self.ctx.shader is not None:  # note_global
+                    self.ctx.shader.globals_written.add(sym.name)
+        else:
+            tt = self.check_lvalue(target)
+        # (t == ERROR is t.base == "<error>" and t.array is None: Type's __eq__ uncalled)
+        tt_error = tt.base == "<error>" and tt.array is None
+        value = e.value
+        vt = self.check_expr(value, None if tt_error else tt)
+        e.varying = value.varying or target.varying
+        if tt_error or (vt.base == "<error>" and vt.array is None):
             return tt
         if e.op != "=":
             res = binary_result(e.op[0], tt, vt)
@@ -228,8 +241,10 @@ class ExpressionsMixin:
                 return ERROR
             vt = res
         if vt is not tt:  # (require_convertible's first test)
-            self.require_convertible(e.value, vt, tt)
-        self.check_uniform_store(e.target, e.value.varying)
+            self.require_convertible(value, vt, tt)
+        if target.__class__ is not _NAME or (target.sym is not None
+                                              and not target.sym.varying):
+            self.check_uniform_store(target, value.varying)  # (a varying name: nothing)
         return tt
 
     def check_lvalue(self, target: A.Expr) -> Type:

@@ -176,6 +176,9 @@ class LenientMixin:
         return False
 
     # ----------------------------------------------------------------- built-in calls
+    #: the names ``choose`` may answer for itself (any other goes to calls.py's choose)
+    lenient_call_names = SPACE_CALLS | COMPONENT_CALLS | frozenset(COLORWISE_CALLS)
+
     def choose(self, e: A.Call, user: list, sigs: list, arg_types: list[Type],
                expected: Type | None):
         if e.name in SPACE_CALLS:

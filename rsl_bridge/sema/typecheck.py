@@ -491,7 +491,9 @@ class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
         e = s.expr
         if isinstance(e, A.Call) and isinstance(e.target, B.Signature):
             sig = e.target
-            if sig.ret != VOID and not any(p.output for p in sig.params):
+            ret = sig.ret  # (ret != VOID, without Type's __eq__)
+            if (ret.base != "void" or ret.array is not None) \
+                    and not any(p.output for p in sig.params):
                 # a built-in without outputs whose value is dropped does nothing
                 self.rep.report("W3003", e.span, name=e.name)
 
