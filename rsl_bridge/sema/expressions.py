@@ -32,6 +32,9 @@ _FLT_MAX = 3.4028234663852886e38  # float32's largest finite value
 _FLT_TRUE_MIN = 1.401298464324817e-45  # its smallest denormal
 _FLT_TINY = _FLT_TRUE_MIN / 2  # a literal nearer 0 than this rounds to 0 (W3014)
 _NAME, _FLOAT = A.Name, A.FloatLit
+_ARITH = frozenset(("+", "-", "*", "/"))
+#: the types T for which ``binary_result(op, T, T)`` is T for the four arithmetic ops
+_SAME_ARITH = frozenset(("float", "point", "vector", "normal", "color"))
 LIGHT_LOOPS = {"illuminance": "an illuminance loop", "illuminate": "illuminate or solar"}
 
 #: (checker class, expression class) -> its expr_ function (records.method_of); each
@@ -60,8 +63,26 @@ class ExpressionsMixin:
     def check_expr(self, e: A.Expr, expected: Type | None) -> Type:
         cls = e.__class__
         if cls is _NAME:  # the commonest leaves, typed here (no dispatch, no calls)
-            sym = self.quick_name(e)
-            if sym is not None:
+            # (the name's symbol where finding it has nothing to
+            # report, else None and expr_Name decides)
+            name = e.name
+            ctx = self.ctx
+            fn = ctx.function
+            scope = self.scope
+            while scope is not None:  # (Scope.lookup, inlined)
+                sym = scope.names.get(name)
+                if sym is None and scope.lazy:
+                    sym = scope._make_lazy(name)
+                if sym is not None:
+                    break
+                if fn is not None and scope.kind == "function":
+                    break
+                scope = scope.parent
+            if sym is not None and sym.only_in is None:
+                if fn is not None and sym.varying and sym.owner is not fn:
+                    fn.varying_result = True
+                if sym.kind == "global" and ctx.shader is not None:
+                    ctx.shader.globals_read.add(name)
                 e.sym = sym
                 e.varying = sym.varying
                 ty = e.ty = sym.type
@@ -78,33 +99,6 @@ class ExpressionsMixin:
         ty = fn(self, e, expected)
         e.ty = ty
         return ty
-
-    def quick_name(self, e: A.Name) -> Symbol | None:
-        """``resolve_name(e)`` where that finds a symbol with nothing to report or note
-        but a global read; None where ``resolve_name`` must decide (it then looks the
-        name up again, finding the same: a lookup changes nothing a second one sees)."""
-        name = e.name
-        ctx = self.ctx
-        fn = ctx.function
-        scope = self.scope
-        while scope is not None:  # (Scope.lookup, inlined)
-            sym = scope.names.get(name)
-            if sym is None and scope.lazy:
-                sym = scope._make_lazy(name)
-            if sym is not None:
-                break
-            if fn is not None and scope.kind == "function":
-                return None
-            scope = scope.parent
-        else:
-            return None
-        if sym.only_in is not None:
-            return None
-        if fn is not None and sym.varying and sym.owner is not fn:
-            fn.varying_result = True
-        if sym.kind == "global" and ctx.shader is not None:
-            ctx.shader.globals_read.add(name)
-        return sym
 
     def expr_FloatLit(self, e: A.FloatLit, expected: Type | None) -> Type:
         e.varying = False
@@ -188,11 +182,17 @@ class ExpressionsMixin:
         return ERROR
 
     def expr_Binary(self, e: A.Binary, expected: Type | None) -> Type:
-        hint = expected if e.op in ("+", "-", "*", "/") else None
-        lt = self.check_expr(e.left, hint)
-        rt = self.check_expr(e.right, hint)
-        e.varying = e.left.varying or e.right.varying
-        res = binary_result(e.op, lt, rt)
+        op = e.op
+        arith = op in _ARITH
+        hint = expected if arith else None
+        left, right = e.left, e.right
+        lt = self.check_expr(left, hint)
+        rt = self.check_expr(right, hint)
+        e.varying = left.varying or right.varying
+        if arith and lt is rt and lt.base in _SAME_ARITH and lt.array is None:
+            # (binary_result's answer for one float or triple type on both sides)
+            return VECTOR if op == "-" and lt.base == "point" else lt
+        res = binary_result(op, lt, rt)
         if res is None:
             self.rep.report("E3006", e.span, op=e.op, left=str(lt), right=str(rt))
             return ERROR
