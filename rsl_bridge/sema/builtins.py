@@ -154,7 +154,8 @@ def _parse_type(text: str, suffix: str | None) -> Type:
     if not m or m.group(1) not in BY_NAME:
         raise ValueError(f"bad type {text!r}")
     size = m.group(2) if m.group(2) is not None else suffix
-    return Type(m.group(1)) if size is None else Type(m.group(1), int(size or 0))
+    # a scalar is the shared Type (types.BY_NAME): the checker's `is` tests then hold
+    return BY_NAME[m.group(1)] if size is None else Type(m.group(1), int(size or 0))
 
 
 def _params(text: str) -> tuple[tuple[Param, ...], Variadic]:

@@ -168,7 +168,7 @@ class CallsMixin:
             self.ctx.shader.functions.append(fn)
 
     def note_builtin_call(self, sig, e: A.Call) -> None:
-        if sig.contexts is not None and not self.possible_kinds() & set(sig.contexts):
+        if sig.contexts is not None and not _runs_in(self.possible_kinds(), sig.contexts):
             self.rep.report("E3021", e.name_span or e.span, construct=sig.name,
                             where=", ".join(sig.contexts) + " shaders")
         if self.ctx.function is not None:
@@ -187,6 +187,14 @@ class CallsMixin:
 
 #: (name, argument types..., expected type) -> the built-in signature chosen for it
 _BUILTIN_CHOICE: dict[tuple, object] = {}
+
+
+def _runs_in(kinds: set[str], contexts: tuple[str, ...]) -> bool:
+    """``kinds & set(contexts)`` is not empty (without making the set)."""
+    for kind in kinds:
+        if kind in contexts:
+            return True
+    return False
 
 
 def _takes_channel(name: str) -> bool:

@@ -57,7 +57,10 @@ class ExpressionsMixin:
     def require_convertible(self, e: A.Expr, got: Type, want: Type) -> None:
         if got is want:  # (the usual case: one of the shared types; saves 5 __eq__)
             return
-        if got != ERROR and want != ERROR and not can_convert(got, want):
+        # (got != ERROR and want != ERROR, on the fields: Type's __eq__ uncalled)
+        if (got.base != "<error>" or got.array is not None) \
+                and (want.base != "<error>" or want.array is not None) \
+                and not can_convert(got, want):
             self.rep.report("E3005", e.span, src=str(got), dst=str(want))
 
     def check_expr(self, e: A.Expr, expected: Type | None) -> Type:
