@@ -1233,3 +1233,45 @@ def test_the_constants_follow_the_builtins_table(monkeypatch: pytest.MonkeyPatch
         "constant", FLOAT, False, False, 0)
     monkeypatch.delitem(B.CONSTANTS, "TAU")
     assert "E3001" in codes(text)
+
+
+def test_the_remembered_builtin_choice_is_keyed_on_every_type() -> None:
+    """A built-in call's choice is remembered per (name, argument types, expected type)
+    (calls._BUILTIN_CHOICE): each program's choices are those made with the memo empty,
+    whatever calls filled it before; a fixed-length array and a resizable one, a scalar
+    and an array, and each expected type are told apart (calls._choice_key)."""
+    from rsl_bridge.sema import calls as C
+
+    programs = [
+        surface("float b[]; push(b, 1); Ci = 0;"),
+        surface("float a[3] = {1, 2, 3}; push(a, 1); Ci = 0;"),
+        surface("color c = noise(P); Ci = c;"),
+        surface("float f = noise(P); Ci = f;"),
+        surface("vector v = noise(P); Ci = color(v);"),
+        surface("point q = noise(1); Ci = color(q);"),
+        surface("float g = noise(1); Ci = g;"),
+        surface("float n = abs(-1); Ci = n;"),
+        surface("color m = abs(Cs); Ci = m;"),
+    ]
+
+    def answers(text: str) -> tuple[list[str], list[str]]:
+        fe = check(text)
+        targets = [str(c.target and (c.target.ret, [p.type for p in c.target.params]))
+                   for c in A.walk(fe.program) if isinstance(c, A.Call)]
+        return [d.code for d in fe.diagnostics], targets
+
+    alone = []
+    for text in programs:
+        C._BUILTIN_CHOICE.clear()
+        alone.append(answers(text))
+    assert alone[1][0] == ["E3004"] and alone[0][0] == []  # (push takes only T[])
+    for order in (programs, programs[::-1]):
+        C._BUILTIN_CHOICE.clear()
+        warm = {text: answers(text) for text in order}
+        assert [warm[text] for text in programs] == alone
+    key = C._choice_key
+    assert len({key("f", [FLOAT], None), key("f", [Type("float", 3)], None),
+                key("f", [Type("float", 0)], None), key("f", [FLOAT], FLOAT),
+                key("f", [FLOAT], Type("float", 3)), key("g", [FLOAT], None),
+                key("f", [FLOAT, FLOAT], None), key("f", [COLOR], None)}) == 8
+    assert key("f", [Type("float", 3)], Type("color")) == key("f", [Type("float", 3)], COLOR)

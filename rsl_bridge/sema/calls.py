@@ -41,7 +41,7 @@ class CallsMixin:
         if not user and e.name not in self.lenient_call_names:
             # (choose's remembered answer, looked up here: lenient.py's choose has
             # nothing to add for these names)
-            choice = _BUILTIN_CHOICE.get((e.name, *arg_types, expected))
+            choice = _BUILTIN_CHOICE.get(_choice_key(e.name, arg_types, expected))
         if choice is None:
             choice = self.choose(e, user, sigs, arg_types, expected)
             if choice is None:
@@ -73,7 +73,7 @@ class CallsMixin:
         (``_BUILTIN_CHOICE``), as the same calls recur in every shader."""
         if user:
             return self._choose(e, user, sigs, arg_types, expected)
-        key = (e.name, *arg_types, expected)
+        key = _choice_key(e.name, arg_types, expected)
         best = _BUILTIN_CHOICE.get(key)
         if best is None:
             best = self._choose(e, user, sigs, arg_types, expected)
@@ -185,8 +185,19 @@ class CallsMixin:
 
 
 
-#: (name, argument types..., expected type) -> the built-in signature chosen for it
+#: ``_choice_key(name, argument types, expected type)`` -> the built-in signature chosen
 _BUILTIN_CHOICE: dict[tuple, object] = {}
+
+
+def _choice_key(name: str, arg_types: list[Type], expected: Type | None) -> tuple:
+    """(name, expected, argument types...), each type as its base name where it is a
+    scalar (a ``str`` hashes without a Python call; no ``str`` equals a Type, so the key
+    still tells every two lists of types apart), else as itself (an array)."""
+    key = [name, expected if expected is None or expected.array is not None
+           else expected.base]
+    for t in arg_types:
+        key.append(t.base if t.array is None else t)
+    return tuple(key)
 
 
 def _runs_in(kinds: set[str], contexts: tuple[str, ...]) -> bool:
