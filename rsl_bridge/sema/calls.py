@@ -46,7 +46,10 @@ class CallsMixin:
             choice = self.choose(e, user, sigs, arg_types, expected)
             if choice is None:
                 return ERROR
-        ty = self.apply_call(e, choice, arg_types)
+        if isinstance(choice, FunctionSym):
+            ty = self.apply_call(e, choice, arg_types)
+        else:
+            ty = self.apply_builtin(e, choice)
         if e.name in self.after_call_names:  # (getshader()... : coshaders.py)
             self.after_call(e)
         return ty
@@ -112,38 +115,62 @@ class CallsMixin:
             return None
         return best
 
-    def apply_call(self, e: A.Call, choice, arg_types: list[Type]) -> Type:
+    def apply_call(self, e: A.Call, choice: FunctionSym, arg_types: list[Type]) -> Type:
+        """A call of user function ``choice`` (a built-in's: ``apply_builtin``)."""
         e.target = choice
         args = e.args
-        any_varying = False
-        for a in args:
-            if a.varying:
-                any_varying = True
-                break
-        if isinstance(choice, FunctionSym):
-            self.note_user_call(choice)
-            detail = choice.node.return_type.detail
-            if detail == "uniform":
-                e.varying = any_varying
-            else:
-                e.varying = (detail == "varying" or any_varying or choice.uses_lights
-                             or choice.varying_result)
-            for formal, arg in zip(choice.params, args, strict=False):
-                if not formal.output and not formal.varying and arg.varying:
-                    # a varying value flowing into a `uniform` formal
-                    self.rep.report("E3009", arg.span, name=formal.name)
-            # what flows back through an output formal is varying unless it is uniform
-            for i, (formal, arg) in enumerate(zip(choice.params, args, strict=False)):
-                if formal.output:
-                    self.check_output_arg(e, arg, i, formal.varying)
-            return choice.ret
-        self.note_builtin_call(choice, e)
-        e.varying = (choice.varying == "varying"
-                     or (choice.varying == "args" and any_varying))
-        for i, (param, arg) in enumerate(zip(choice.params, args, strict=False)):
-            if param.output:
-                self.check_output_arg(e, arg, i, e.varying)
+        any_varying = any(a.varying for a in args)
+        self.note_user_call(choice)
+        detail = choice.node.return_type.detail
+        if detail == "uniform":
+            e.varying = any_varying
+        else:
+            e.varying = (detail == "varying" or any_varying or choice.uses_lights
+                         or choice.varying_result)
+        for formal, arg in zip(choice.params, args, strict=False):
+            if not formal.output and not formal.varying and arg.varying:
+                # a varying value flowing into a `uniform` formal
+                self.rep.report("E3009", arg.span, name=formal.name)
+        # what flows back through an output formal is varying unless it is uniform
+        for i, (formal, arg) in enumerate(zip(choice.params, args, strict=False)):
+            if formal.output:
+                self.check_output_arg(e, arg, i, formal.varying)
         return choice.ret
+
+    def apply_builtin(self, e: A.Call, sig: B.Signature) -> Type:
+        """``apply_call`` of a built-in, with ``note_builtin_call`` and
+        ``possible_kinds`` inlined (a call of the commonest kind costs fewer calls)."""
+        e.target = sig
+        ctx = self.ctx
+        fn = ctx.function
+        contexts = sig.contexts
+        if contexts is not None:
+            kinds = self.file_kinds if ctx.shader is None and fn is not None else (ctx.kind,)
+            if not _runs_in(kinds, contexts):
+                self.rep.report("E3021", e.name_span or e.span, construct=sig.name,
+                                where=", ".join(contexts) + " shaders")
+        if fn is not None:
+            fn.calls.add(sig.name)
+            if sig.varying == "varying":
+                fn.varying_result = True
+            if sig.needs_lights:
+                fn.uses_lights = True
+        elif ctx.shader is not None:
+            ctx.shader.calls.add(sig.name)
+            if sig.needs_lights:
+                ctx.shader.uses_lights = True
+        args = e.args
+        varying = sig.varying == "varying"
+        if not varying and sig.varying == "args":
+            for a in args:
+                if a.varying:
+                    varying = True
+                    break
+        e.varying = varying
+        for i, (param, arg) in enumerate(zip(sig.params, args, strict=False)):
+            if param.output:
+                self.check_output_arg(e, arg, i, varying)
+        return sig.ret
 
     def check_output_arg(self, e: A.Call, arg: A.Expr, index: int, varying: bool) -> None:
         root = arg
@@ -166,22 +193,6 @@ class CallsMixin:
                 self.ctx.function.varying_result = True
         elif self.ctx.shader is not None and fn not in self.ctx.shader.functions:
             self.ctx.shader.functions.append(fn)
-
-    def note_builtin_call(self, sig, e: A.Call) -> None:
-        if sig.contexts is not None and not _runs_in(self.possible_kinds(), sig.contexts):
-            self.rep.report("E3021", e.name_span or e.span, construct=sig.name,
-                            where=", ".join(sig.contexts) + " shaders")
-        if self.ctx.function is not None:
-            self.ctx.function.calls.add(sig.name)
-            if sig.varying == "varying":
-                self.ctx.function.varying_result = True
-            if sig.needs_lights:
-                self.ctx.function.uses_lights = True
-        elif self.ctx.shader is not None:
-            self.ctx.shader.calls.add(sig.name)
-            if sig.needs_lights:
-                self.ctx.shader.uses_lights = True
-
 
 
 
