@@ -485,7 +485,9 @@ class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
         pass
 
     def stmt_ExprStmt(self, s: A.ExprStmt) -> None:
-        if isinstance(s.expr, A.Assign) and self.light_L_outside(s):  # (its first test)
+        e = s.expr
+        if e.__class__ is A.Assign and e.target.__class__ is A.Name \
+                and e.target.name == "L" and self.light_L_outside(s):  # (its first tests)
             return
         self.check_expr(s.expr, None)
         e = s.expr
@@ -677,7 +679,12 @@ class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
             sym = Symbol(d.name, kind, ty, varying, ts.output, True, d.name_span, d, None,
                          False, init, owner, next(_UIDS))
             if init is not None:
-                init_ty = self.check_init(init, ty, d.name)
+                if init.__class__ is A.ArrayLit:
+                    init_ty = self.check_init(init, ty, d.name)
+                else:  # (check_init of any other expression, inlined)
+                    init_ty = self.check_expr(init, ty)
+                    if init_ty is not ty:
+                        self.require_convertible(init, init_ty, ty)
                 if not varying and init.varying and init_ty != ERROR \
                         and not self.promote_init(sym, d, kind):
                     self.rep.report("E3009", init.span, name=d.name)
