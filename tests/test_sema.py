@@ -1275,3 +1275,57 @@ def test_the_remembered_builtin_choice_is_keyed_on_every_type() -> None:
                 key("f", [FLOAT], Type("float", 3)), key("g", [FLOAT], None),
                 key("f", [FLOAT, FLOAT], None), key("f", [COLOR], None)}) == 8
     assert key("f", [Type("float", 3)], Type("color")) == key("f", [Type("float", 3)], COLOR)
+
+
+def _reference_binary_result(op: str, a: Type, b: Type) -> Type | None:
+    """types.binary_result as it was written on Type's properties and ``==`` (before it
+    read the fields directly), the reference for the test below."""
+    from rsl_bridge.sema.types import ERROR, can_convert
+
+    if a == ERROR or b == ERROR:
+        return ERROR
+    if a.is_array or b.is_array:
+        return None
+    if op in ("&&", "||", "<", ">", "<=", ">="):
+        return FLOAT if a.is_float and b.is_float else None
+    if op in ("==", "!="):
+        return FLOAT if a == b or can_convert(a, b) or can_convert(b, a) else None
+    if op == ".":
+        ok = a.is_triple and b.is_triple and (a.base == "color") == (b.base == "color")
+        return FLOAT if ok else None
+    if op == "^":
+        if a.is_pointlike and b.is_pointlike:
+            return VECTOR
+        return COLOR if a.base == "color" and b.base == "color" else None
+    if "string" in (a.base, b.base):
+        return None
+    if "matrix" in (a.base, b.base):
+        both = a.base in ("matrix", "float") and b.base in ("matrix", "float")
+        return MATRIX if both and op in ("*", "/", "+", "-") else None
+    if op not in ("+", "-", "*", "/"):
+        return None
+    if a == b:
+        return a
+    if a.is_float and b.is_triple:
+        return b
+    if b.is_float and a.is_triple:
+        return a
+    if a.is_pointlike and b.is_pointlike:
+        return POINT if "point" in (a.base, b.base) else VECTOR
+    return None
+
+
+def test_binary_result_agrees_with_its_reference() -> None:
+    """Every operator on every pair of the checker's types (scalars, arrays of each
+    length kind, the error type, a struct): the operator table read on the types'
+    fields gives what the same rules on Type's properties give."""
+    from rsl_bridge.sema.types import ERROR, binary_result
+
+    bases = ("float", "point", "vector", "normal", "color", "matrix", "string", "void",
+             "shader", "mystruct")
+    types = [ERROR, Type("<error>", 2), *(Type(b, n) for b in bases for n in (None, 0, 3))]
+    ops = ("+", "-", "*", "/", "&&", "||", "==", "!=", "<", ">", "<=", ">=", ".", "^", "%")
+    for op in ops:
+        for a in types:
+            for b in types:
+                assert binary_result(op, a, b) == _reference_binary_result(op, a, b), (op, a, b)

@@ -281,9 +281,13 @@ class ExpressionsMixin:
             self.rep.report("E3009", target.span, help=help, name=sym.name)
 
     def expr_Tuple(self, e: A.Tuple, expected: Type | None) -> Type:
-        for item in e.items:
-            self.expect_type(item, FLOAT)
-        e.varying = any(i.varying for i in e.items)
+        varying = False
+        for item in e.items:  # (expect_type, inlined)
+            got = self.check_expr(item, FLOAT)
+            if got is not FLOAT:
+                self.require_convertible(item, got, FLOAT)
+            varying = varying or item.varying
+        e.varying = varying
         n = len(e.items)
         if n == 16:
             return MATRIX

@@ -541,7 +541,7 @@ class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
 
     def check_condition(self, cond: A.Expr) -> bool:
         ty = self.check_expr(cond, FLOAT)
-        if ty != ERROR and not ty.is_float:
+        if ty is not FLOAT and ty != ERROR and not ty.is_float:
             self.rep.report("E3015", cond.span, type=str(ty))
         return cond.varying
 

@@ -121,34 +121,36 @@ def can_convert(src: Type, dst: Type) -> bool:
 
 def binary_result(op: str, a: Type, b: Type) -> Type | None:
     """The result type of ``a op b``; None when the operator does not apply."""
-    if (a.base == "<error>" and a.array is None) or (b.base == "<error>" and b.array is None):
+    ab, bb = a.base, b.base
+    if (ab == "<error>" and a.array is None) or (bb == "<error>" and b.array is None):
         return ERROR  # (a or b == ERROR, without Type's __eq__: see conversion_cost)
     if a.array is not None or b.array is not None:
         return None
+    # both scalars from here: is_float is base == "float", is_triple base in TRIPLES...
     if op in ("&&", "||"):
-        return FLOAT if a.is_float and b.is_float else None
+        return FLOAT if ab == "float" and bb == "float" else None
     if op in ("==", "!="):
         if a == b or can_convert(a, b) or can_convert(b, a):
             return FLOAT
         return None
     if op in ("<", ">", "<=", ">="):
-        return FLOAT if a.is_float and b.is_float else None
+        return FLOAT if ab == "float" and bb == "float" else None
     if op == ".":
-        if a.is_triple and b.is_triple and (a.base == "color") == (b.base == "color"):
+        if ab in TRIPLES and bb in TRIPLES and (ab == "color") == (bb == "color"):
             return FLOAT
         return None
     if op == "^":
-        if a.is_pointlike and b.is_pointlike:
+        if ab in POINTLIKE and bb in POINTLIKE:
             return VECTOR
-        if a.base == "color" and b.base == "color":
+        if ab == "color" and bb == "color":
             return COLOR
         return None
-    if a.base == "string" or b.base == "string":
+    if ab == "string" or bb == "string":
         return None
-    if a.base == "matrix" or b.base == "matrix":
-        if op in ("*", "/") and a.base in ("matrix", "float") and b.base in ("matrix", "float"):
+    if ab == "matrix" or bb == "matrix":
+        if op in ("*", "/") and ab in ("matrix", "float") and bb in ("matrix", "float"):
             return MATRIX
-        if op in ("+", "-") and a.base in ("matrix", "float") and b.base in ("matrix", "float"):
+        if op in ("+", "-") and ab in ("matrix", "float") and bb in ("matrix", "float"):
             return MATRIX
         return None
     if op in ("+", "-", "*", "/"):
@@ -158,15 +160,19 @@ def binary_result(op: str, a: Type, b: Type) -> Type | None:
 
 def unify_arith(a: Type, b: Type) -> Type | None:
     """Common type of two arithmetic operands (float promotes to the triple)."""
-    if a == b:
+    # (on the fields: the checker asks this for most mixed arithmetic, e.g. float * color)
+    ab, aa, bb, ba = a.base, a.array, b.base, b.array
+    if ab == bb and aa == ba:  # a == b
         return a
-    if a.is_float and b.is_triple:
+    if aa is not None or ba is not None:  # (every test below needs two scalars)
+        return None
+    if ab == "float" and bb in TRIPLES:
         return b
-    if b.is_float and a.is_triple:
+    if bb == "float" and ab in TRIPLES:
         return a
-    if a.is_pointlike and b.is_pointlike:
+    if ab in POINTLIKE and bb in POINTLIKE:
         # point - point is a vector; point +/- vector is a point; else vector
-        if "point" in (a.base, b.base):
+        if "point" in (ab, bb):
             return POINT
         return VECTOR
     return None
