@@ -97,13 +97,21 @@ def _lazy_constants() -> dict[str, tuple[dict[str, object], int]]:
     (``Scope.declare_lazy_all``'s argument, uid 0), made once for its current contents
     and never changed."""
     key = tuple(B.CONSTANTS.items())
+    last_key, last = _LAST_CONSTANTS[0]
+    if key == last_key:  # (the same items: compared by identity first, no Type hash)
+        return last
     got = _LAZY_CONSTANTS.get(key)
     if got is None:
         got = _LAZY_CONSTANTS[key] = {
             name: (dict(Symbol(name, "constant", value_type, varying=False,
                                writable=False).__dict__), 0)
             for name, value_type in B.CONSTANTS.items()}
+    _LAST_CONSTANTS[0] = (key, got)
     return got
+
+
+#: the key and table ``_lazy_constants`` answered last (one entry)
+_LAST_CONSTANTS: list[tuple[tuple, dict]] = [((None,), {})]
 
 
 _LAZY_GLOBALS: dict[str, dict[str, tuple[dict[str, object], int]]] = {}
@@ -238,9 +246,8 @@ class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
                 self.check_shader(item)
             elif isinstance(item, A.ClassDef):
                 self.check_class(item)
-        return Checked(prog, self.shaders, self.functions, self.structs,
-                       named_spaces=self.space_uses, coshaders=self.coshaders,
-                       fetched=self.fetched)
+        return Checked(prog, self.shaders, self.functions, self.structs,  # (positional)
+                       self.space_uses, self.coshaders, self.fetched)
 
     def kind_of(self, node: A.ShaderDef | A.ClassDef) -> str:
         if isinstance(node, A.ShaderDef):
