@@ -316,6 +316,8 @@ class ExpressionsMixin:
         op = e.operand
         got = self.check_expr(op, target)
         e.varying = op.varying or (e.space is not None and e.space.varying)
+        if got is target:  # (what the tests below answer for it, without __eq__)
+            return target
         if got == ERROR:
             return target
         if got == target or can_convert(got, target):

@@ -49,12 +49,19 @@ class FunctionSym:
     varying_result: bool = False
 
 
+_NO_FUNCTIONS: dict[str, list[FunctionSym]] = {}  # (shared, never changed: see below)
+
+
 class Scope:
+    __slots__ = ("parent", "kind", "names", "functions", "lazy", "lazy_base")
+
     def __init__(self, parent: Scope | None = None, kind: str = "block") -> None:
         self.parent = parent
         self.kind = kind  # "global" | "shader" | "function" | "block"
         self.names: dict[str, Symbol] = {}
-        self.functions: dict[str, list[FunctionSym]] = {}
+        # the user functions declared here: a shared empty dict until the first is
+        # (most scopes are blocks that declare none)
+        self.functions: dict[str, list[FunctionSym]] = _NO_FUNCTIONS
         # symbols declared but made on first use: name -> (their attributes, uid less
         # ``lazy_base``). A shader's ~30 globals are declared so (``declare_globals``:
         # one dict per shader kind, shared, never changed) and only the few it uses are
@@ -101,6 +108,8 @@ class Scope:
         return None
 
     def declare_function(self, fn: FunctionSym) -> None:
+        if self.functions is _NO_FUNCTIONS:
+            self.functions = {}
         self.functions.setdefault(fn.name, []).append(fn)
 
     def lookup(self, name: str, stop_at_function: bool = False) -> Symbol | None:
