@@ -1237,10 +1237,13 @@ def test_the_constants_follow_the_builtins_table(monkeypatch: pytest.MonkeyPatch
 
 def test_the_remembered_builtin_choice_is_keyed_on_every_type() -> None:
     """A built-in call's choice is remembered per (name, argument types, expected type)
-    (calls._BUILTIN_CHOICE): each program's choices are those made with the memo empty,
+    (calls._BUILTIN_CHOICE), and whether the table takes a lenient built-in's arguments
+    per name and argument types (lenient._TABLE_FITS): each program's choices and
+    diagnostics are those made with the memos empty,
     whatever calls filled it before; a fixed-length array and a resizable one, a scalar
     and an array, and each expected type are told apart (calls._choice_key)."""
     from rsl_bridge.sema import calls as C
+    from rsl_bridge.sema import lenient as L
 
     programs = [
         surface("float b[]; push(b, 1); Ci = 0;"),
@@ -1252,6 +1255,12 @@ def test_the_remembered_builtin_choice_is_keyed_on_every_type() -> None:
         surface("float g = noise(1); Ci = g;"),
         surface("float n = abs(-1); Ci = n;"),
         surface("color m = abs(Cs); Ci = m;"),
+        surface("color k = mix(Cs, Os, 0.5); Ci = k;"),
+        surface("color k = mix(Cs, Os, Cs); Ci = k;"),  # W3007: a derived signature
+        surface("float x = comp(P, 0); Ci = x;"),  # W3006
+        surface("float y = comp(Cs, 0); Ci = y;"),
+        surface("float z = pow(2, 3); Ci = z;"),
+        surface("color w = pow(Cs, 2); Ci = w;"),  # W3007
     ]
 
     def answers(text: str) -> tuple[list[str], list[str]]:
@@ -1263,10 +1272,13 @@ def test_the_remembered_builtin_choice_is_keyed_on_every_type() -> None:
     alone = []
     for text in programs:
         C._BUILTIN_CHOICE.clear()
+        L._TABLE_FITS.clear()
         alone.append(answers(text))
     assert alone[1][0] == ["E3004"] and alone[0][0] == []  # (push takes only T[])
+    assert [a[0] for a in alone[-6:]] == [[], ["W3007"], ["W3006"], [], [], ["W3007"]]
     for order in (programs, programs[::-1]):
         C._BUILTIN_CHOICE.clear()
+        L._TABLE_FITS.clear()
         warm = {text: answers(text) for text in order}
         assert [warm[text] for text in programs] == alone
     key = C._choice_key

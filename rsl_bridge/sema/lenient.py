@@ -30,8 +30,9 @@ from ..records import field, node, replace
 from ..source import Span
 from ..syntax import ast as A
 from . import builtins as B
+from .calls import _choice_key
 from .scopes import Symbol, suggest
-from .types import COLOR, ERROR, FLOAT, Type, conversion_cost
+from .types import COLOR, FLOAT, Type, conversion_cost
 
 # built-ins whose colour form takes a point, vector or normal as well (W3006)
 COMPONENT_CALLS = frozenset(("comp", "setcomp"))
@@ -188,8 +189,8 @@ class LenientMixin:
                 elif isinstance(arg, A.StringLit):
                     self.named_space(arg)
         lenient_name = e.name in COMPONENT_CALLS or e.name in COLORWISE_CALLS
-        if (lenient_name and not user and ERROR not in arg_types
-                and not any(_fits(s, arg_types) for s in sigs)):
+        if (lenient_name and not user and not _has_error(arg_types)
+                and not _table_fits(e.name, sigs, arg_types)):
             derived = self.derived_signature(e, sigs, arg_types)
             if derived is not None:
                 return derived
@@ -217,6 +218,30 @@ class LenientMixin:
                     self.rep.report("W3007", span, name=e.name)
                     return cand
         return None
+
+
+def _has_error(types: list[Type]) -> bool:
+    """``ERROR in types``, on the fields (``in`` calls Type's ``__eq__`` per item)."""
+    for t in types:
+        if t.base == "<error>" and t.array is None:
+            return True
+    return False
+
+
+#: ``calls._choice_key(name, argument types, None)`` -> whether one of the table's
+#: signatures of ``name`` takes them (``_table_fits``)
+_TABLE_FITS: dict[tuple, bool] = {}
+
+
+def _table_fits(name: str, sigs: tuple[B.Signature, ...], arg_types: list[Type]) -> bool:
+    """Whether one of ``sigs`` (the table's signatures of built-in ``name``: ``choose``
+    is given them when no user function has the name) takes ``arg_types``; remembered
+    per name and argument types, as the table does not change."""
+    key = _choice_key(name, arg_types, None)
+    got = _TABLE_FITS.get(key)
+    if got is None:
+        got = _TABLE_FITS[key] = any(_fits(s, arg_types) for s in sigs)
+    return got
 
 
 def _fits(sig: B.Signature, arg_types: list[Type]) -> bool:
