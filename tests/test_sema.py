@@ -1341,3 +1341,29 @@ def test_binary_result_agrees_with_its_reference() -> None:
         for a in types:
             for b in types:
                 assert binary_result(op, a, b) == _reference_binary_result(op, a, b), (op, a, b)
+
+
+def test_binary_operators_type_as_the_operator_table_says() -> None:
+    """``a OP b`` for every operator and every pair of scalar types: the checker's type
+    (which it finds without ``binary_result`` for the commonest operands) is the table's
+    (``point - point`` a vector), and E3006 exactly where the table has no entry."""
+    from rsl_bridge.sema.types import binary_result
+
+    names = ("float", "point", "vector", "normal", "color", "matrix", "string")
+    ops = ("+", "-", "*", "/", "&&", "||", "==", "!=", "<", ">", "<=", ">=", ".", "^")
+    for left in names:
+        for right in names:
+            decls = f"{left} a; {right} b; "
+            fe = check(surface(decls + " ".join(f"a {op} b;" for op in ops)))
+            binaries = [n for n in A.walk(fe.program) if isinstance(n, A.Binary)]
+            errors = [d for d in fe.diagnostics if d.code == "E3006"]
+            want = [binary_result(op, BY[left], BY[right]) for op in ops]
+            want = [VECTOR if (op, left, right) == ("-", "point", "point") else w
+                    for op, w in zip(ops, want, strict=True)]
+            assert [b.op for b in binaries] == list(ops)
+            assert len(errors) == want.count(None), (left, right)
+            for b, w in zip(binaries, want, strict=True):
+                assert b.ty == (w if w is not None else Type("<error>")), (b.op, left, right)
+
+
+BY = {t.base: t for t in (FLOAT, POINT, VECTOR, NORMAL, COLOR, MATRIX, STRING)}

@@ -19,6 +19,7 @@ from .types import (
     MATRIX,
     POINT,
     STRING,
+    TRIPLES,
     VECTOR,
     Type,
     binary_result,
@@ -35,6 +36,8 @@ _NAME, _FLOAT = A.Name, A.FloatLit
 _ARITH = frozenset(("+", "-", "*", "/"))
 #: the types T for which ``binary_result(op, T, T)`` is T for the four arithmetic ops
 _SAME_ARITH = frozenset(("float", "point", "vector", "normal", "color"))
+#: the operators for which ``binary_result(op, FLOAT, FLOAT)`` is FLOAT
+_FLOAT_OPS = _ARITH | {"&&", "||", "==", "!=", "<", ">", "<=", ">="}
 LIGHT_LOOPS = {"illuminance": "an illuminance loop", "illuminate": "illuminate or solar"}
 
 #: (checker class, expression class) -> its expr_ function (records.method_of); each
@@ -192,9 +195,17 @@ class ExpressionsMixin:
         lt = self.check_expr(left, hint)
         rt = self.check_expr(right, hint)
         e.varying = left.varying or right.varying
-        if arith and lt is rt and lt.base in _SAME_ARITH and lt.array is None:
-            # (binary_result's answer for one float or triple type on both sides)
-            return VECTOR if op == "-" and lt.base == "point" else lt
+        # binary_result's answers for the commonest operands, without calling it
+        if lt is rt:
+            if lt is FLOAT and op in _FLOAT_OPS:
+                return FLOAT
+            if arith and lt.array is None and lt.base in _SAME_ARITH:
+                return VECTOR if op == "-" and lt.base == "point" else lt
+        elif arith:  # a float and a triple: the triple
+            if lt is FLOAT and rt.array is None and rt.base in TRIPLES:
+                return rt
+            if rt is FLOAT and lt.array is None and lt.base in TRIPLES:
+                return lt
         res = binary_result(op, lt, rt)
         if res is None:
             self.rep.report("E3006", e.span, op=e.op, left=str(lt), right=str(rt))
