@@ -1367,3 +1367,15 @@ def test_binary_operators_type_as_the_operator_table_says() -> None:
 
 
 BY = {t.base: t for t in (FLOAT, POINT, VECTOR, NORMAL, COLOR, MATRIX, STRING)}
+
+
+def test_a_braced_branch_is_one_scope() -> None:
+    """A branch or loop body in braces is checked in the block's own scope (the
+    branch's, which would stay empty, is not made): its names clash among themselves,
+    shadow the enclosing ones and end with it, as in C."""
+    assert codes(surface("if (u > 0) { float x = 1; float x = 2; } Ci = 0;")) == ["E3002"]
+    assert codes(surface("float x = 0; if (u > 0) { float x = 1; Ci = x; } else "
+                         "{ float x = 2; Ci = x; } Ci += x;")) == []
+    assert codes(surface("while (u > 0) { float y = 1; } Ci = y;")) == ["E3001"]
+    assert codes(surface("for (;;) { float z = 1; break; } if (u > 0) float z = 2;"
+                         " Ci = 0;")) == []

@@ -484,7 +484,7 @@ class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
         fn(self, s)
 
     def stmt_Block(self, s: A.Block) -> None:
-        self.push()
+        self.scope = Scope(self.scope, "block")  # (push)
         self.check_block_in_scope(s)
         self.pop()
 
@@ -521,8 +521,15 @@ class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
         self.ctx.varying_control -= varying
 
     def check_branch(self, s: A.Stmt) -> None:
-        self.push()
-        self.check_stmt(s)
+        if s.__class__ is A.Block:  # its own scope is the branch's (one would stay empty)
+            self.stmt_Block(s)
+            return
+        self.scope = Scope(self.scope, "block")  # (push, check_stmt and pop, inlined)
+        fn = self.stmt_fns.get(s.__class__)
+        if fn is None:
+            self.check_stmt(s)
+        else:
+            fn(self, s)
         self.pop()
 
     def stmt_While(self, s: A.While) -> None:
