@@ -1379,3 +1379,18 @@ def test_a_braced_branch_is_one_scope() -> None:
     assert codes(surface("while (u > 0) { float y = 1; } Ci = y;")) == ["E3001"]
     assert codes(surface("for (;;) { float z = 1; break; } if (u > 0) float z = 2;"
                          " Ci = 0;")) == []
+
+
+@pytest.mark.parametrize("text, what", [
+    ("0", None), ("0.0", None), ("1", None), ("1e-45", None), ("7.1e-46", None),
+    ("7e-46", "0"), ("1e-50", "0"), ("3.4028234663852886e38", None), ("3.4028235e38", "infinite"),
+    ("3.5e38", "infinite"), ("1e400", "infinite")])
+def test_W3014_at_the_float32_limits(text: str, what: str | None) -> None:
+    """A literal is typed in check_expr itself unless it warns: the warning still comes
+    exactly where float32 makes it infinite (beyond its largest finite value) or 0 (below
+    half its smallest denormal), and nowhere else."""
+    fe = check(surface(f"float a = {text}; Ci = a;"))
+    warned = [d for d in fe.diagnostics if d.code == "W3014"]
+    assert fe.ok and len(warned) == (what is not None)
+    if what is not None:
+        assert ("infinite" if what == "infinite" else "where it is 0") in warned[0].message

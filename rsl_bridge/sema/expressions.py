@@ -95,7 +95,8 @@ class ExpressionsMixin:
                 return ty
         elif cls is _FLOAT:
             v = e.value
-            if -_FLT_MAX <= v <= _FLT_MAX and not (0 < abs(v) < _FLT_TINY):
+            # (finite in float32 and not rounding to 0: expr_FloatLit has nothing to say)
+            if -_FLT_MAX <= v <= _FLT_MAX and (v >= _FLT_TINY or v == 0 or v <= -_FLT_TINY):
                 e.varying = False
                 e.ty = FLOAT
                 return FLOAT
