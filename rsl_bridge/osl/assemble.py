@@ -25,12 +25,13 @@ from ..diagnostics import Reporter
 from ..ir import nodes as N
 from ..ir.coordsys import named_spaces
 from ..ir.lights import LightShader, coerce, fold, reaching, socket_params
-from ..ir.walk import assigned_vars, captured_vars, walk_stmts
+from ..ir.walk import assigned_vars, captured_vars
 from ..kinds import DEFAULT_MODE, DTIME_SOCKET, NORMAL_SOCKET, TIME_SOCKET, ShaderKind
 from ..rig import physical_drops
 from ..sema.builtins import global_var
 from ..sema.types import STRING, Type
 from . import coordsys, prelude
+from .bodies import Bodies, body_statements
 from .messages import query_field
 from .names import comment, osl_space, safe
 from .writer import SPACE_HELPER, WriteError, Writer, const_text, zero
@@ -140,8 +141,9 @@ def write_osl(sh: N.Shader, lights: list[LightShader], mode: str, reporter: Repo
         reporter.report("E4001", sh.span, construct=f"{article} {sh.kind} shader",
                         mode="this version's", hint=hint)
         return None
-    plan, reach = plan_lighting(sh, lights, mode, reporter, source_name)
-    w = Writer(sh, [] if generic else reach, mode, reporter, source_name, plan)
+    walked = body_statements(sh)
+    plan, reach = plan_lighting(sh, lights, mode, reporter, source_name, walked)
+    w = Writer(sh, [] if generic else reach, mode, reporter, source_name, plan, walked)
     w.spaces = dict(spaces or {})
     w.named_spaces = list(named) if named is not None else named_spaces(sh)
     w.lamp = lamp and sh.kind == ShaderKind.LIGHT
@@ -166,13 +168,16 @@ def write_osl(sh: N.Shader, lights: list[LightShader], mode: str, reporter: Repo
 
 
 def plan_lighting(sh: N.Shader, lights: list[LightShader], mode: str, rep: Reporter,
-                  source_name: str) -> tuple[physical.Plan | None, list[LightShader]]:
+                  source_name: str, walked: Bodies | None = None
+                  ) -> tuple[physical.Plan | None, list[LightShader]]:
     """Physical mode's closure plan (W4001 for each lighting call it keeps exact), and
     the rig lights the shader's code can see: ambient lights when it calls ambient(),
-    others when an illuminance loop that remains admits them."""
+    others when an illuminance loop that remains admits them. ``walked``: the shader's
+    ``writer.body_statements``, when the caller has it."""
     plan = None
-    run = {st.light for body in [sh.body, *(fn.body for fn in sh.functions)]
-           for st in walk_stmts(body) if isinstance(st, N.RunLight)}  # light handles
+    if walked is None:
+        walked = body_statements(sh)
+    run = {st.light for st in walked.of(N.RunLight)}  # light handles
     if mode == "physical" and sh.kind == ShaderKind.SURFACE:
         from . import physical  # physical mode only
         from .lamp import lamp_drops
@@ -194,11 +199,10 @@ def plan_lighting(sh: N.Shader, lights: list[LightShader], mode: str, rep: Repor
                        "runs at P as in exact mode; what the surface computes from it is "
                        "added as emission")
         loops = (bool(plan.fallbacks) or bool(run)
-                 or any(isinstance(st, N.Illuminance) for st in walk_stmts(sh.body))
+                 or walked.has(N.Illuminance, 0)
                  or any(fn.uses_lights and not fn.stdlib for fn in sh.functions))
         lights = [u for u in lights if u.ambient or loops]
-    loops_of = [st for body in [sh.body, *(fn.body for fn in sh.functions)]
-                for st in walk_stmts(body) if isinstance(st, N.Illuminance)]
+    loops_of = walked.of(N.Illuminance)
     seen = {id(u) for loop in loops_of for u in reaching(loop, lights)}
     reach = [u for u in lights if (u.ambient and "ambient" in sh.builtins) or id(u) in seen
              or u.light.name in run]
@@ -211,12 +215,14 @@ def _assemble(w: Writer, overrides: dict[str, object]) -> str:
     params = shader_parameters(w, overrides, fixups)
     w.local_params = copied_params(sh, fixups, w.captured)
     body = w.body_section(prologue(w, fixups), sh.kind)
-    lights = light_sections(w)  # first: writing them marks the functions they call used
+    lit = lit_shaders(w)
+    lights = [w.light_section(sh) for sh in lit]  # light_sections: first, as writing them
+    # marks the functions they call used
     functions = function_sections(w)
     body = w.expand_light_cache(body)  # now that every loop is written
     # functions a light shader calls go before the light functions, the others after
     # (they may hold illuminance loops, which call the light functions)
-    of_lights = {id(fn) for sh in lit_shaders(w) for fn in sh.functions}
+    of_lights = {id(fn) for sh in lit for fn in sh.functions}
     before = [sec for fn_id, sec in functions if fn_id in of_lights]
     after = [sec for fn_id, sec in functions if fn_id not in of_lights]
     used = used_globals(w)
@@ -234,7 +240,7 @@ def _assemble(w: Writer, overrides: dict[str, object]) -> str:
         out += [*section, ""]
     out += shader_declaration(w, params, used)
     out.append("{")
-    out += ["    " + line if line else "" for line in global_init(used, sh.kind, w.mode)]
+    out += indented_global_init(used, sh.kind, w.mode)
     out += ["    " + line for line in coordsys.init_lines(w.named_spaces)]
     out += body
     out.append("}")
@@ -280,14 +286,20 @@ def used_globals(w: Writer) -> set[str]:
     return used | {"P"}
 
 
+_COLOR, _POINT = Type("color"), Type("point")
+
+
 def globals_struct(w: Writer, used: set[str]) -> list[str]:
     out = ["// ---- RSL globals (docs/design.md: RSL meaning, not Cycles') ----",
            "struct RslGlobals {"]
+    kind, globs = w.sh.kind, w.sh.globals
     for name in sorted(used):
-        var = w.sh.globals.get(name)
-        gv = global_var(w.sh.kind, name)
-        fallback = Type("color" if name in ("Ci", "Oi") else "point")
-        ty = var.ty if var is not None else (gv.type if gv is not None else fallback)
+        var = globs.get(name)
+        if var is not None:
+            ty = var.ty
+        else:
+            gv = global_var(kind, name)
+            ty = gv.type if gv is not None else (_COLOR if name in ("Ci", "Oi") else _POINT)
         out.append(f"    {w.decl(ty, name)};")
     out += coordsys.struct_fields(w.named_spaces)
     return [*out, "    color rsl_ambient;", "    float rsl_seq;", "};", ""]
@@ -353,6 +365,8 @@ def lit_shaders(w: Writer) -> list[N.Shader]:
 def copied_params(sh: N.Shader, fixups: list[Fixup],
                   memo: dict[int, list[tuple[N.Var, bool]]] | None = None) -> set[int]:
     """Parameters the body or a method assigns, or that need a fix-up: a local copy."""
+    if not sh.params:  # (what is assigned matters only for a parameter)
+        return {id(v) for v, _ in fixups}
     assigned = assigned_vars(sh.body)
     for fn in sh.functions:  # a method writing a class parameter writes the local copy
         assigned |= {id(v) for v, written in captured_vars(fn, memo=memo) if written}
@@ -452,6 +466,25 @@ def output_param(sh: N.Shader) -> str:
                 '    output normal Nout = 0 [[ string help = "RSL N after the shader: link to '
                 'a translated surface\'s N input for bump without moving the mesh" ]])')
     return '    output closure color Cout = 0 [[ string help = "RSL Ci and Oi as a closure" ]])'
+
+
+#: (the globals used, shader kind, mode) -> indented_global_init's lines (global_init
+#: is a function of these three alone)
+_INITS: dict[tuple[frozenset[str], str, str], tuple[str, ...]] = {}
+
+
+def indented_global_init(names: set[str], kind: str, mode: str = DEFAULT_MODE
+                         ) -> tuple[str, ...]:
+    """:func:`global_init`'s lines indented into the shader's body, made once per
+    (names, kind, mode) in a process."""
+    key = (frozenset(names), kind, mode)
+    got = _INITS.get(key)
+    if got is None:
+        if len(_INITS) > 1024:  # (bounded in a long-lived process)
+            _INITS.clear()
+        got = _INITS[key] = tuple("    " + line if line else ""
+                                  for line in global_init(names, kind, mode))
+    return got
 
 
 def global_init(names: set[str], kind: str, mode: str = DEFAULT_MODE) -> list[str]:

@@ -124,9 +124,7 @@ class LightLoopMixin:
     def _find_cached(self) -> list[LightShader]:
         if self.generic is not None or "P" in self.sh.globals_written:
             return []
-        bodies = [self.sh.body, *(fn.body for fn in self.sh.functions)]
-        loops = [st for body in bodies for st in walk_stmts(body)
-                 if isinstance(st, N.Illuminance) and at_P(st)]
+        loops = [st for st in self.walked.of(N.Illuminance) if at_P(st)]  # (writer.Bodies)
         seen = {id(u) for loop in loops for u in reaching(loop, self.lights)}
         return [u for u in self.lights if id(u) in seen and not u.ambient
                 and not u.sampled and not calls_random(u.shader)]
@@ -143,6 +141,8 @@ class LightLoopMixin:
 
     def expand_light_cache(self, lines: list[str]) -> list[str]:
         """``lines`` (the body) with the mark replaced by the runs of the used lights."""
+        if not self._cached:  # no cached light: light_cache_setup wrote no mark
+            return lines
         setup = []
         if self.used_cached_lights():
             setup.append("// the rig's lights at P, run once: the illuminance loops at P take these")
@@ -412,6 +412,8 @@ def at_P(s: N.Illuminance) -> bool:
 def calls_random(sh: N.Shader) -> bool:
     """Whether a light shader (or a function it calls) calls ``random()``: running it
     once or once per loop then gives different numbers, so it is not cached."""
+    if "random" not in sh.builtins:  # (every built-in its code calls: no walk needed)
+        return False
     bodies = [sh.body, *(fn.body for fn in sh.functions)]
     return any(isinstance(e, N.Call) and e.name == "random"
                for body in bodies for e in expressions(body))

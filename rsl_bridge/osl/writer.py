@@ -23,18 +23,18 @@ comment, which ``api.compiler_messages`` uses to map OSL errors back to RSL line
 from __future__ import annotations
 
 import os
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 from ..diagnostics import Reporter
 from ..ir import nodes as N
 from ..ir.coordsys import function_uses_named
 from ..ir.lights import LightShader
-from ..ir.walk import assigned_vars, captured_vars, has_return, walk_stmts
+from ..ir.walk import assigned_vars, captured_vars, has_return
 from ..records import field, method_of, record
 from ..sema.types import Type
 from . import arrays, coordsys, tracecalls
+from .bodies import Bodies, body_statements
 from .builtins import OSL
 from .lightloop import LightLoopMixin, light_function_name
 from .messages import query_field, surface_queries
@@ -75,16 +75,64 @@ class _Section:
     last_line: tuple[str, int] = ("", -1)
 
 
+#: (type's base, its array length, name) -> Writer.decl's text (a function of these alone)
+_DECLS: dict[tuple[str, int | None, str], str] = {}
+_REF, _CONST, _CONVERT = N.Ref, N.Const, N.Convert
 # (writer class, node class) -> the writer's function for that node: "x_" + the class
 # name for expressions, "s_" + it for statements (records.method_of: once per class)
 _METHODS: dict[tuple[type, type], Callable] = {}
 
 
+class _Indent:
+    """``Writer.indented()``: one more level for the ``with`` block (a plain object: a
+    ``contextmanager`` made a generator and a wrapper per use; the writer holds none, so
+    that it is freed by reference counting, not left to the cycle collector)."""
+
+    __slots__ = ("w",)
+
+    def __init__(self, w: Writer) -> None:
+        self.w = w
+
+    def __enter__(self) -> None:
+        self.w.at.indent += 1
+
+    def __exit__(self, *exc: object) -> None:
+        self.w.at.indent -= 1
+
+
+class _Entered:
+    """``Writer.section()``: the new section is the writer's for the ``with`` block (a
+    plain object: a ``contextmanager`` made a generator and a wrapper per section)."""
+
+    __slots__ = ("w", "new", "saved")
+
+    def __init__(self, w: Writer, new: _Section) -> None:
+        self.w, self.new = w, new
+
+    def __enter__(self) -> list[str]:
+        self.saved, self.w.at = self.w.at, self.new
+        return self.new.lines
+
+    def __exit__(self, *exc: object) -> None:
+        self.w.at = self.saved
+
+
 class Writer(LightLoopMixin):
+    #: node class -> this class's x_/s_ function for it (filled on first use, per class:
+    #: :meth:`expr` and :meth:`stmt` look the node's exact class up in one dict)
+    _fns: dict[type, Callable] = {}
+
+    def __init_subclass__(cls, **kw: object) -> None:
+        super().__init_subclass__(**kw)
+        cls._fns = {}
+
     def __init__(self, shader: N.Shader, lights: list[LightShader], mode: str,
                  reporter: Reporter, source_name: str,
-                 plan: physical.Plan | None = None) -> None:
+                 plan: physical.Plan | None = None,
+                 walked: Bodies | None = None) -> None:
         self.sh = shader
+        #: :func:`body_statements` of the shader (its bodies walked once per write)
+        self.walked = walked if walked is not None else body_statements(shader)
         self.lights = lights
         self.mode = mode
         self.rep = reporter
@@ -95,19 +143,29 @@ class Writer(LightLoopMixin):
         self.unsupported: list[tuple[str, str]] = []
         self.unsupported_at: dict[str, tuple[str, int]] = {}  # construct -> first RSL line
         self.used_fns: set[int] = set()
-        self.local_params: set[int] = set()  # shader params the body changes: a local copy
+        # var_name's answers, by id of the Var: in the shader and its functions, and in a
+        # light function (what they depend on is fixed for the writer, but local_params,
+        # whose setter forgets them)
+        self._names: dict[int, str] = {}
+        self._light_names: dict[int, str] = {}
+        self._local_params: set[int] = set()
         self.closures: dict[str, str] = {}  # physical: captured term key -> closure local
         self.closure_of: dict[int, list[str]] = {}  # var id -> its closure locals
         self.closure_decls = 0  # where body_section declares the closures of nested blocks
-        self.captured: dict[int, list[tuple[N.Var, bool]]] = {}  # walk.captured_vars memo
+        # walk.captured_vars memo; a RISpec definition of a built-in (ir/stdlib.sl) is a
+        # top-level function calling no other: it captures nothing (its walk skipped;
+        # tests/test_writer_memos.py checks every definition)
+        self.captured: dict[int, list[tuple[N.Var, bool]]] = {
+            id(fn): [] for fn in shader.functions if fn.stdlib and not fn.callees}
         self.asked: dict[int, list[tuple[str, Type]]] = {}  # light id -> surface_queries
         self.at = _Section()
         self.spaces: dict[str, tuple[float, ...]] = {}  # the rig's named coordinate systems
         self.named_spaces: list[str] = []  # those the shader uses (osl/coordsys.py)
-        self.renames = shadowing_renames(shader)
+        self.renames = shadowing_renames(shader, self.walked)
         self.lamp = False  # a light shader written as a lamp's emission (osl/lamp.py)
         self.medium = False  # a volume's extinction as a Cycles volume (osl/medium.py)
         self.fold: AffineFold | None = None  # an atmosphere folded into the closure (ir/affine.py)
+        self._file_comments: dict[str, str] = {}  # a statement's file -> its line comment's
         self.init_light_loops()
 
     # ----------------------------------------------------------------- for emitters
@@ -137,12 +195,13 @@ class Writer(LightLoopMixin):
 
     def glob(self, name: str) -> str:
         """The OSL spelling of RSL global ``name`` where the writer is."""
-        if self.in_light:
+        if self.at.light is not None:  # (in_light, without the property's call)
             return name if name in LIGHT_LOCALS else "g_" + name
         return name if name in ("L", "Cl", "Ol") else "g." + name
 
     def line(self, text: str) -> None:
-        self.at.lines.append("    " * self.at.indent + text if text else "")
+        at = self.at
+        at.lines.append(("    " * at.indent + text if at.indent else text) if text else "")
 
     def literal(self, value: object, ty: Type) -> str:
         return const_text(value, ty)
@@ -151,28 +210,22 @@ class Writer(LightLoopMixin):
         """``messages.surface_queries(light)``, found once per writer (the IR does not
         change while it is written)."""
         got = self.asked.get(id(light))
-        if got is None:
-            got = self.asked[id(light)] = surface_queries(light)
+        if got is None:  # (no walk where the light calls no surface(): Shader.builtins
+            # holds every built-in its code calls)
+            got = self.asked[id(light)] = (surface_queries(light)
+                                           if "surface" in light.builtins else [])
         return got
 
     # ----------------------------------------------------------------- sections
-    @contextmanager
     def section(self, indent: int = 0, fn: N.Function | None = None,
-                light: N.Shader | None = None) -> Iterator[list[str]]:
-        saved = self.at
-        self.at = _Section(indent=indent, fn=fn, light=light)
-        try:
-            yield self.at.lines
-        finally:
-            self.at = saved
+                light: N.Shader | None = None) -> _Entered:
+        """``with w.section(...) as lines:`` writes a new section's ``lines``; the one
+        being written before is taken up again after the block."""
+        return _Entered(self, _Section(indent=indent, fn=fn, light=light))
 
-    @contextmanager
-    def indented(self) -> Iterator[None]:
-        self.at.indent += 1
-        try:
-            yield
-        finally:
-            self.at.indent -= 1
+    def indented(self) -> _Indent:
+        """``with w.indented():`` writes the block's lines one level deeper."""
+        return _Indent(self)
 
     def function_section(self, fn: N.Function) -> list[str]:
         """A user function (or an RSL definition of a built-in) as an OSL function."""
@@ -249,7 +302,7 @@ class Writer(LightLoopMixin):
             # closures captured inside a block (or the loop a return needs) are declared
             # here, so the outputs see them (closure_statement)
             self.closure_decls = len(lines)
-            wrap = has_return(self.sh.body)
+            wrap = self.walked.has(N.Return, 0)  # has_return(self.sh.body)
             if wrap:
                 self.line("int rsl_returned = 0;")
                 self.line("for (int rsl_once = 0; rsl_once < 1; rsl_once++) {  "
@@ -273,8 +326,10 @@ class Writer(LightLoopMixin):
         if self.medium:  # Oi holds the extinction, Ci the emission (osl/medium.py)
             self.line("Cout = g.Oi[0] * absorption() + g.Ci * emission();")
             return
-        ci = next((v for v in self.sh.globals.values() if v.name == "Ci"), None)
-        terms = "".join(f" + {c}" for c in self.closure_of.get(id(ci), [])) if ci else ""
+        terms = ""
+        if self.closure_of:  # physical mode's closures (closure_statement)
+            ci = next((v for v in self.sh.globals.values() if v.name == "Ci"), None)
+            terms = "".join(f" + {c}" for c in self.closure_of.get(id(ci), [])) if ci else ""
         self.line(f"Cout = g.Ci * emission(){terms};")
         self.transparency("g.Oi")
         if self.fold is not None:  # camera rays see the atmosphere (ir/affine.py)
@@ -294,15 +349,34 @@ class Writer(LightLoopMixin):
         about 1 ms of CPU per render); elsewhere the picture is the same, since the
         closure's weight is 0 exactly where the guard skips it."""
         self.line(f"if ({oi} != color(1))")
-        with self.indented():
-            self.line(f"Cout += (color(1) - {oi}) * transparent();")
+        self.line(f"    Cout += (color(1) - {oi}) * transparent();")
 
     # ----------------------------------------------------------------- names
+    @property
+    def local_params(self) -> set[int]:
+        """ids of the shader parameters the body changes: written as a local copy."""
+        return self._local_params
+
+    @local_params.setter
+    def local_params(self, ids: set[int]) -> None:
+        self._local_params = ids
+        self._names.clear()
+        self._light_names.clear()
+
     def var_name(self, v: N.Var) -> str:
-        renamed = self.renames.get(id(v))
+        """The OSL name of ``v`` where the writer is (remembered per Var)."""
+        memo = self._names if self.at.light is None else self._light_names
+        got = memo.get(id(v))
+        if got is None:
+            got = memo[id(v)] = self._var_name(v)
+        return got
+
+    def _var_name(self, v: N.Var) -> str:
+        key = id(v)
+        renamed = self.renames.get(key)
         if renamed is not None:
             return renamed
-        if id(v) in self.local_params and not self.in_light:
+        if key in self._local_params and self.at.light is None:
             return safe(v.name) + "_local"  # (a light function has its own parameters)
         if v.kind == "global":
             return self.glob(v.name)
@@ -315,6 +389,15 @@ class Writer(LightLoopMixin):
         return base
 
     def decl(self, t: Type, name: str) -> str:
+        key = (t.base, t.array, name)
+        got = _DECLS.get(key)
+        if got is None:
+            if len(_DECLS) > 8192:  # (bounded in a long-lived process)
+                _DECLS.clear()
+            got = _DECLS[key] = self._decl(t, name)
+        return got
+
+    def _decl(self, t: Type, name: str) -> str:
         if t.is_array:
             if t.array == 0:
                 raise WriteError("resizable arrays have no OSL equivalent")
@@ -323,8 +406,23 @@ class Writer(LightLoopMixin):
 
     # ----------------------------------------------------------------- expressions
     def expr(self, e: N.Expr, parent: int = 0) -> str:
-        fn = _METHODS.get((type(self), type(e)))
-        text, prec = (fn or method_of(self, "x_", e, _METHODS))(self, e)
+        cls = type(e)
+        # the leaves, most nodes, inline (x_Ref, x_Const: precedence 9, never bracketed)
+        if cls is _REF:
+            var = e.var  # type: ignore[attr-defined]
+            memo = self._names if self.at.light is None else self._light_names
+            got = memo.get(id(var))
+            return got if got is not None else self.var_name(var)
+        if cls is _CONST:
+            value = e.value  # type: ignore[attr-defined]
+            if value.__class__ is float and value - value == 0.0:  # finite: fmt_float's
+                text = repr(value)
+                return text if "e" in text or "." in text else text + ".0"
+            return const_text(value, e.ty)  # type: ignore[attr-defined]
+        fn = self._fns.get(cls)
+        if fn is None:
+            fn = self._fns[type(e)] = method_of(self, "x_", e, _METHODS)
+        text, prec = fn(self, e)
         return f"({text})" if prec < parent else text
 
     def x_Const(self, e: N.Const):
@@ -360,7 +458,10 @@ class Writer(LightLoopMixin):
         if e.op in ("&&", "||"):
             return f"{self.truth(a, p)} {e.op} {self.truth(b, p + 1)}", p
         if p >= 5:  # OSL mixes float and triple operands itself: drop the promotion
-            a, b = _unpromote(a), _unpromote(b)
+            if isinstance(a, _CONVERT):
+                a = _unpromote(a)
+            if isinstance(b, _CONVERT):
+                b = _unpromote(b)
         return f"{self.expr(a, p)} {e.op} {self.expr(b, p + 1)}", p
 
     def truth(self, e: N.Expr, prec: int) -> str:
@@ -373,7 +474,7 @@ class Writer(LightLoopMixin):
                 0)
 
     def x_Construct(self, e: N.Construct):
-        return f"{self.type_name(e.ty)}({', '.join(self.expr(i) for i in e.items)})", 9
+        return f"{self.type_name(e.ty)}({', '.join([self.expr(i) for i in e.items])})", 9
 
     def x_SpaceTo(self, e: N.SpaceTo):
         named = coordsys.space_to(self, e)  # a named coordinate system (osl/coordsys.py)
@@ -404,7 +505,7 @@ class Writer(LightLoopMixin):
         return f"{self.expr(base, 9)}[{text}]", 9
 
     def x_ArrayLit(self, e: N.ArrayLit):
-        return "{" + ", ".join(self.expr(i) for i in e.items) + "}", 9
+        return "{" + ", ".join([self.expr(i) for i in e.items]) + "}", 9
 
     def x_CallUser(self, e: N.CallUser):
         fn = e.func
@@ -446,13 +547,22 @@ class Writer(LightLoopMixin):
             self.stmt(s)
 
     def stmt(self, s: N.Stmt) -> None:
-        if s.line and (s.file, s.line) != self.at.last_line:
-            self.line(f"// {comment(os.path.basename(s.file) or self.source_name)}:{s.line}")
-            self.at.last_line = (s.file, s.line)  # (an atmosphere's lines are another file's)
+        at = self.at
+        last = at.last_line
+        if s.line and (s.line != last[1] or s.file != last[0]):
+            name = self._file_comments.get(s.file)
+            if name is None:
+                name = self._file_comments[s.file] = comment(
+                    os.path.basename(s.file) or self.source_name)
+            at.lines.append(f"{'    ' * at.indent}// {name}:{s.line}")
+            at.last_line = (s.file, s.line)  # (an atmosphere's lines are another file's)
         if self.plan is not None and id(s) in self.plan.statements:
             self.closure_statement(s)
             return
-        (_METHODS.get((type(self), type(s))) or method_of(self, "s_", s, _METHODS))(self, s)
+        fn = self._fns.get(type(s))
+        if fn is None:
+            fn = self._fns[type(s)] = method_of(self, "s_", s, _METHODS)
+        fn(self, s)
 
     def closure_statement(self, s: N.Stmt) -> None:
         """Physical mode: capture the closure terms, keep the plain colour part."""
@@ -493,18 +603,20 @@ class Writer(LightLoopMixin):
         self.line("}")
 
     def s_Declare(self, s: N.Declare) -> None:
-        if s.var.ty.is_array and s.var.ty.array == 0:
+        var = s.var
+        ty = var.ty
+        if ty.array == 0:  # (array None: not an array)
             return arrays.declare(self, s)  # a resizable array: fixed bound + length
-        name = self.var_name(s.var)
+        name = self.var_name(var)
         if s.init is not None:
-            self.line(f"{self.decl(s.var.ty, name)} = {self.expr(s.init)};")
-        elif s.var.ty.is_array:
-            self.line(f"{self.decl(s.var.ty, name)};")
+            self.line(f"{self.decl(ty, name)} = {self.expr(s.init)};")
+        elif ty.array is not None:
+            self.line(f"{self.decl(ty, name)};")
         else:
-            self.line(f"{self.decl(s.var.ty, name)} = {zero(s.var.ty)};")
+            self.line(f"{self.decl(ty, name)} = {zero(ty)};")
 
     def s_Assign(self, s: N.Assign) -> None:
-        if arrays.is_resizable(s.target):
+        if s.target.ty.array == 0:  # arrays.is_resizable (array None: not an array)
             self.reject("assigning a whole resizable array", "copy it element by element")
         self.line(f"{self.expr(s.target)} = {self.expr(s.value)};")
 
@@ -551,7 +663,11 @@ class Writer(LightLoopMixin):
 
     def propagate_return(self, loop: N.Stmt) -> None:
         """After a loop in the shader body that holds a return: leave the enclosing ones."""
-        if self.at.fn is None and not self.in_light and has_return(loop.body):
+        if self.at.fn is not None or self.at.light is not None:
+            return
+        # (the shader body's loops: none holds a return where the body holds none; an
+        # atmosphere's folded statements are not the body's)
+        if (self.fold is not None or self.walked.has(N.Return, 0)) and has_return(loop.body):
             self.line("if (rsl_returned) break;")
 
     def s_Break(self, s: N.Break) -> None:
@@ -590,15 +706,17 @@ _INFINITE = (float("inf"), float("-inf"))
 
 
 def const_text(value: object, ty: Type) -> str:
+    if value.__class__ is float:  # the usual constant first
+        return fmt_float(value)  # type: ignore[arg-type]
     if isinstance(value, str):
         return '"' + value.translate(_ESCAPES) + '"'
     if isinstance(value, _NUMBER):
         return fmt_float(float(value))
     if isinstance(value, tuple):
-        inner = ", ".join(fmt_float(float(x)) for x in value)
+        inner = ", ".join([fmt_float(float(x)) for x in value])
         return f"{OSL_TYPE.get(ty.base, 'color')}({inner})"
     if isinstance(value, list):
-        return "{" + ", ".join(const_text(v, ty.element) for v in value) + "}"
+        return "{" + ", ".join([const_text(v, ty.element) for v in value]) + "}"
     raise WriteError(f"cannot write constant {value!r}")
 
 
@@ -611,21 +729,28 @@ def fmt_float(x: float) -> str:
     return text + ".0"
 
 
+_ZEROS = {"string": '""', "matrix": "matrix(0)"}
+
+
 def zero(t: Type) -> str:
-    return {"string": '""', "matrix": "matrix(0)"}.get(t.base, "0")
+    return _ZEROS.get(t.base, "0")
 
 
-def shadowing_renames(sh: N.Shader) -> dict[int, str]:
+def shadowing_renames(sh: N.Shader, walked: Bodies | None = None) -> dict[int, str]:
     """OSL names for locals that hide a parameter of the same name (RSL allows it, W3012:
-    ``float Kd = Kd * s;``; OSL would see one name declared twice): ``Kd_1``, ``Kd_2``..."""
+    ``float Kd = Kd * s;``; OSL would see one name declared twice): ``Kd_1``, ``Kd_2``...
+    ``walked``: :func:`body_statements` of ``sh``, when the caller has it."""
     out: dict[int, str] = {}
     params = {p.var.name for p in sh.params}
-    scopes = [(sh.body, params)]
+    if walked is None:
+        walked = body_statements(sh)
     # a method sees the class's parameters (passed in as captured variables): a local of
     # the same name in it hides one
-    scopes += [(fn.body, {p.name for p in fn.params} | params) for fn in sh.functions]
-    for body, hidden in scopes:
-        for st in walk_stmts(body):
+    hides = [params, *({p.name for p in fn.params} | params for fn in sh.functions)]
+    for i, (stmts, hidden) in enumerate(zip(walked.stmts, hides, strict=True)):
+        if not hidden or not walked.has(N.Declare, i):
+            continue
+        for st in stmts:
             if isinstance(st, N.Declare) and st.var.name in hidden and id(st.var) not in out:
                 out[id(st.var)] = f"{safe(st.var.name)}_{len(out) + 1}"
     return out
