@@ -281,15 +281,15 @@ class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
         info = ShaderInfo(node, node.kind, node.name)
         self.shaders.append(info)
         self.ctx = _Ctx(node.kind, None, info)
-        self.push("shader")
+        saved = self.scope
+        self.scope = Scope(saved, "shader")  # (push)
         self.declare_globals(node.kind)
         # parameters and body share a scope (C rules) inside the globals' scope, so a
         # local or parameter may shadow a global (`vector v`, `float u`)
-        self.push("shader")
+        self.scope = Scope(self.scope, "shader")  # (push)
         info.params = self.declare_params(node.params, "param")
         self.check_block_in_scope(node.body)
-        self.pop()
-        self.pop()
+        self.scope = saved  # (pop, pop)
         self.finish_info(info)
 
     def check_class(self, node: A.ClassDef) -> None:
@@ -368,13 +368,14 @@ class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
         and uses a few: each is made when first looked up (``Scope.declare_lazy``),
         with the uid it would have had had it been made here."""
         global _UIDS
-        protos = _global_protos(kind)
+        table = _LAZY_GLOBALS.get(kind) or _lazy_globals(kind)  # (one entry a global)
         first = next(_UIDS)
-        _UIDS = itertools.count(first + len(protos))
+        _UIDS = itertools.count(first + len(table))
         scope = self.scope
         if scope.lazy is None and not scope.names:  # a new scope (always, so far)
-            scope.declare_lazy_all(_lazy_globals(kind), first)
+            scope.lazy, scope.lazy_base = table, first  # (declare_lazy_all, inlined)
             return
+        protos = _global_protos(kind)  # pragma: no cover - see above
         for k, (name, proto) in enumerate(protos):  # pragma: no cover - see above
             scope.declare_lazy(name, proto, first + k)
 
