@@ -96,13 +96,15 @@ class CallsMixin:
             if cost is None:
                 continue
             ret_pen = 0
-            if expected is not None and ret != expected:
+            # (expected is None or ret == expected; shared types: `is` settles most)
+            same = expected is None or ret is expected or ret == expected
+            if not same:
                 ret_pen = 0 if ret is not None and can_convert(ret, expected) else 1
                 if ret is not None and ret.base in ("float",) and expected.is_triple:
                     ret_pen = 1
             # among equally good candidates the one returning exactly the expected type
             # wins (`vector v = noise(s, t)` is the vector noise, not the point one)
-            exact = 0 if expected is None or ret == expected else 1
+            exact = 0 if same else 1
             key = (ret_pen, cost, exact, order)
             if best_cost is None or key < best_cost:
                 best, best_cost = cand, key
@@ -246,7 +248,7 @@ def _match_cost(params, variadic: bool, arg_types: list[Type], any_length: bool)
             return None
     cost = 0
     for (pty, out), aty in zip(params, arg_types, strict=False):
-        if aty == ERROR:
+        if aty.base == "<error>" and aty.array is None:  # aty == ERROR (no __eq__ call)
             continue
         if out:
             if aty == pty:
