@@ -1233,3 +1233,164 @@ def test_the_constants_follow_the_builtins_table(monkeypatch: pytest.MonkeyPatch
         "constant", FLOAT, False, False, 0)
     monkeypatch.delitem(B.CONSTANTS, "TAU")
     assert "E3001" in codes(text)
+
+
+def test_the_remembered_builtin_choice_is_keyed_on_every_type() -> None:
+    """A built-in call's choice is remembered per (name, argument types, expected type)
+    (calls._BUILTIN_CHOICE), and whether the table takes a lenient built-in's arguments
+    per name and argument types (lenient._TABLE_FITS): each program's choices and
+    diagnostics are those made with the memos empty,
+    whatever calls filled it before; a fixed-length array and a resizable one, a scalar
+    and an array, and each expected type are told apart (calls._choice_key)."""
+    from rsl_bridge.sema import calls as C
+    from rsl_bridge.sema import lenient as L
+
+    programs = [
+        surface("float b[]; push(b, 1); Ci = 0;"),
+        surface("float a[3] = {1, 2, 3}; push(a, 1); Ci = 0;"),
+        surface("color c = noise(P); Ci = c;"),
+        surface("float f = noise(P); Ci = f;"),
+        surface("vector v = noise(P); Ci = color(v);"),
+        surface("point q = noise(1); Ci = color(q);"),
+        surface("float g = noise(1); Ci = g;"),
+        surface("float n = abs(-1); Ci = n;"),
+        surface("color m = abs(Cs); Ci = m;"),
+        surface("color k = mix(Cs, Os, 0.5); Ci = k;"),
+        surface("color k = mix(Cs, Os, Cs); Ci = k;"),  # W3007: a derived signature
+        surface("float x = comp(P, 0); Ci = x;"),  # W3006
+        surface("float y = comp(Cs, 0); Ci = y;"),
+        surface("float z = pow(2, 3); Ci = z;"),
+        surface("color w = pow(Cs, 2); Ci = w;"),  # W3007
+    ]
+
+    def answers(text: str) -> tuple[list[str], list[str]]:
+        fe = check(text)
+        targets = [str(c.target and (c.target.ret, [p.type for p in c.target.params]))
+                   for c in A.walk(fe.program) if isinstance(c, A.Call)]
+        return [d.code for d in fe.diagnostics], targets
+
+    alone = []
+    for text in programs:
+        C._BUILTIN_CHOICE.clear()
+        L._TABLE_FITS.clear()
+        alone.append(answers(text))
+    assert alone[1][0] == ["E3004"] and alone[0][0] == []  # (push takes only T[])
+    assert [a[0] for a in alone[-6:]] == [[], ["W3007"], ["W3006"], [], [], ["W3007"]]
+    for order in (programs, programs[::-1]):
+        C._BUILTIN_CHOICE.clear()
+        L._TABLE_FITS.clear()
+        warm = {text: answers(text) for text in order}
+        assert [warm[text] for text in programs] == alone
+    key = C._choice_key
+    assert len({key("f", [FLOAT], None), key("f", [Type("float", 3)], None),
+                key("f", [Type("float", 0)], None), key("f", [FLOAT], FLOAT),
+                key("f", [FLOAT], Type("float", 3)), key("g", [FLOAT], None),
+                key("f", [FLOAT, FLOAT], None), key("f", [COLOR], None)}) == 8
+    assert key("f", [Type("float", 3)], Type("color")) == key("f", [Type("float", 3)], COLOR)
+
+
+def _reference_binary_result(op: str, a: Type, b: Type) -> Type | None:
+    """types.binary_result as it was written on Type's properties and ``==`` (before it
+    read the fields directly), the reference for the test below."""
+    from rsl_bridge.sema.types import ERROR, can_convert
+
+    if a == ERROR or b == ERROR:
+        return ERROR
+    if a.is_array or b.is_array:
+        return None
+    if op in ("&&", "||", "<", ">", "<=", ">="):
+        return FLOAT if a.is_float and b.is_float else None
+    if op in ("==", "!="):
+        return FLOAT if a == b or can_convert(a, b) or can_convert(b, a) else None
+    if op == ".":
+        ok = a.is_triple and b.is_triple and (a.base == "color") == (b.base == "color")
+        return FLOAT if ok else None
+    if op == "^":
+        if a.is_pointlike and b.is_pointlike:
+            return VECTOR
+        return COLOR if a.base == "color" and b.base == "color" else None
+    if "string" in (a.base, b.base):
+        return None
+    if "matrix" in (a.base, b.base):
+        both = a.base in ("matrix", "float") and b.base in ("matrix", "float")
+        return MATRIX if both and op in ("*", "/", "+", "-") else None
+    if op not in ("+", "-", "*", "/"):
+        return None
+    if a == b:
+        return a
+    if a.is_float and b.is_triple:
+        return b
+    if b.is_float and a.is_triple:
+        return a
+    if a.is_pointlike and b.is_pointlike:
+        return POINT if "point" in (a.base, b.base) else VECTOR
+    return None
+
+
+def test_binary_result_agrees_with_its_reference() -> None:
+    """Every operator on every pair of the checker's types (scalars, arrays of each
+    length kind, the error type, a struct): the operator table read on the types'
+    fields gives what the same rules on Type's properties give."""
+    from rsl_bridge.sema.types import ERROR, binary_result
+
+    bases = ("float", "point", "vector", "normal", "color", "matrix", "string", "void",
+             "shader", "mystruct")
+    types = [ERROR, Type("<error>", 2), *(Type(b, n) for b in bases for n in (None, 0, 3))]
+    ops = ("+", "-", "*", "/", "&&", "||", "==", "!=", "<", ">", "<=", ">=", ".", "^", "%")
+    for op in ops:
+        for a in types:
+            for b in types:
+                assert binary_result(op, a, b) == _reference_binary_result(op, a, b), (op, a, b)
+
+
+def test_binary_operators_type_as_the_operator_table_says() -> None:
+    """``a OP b`` for every operator and every pair of scalar types: the checker's type
+    (which it finds without ``binary_result`` for the commonest operands) is the table's
+    (``point - point`` a vector), and E3006 exactly where the table has no entry."""
+    from rsl_bridge.sema.types import binary_result
+
+    names = ("float", "point", "vector", "normal", "color", "matrix", "string")
+    ops = ("+", "-", "*", "/", "&&", "||", "==", "!=", "<", ">", "<=", ">=", ".", "^")
+    for left in names:
+        for right in names:
+            decls = f"{left} a; {right} b; "
+            fe = check(surface(decls + " ".join(f"a {op} b;" for op in ops)))
+            binaries = [n for n in A.walk(fe.program) if isinstance(n, A.Binary)]
+            errors = [d for d in fe.diagnostics if d.code == "E3006"]
+            want = [binary_result(op, BY[left], BY[right]) for op in ops]
+            want = [VECTOR if (op, left, right) == ("-", "point", "point") else w
+                    for op, w in zip(ops, want, strict=True)]
+            assert [b.op for b in binaries] == list(ops)
+            assert len(errors) == want.count(None), (left, right)
+            for b, w in zip(binaries, want, strict=True):
+                assert b.ty == (w if w is not None else Type("<error>")), (b.op, left, right)
+
+
+BY = {t.base: t for t in (FLOAT, POINT, VECTOR, NORMAL, COLOR, MATRIX, STRING)}
+
+
+def test_a_braced_branch_is_one_scope() -> None:
+    """A branch or loop body in braces is checked in the block's own scope (the
+    branch's, which would stay empty, is not made): its names clash among themselves,
+    shadow the enclosing ones and end with it, as in C."""
+    assert codes(surface("if (u > 0) { float x = 1; float x = 2; } Ci = 0;")) == ["E3002"]
+    assert codes(surface("float x = 0; if (u > 0) { float x = 1; Ci = x; } else "
+                         "{ float x = 2; Ci = x; } Ci += x;")) == []
+    assert codes(surface("while (u > 0) { float y = 1; } Ci = y;")) == ["E3001"]
+    assert codes(surface("for (;;) { float z = 1; break; } if (u > 0) float z = 2;"
+                         " Ci = 0;")) == []
+
+
+@pytest.mark.parametrize("text, what", [
+    ("0", None), ("0.0", None), ("1", None), ("1e-45", None), ("7.1e-46", None),
+    ("7e-46", "0"), ("1e-50", "0"), ("3.4028234663852886e38", None), ("3.4028235e38", "infinite"),
+    ("3.5e38", "infinite"), ("1e400", "infinite")])
+def test_W3014_at_the_float32_limits(text: str, what: str | None) -> None:
+    """A literal is typed in check_expr itself unless it warns: the warning still comes
+    exactly where float32 makes it infinite (beyond its largest finite value) or 0 (below
+    half its smallest denormal), and nowhere else."""
+    fe = check(surface(f"float a = {text}; Ci = a;"))
+    warned = [d for d in fe.diagnostics if d.code == "W3014"]
+    assert fe.ok and len(warned) == (what is not None)
+    if what is not None:
+        assert ("infinite" if what == "infinite" else "where it is 0") in warned[0].message

@@ -15,8 +15,9 @@ from .types import ERROR, FLOAT, STRING, Type, can_convert, conversion_cost
 
 class CallsMixin:
     def expr_Call(self, e: A.Call, expected: Type | None) -> Type:
-        user = self.scope.lookup_functions(e.name)
-        sigs = B.overloads(e.name)
+        # (no scope walk for a name no user function has: ``function_names``)
+        user = self.scope.lookup_functions(e.name) if e.name in self.function_names else []
+        sigs = B.signatures(e.name)
         if not user and not sigs:
             var = self.scope.lookup(e.name)
             if var is not None:
@@ -29,11 +30,29 @@ class CallsMixin:
             for arg in e.args:
                 self.check_expr(arg, None)
             return ERROR
-        arg_types = [self.check_arg(a, e.name, i) for i, a in enumerate(e.args)]
-        choice = self.choose(e, user, sigs, arg_types, expected)
+        args = e.args
+        if args and isinstance(args[0], A.Index) and _takes_channel(e.name):
+            arg_types = [self.check_arg(a, e.name, i) for i, a in enumerate(args)]
+        else:  # (check_arg's own answer then: each argument's check_expr)
+            arg_types = []
+            for a in args:
+                arg_types.append(self.check_expr(a, None))
+        choice = None
+        if not user and e.name not in self.lenient_call_names:
+            # (choose's remembered answer, looked up here: lenient.py's choose has
+            # nothing to add for these names)
+            choice = _BUILTIN_CHOICE.get(_choice_key(e.name, arg_types, expected))
         if choice is None:
-            return ERROR
-        return self.apply_call(e, choice, arg_types)
+            choice = self.choose(e, user, sigs, arg_types, expected)
+            if choice is None:
+                return ERROR
+        if isinstance(choice, FunctionSym):
+            ty = self.apply_call(e, choice, arg_types)
+        else:
+            ty = self.apply_builtin(e, choice)
+        if e.name in self.after_call_names:  # (getshader()... : coshaders.py)
+            self.after_call(e)
+        return ty
 
     def check_arg(self, arg: A.Expr, fname: str, index: int) -> Type:
         if index == 0 and isinstance(arg, A.Index) and _takes_channel(fname):
@@ -57,7 +76,7 @@ class CallsMixin:
         (``_BUILTIN_CHOICE``), as the same calls recur in every shader."""
         if user:
             return self._choose(e, user, sigs, arg_types, expected)
-        key = (e.name, *arg_types, expected)
+        key = _choice_key(e.name, arg_types, expected)
         best = _BUILTIN_CHOICE.get(key)
         if best is None:
             best = self._choose(e, user, sigs, arg_types, expected)
@@ -77,13 +96,15 @@ class CallsMixin:
             if cost is None:
                 continue
             ret_pen = 0
-            if expected is not None and ret != expected:
+            # (expected is None or ret == expected; shared types: `is` settles most)
+            same = expected is None or ret is expected or ret == expected
+            if not same:
                 ret_pen = 0 if ret is not None and can_convert(ret, expected) else 1
                 if ret is not None and ret.base in ("float",) and expected.is_triple:
                     ret_pen = 1
             # among equally good candidates the one returning exactly the expected type
             # wins (`vector v = noise(s, t)` is the vector noise, not the point one)
-            exact = 0 if expected is None or ret == expected else 1
+            exact = 0 if same else 1
             key = (ret_pen, cost, exact, order)
             if best_cost is None or key < best_cost:
                 best, best_cost = cand, key
@@ -96,33 +117,62 @@ class CallsMixin:
             return None
         return best
 
-    def apply_call(self, e: A.Call, choice, arg_types: list[Type]) -> Type:
+    def apply_call(self, e: A.Call, choice: FunctionSym, arg_types: list[Type]) -> Type:
+        """A call of user function ``choice`` (a built-in's: ``apply_builtin``)."""
         e.target = choice
-        params, variadic, ret = _shape(choice)
-        any_varying = any(a.varying for a in e.args)
-        if isinstance(choice, FunctionSym):
-            self.note_user_call(choice)
-            detail = choice.node.return_type.detail
-            if detail == "uniform":
-                e.varying = any_varying
-            else:
-                e.varying = (detail == "varying" or any_varying or choice.uses_lights
-                             or choice.varying_result)
-            for formal, arg in zip(choice.params, e.args, strict=False):
-                if not formal.output and not formal.varying and arg.varying:
-                    # a varying value flowing into a `uniform` formal
-                    self.rep.report("E3009", arg.span, name=formal.name)
-            # what flows back through an output formal is varying unless it is uniform
-            outs = [p.varying for p in choice.params]
+        args = e.args
+        any_varying = any(a.varying for a in args)
+        self.note_user_call(choice)
+        detail = choice.node.return_type.detail
+        if detail == "uniform":
+            e.varying = any_varying
         else:
-            self.note_builtin_call(choice, e)
-            e.varying = (choice.varying == "varying"
-                         or (choice.varying == "args" and any_varying))
-            outs = [e.varying] * len(params)
-        for i, arg in enumerate(e.args):
-            if i < len(params) and params[i][1]:  # output parameter
-                self.check_output_arg(e, arg, i, outs[i])
+            e.varying = (detail == "varying" or any_varying or choice.uses_lights
+                         or choice.varying_result)
+        for formal, arg in zip(choice.params, args, strict=False):
+            if not formal.output and not formal.varying and arg.varying:
+                # a varying value flowing into a `uniform` formal
+                self.rep.report("E3009", arg.span, name=formal.name)
+        # what flows back through an output formal is varying unless it is uniform
+        for i, (formal, arg) in enumerate(zip(choice.params, args, strict=False)):
+            if formal.output:
+                self.check_output_arg(e, arg, i, formal.varying)
         return choice.ret
+
+    def apply_builtin(self, e: A.Call, sig: B.Signature) -> Type:
+        """``apply_call`` of a built-in, with ``note_builtin_call`` and
+        ``possible_kinds`` inlined (a call of the commonest kind costs fewer calls)."""
+        e.target = sig
+        ctx = self.ctx
+        fn = ctx.function
+        contexts = sig.contexts
+        if contexts is not None:
+            kinds = self.file_kinds if ctx.shader is None and fn is not None else (ctx.kind,)
+            if not _runs_in(kinds, contexts):
+                self.rep.report("E3021", e.name_span or e.span, construct=sig.name,
+                                where=", ".join(contexts) + " shaders")
+        if fn is not None:
+            fn.calls.add(sig.name)
+            if sig.varying == "varying":
+                fn.varying_result = True
+            if sig.needs_lights:
+                fn.uses_lights = True
+        elif ctx.shader is not None:
+            ctx.shader.calls.add(sig.name)
+            if sig.needs_lights:
+                ctx.shader.uses_lights = True
+        args = e.args
+        varying = sig.varying == "varying"
+        if not varying and sig.varying == "args":
+            for a in args:
+                if a.varying:
+                    varying = True
+                    break
+        e.varying = varying
+        for i, (param, arg) in enumerate(zip(sig.params, args, strict=False)):
+            if param.output:
+                self.check_output_arg(e, arg, i, varying)
+        return sig.ret
 
     def check_output_arg(self, e: A.Call, arg: A.Expr, index: int, varying: bool) -> None:
         root = arg
@@ -146,26 +196,29 @@ class CallsMixin:
         elif self.ctx.shader is not None and fn not in self.ctx.shader.functions:
             self.ctx.shader.functions.append(fn)
 
-    def note_builtin_call(self, sig, e: A.Call) -> None:
-        if sig.contexts is not None and not self.possible_kinds() & set(sig.contexts):
-            self.rep.report("E3021", e.name_span or e.span, construct=sig.name,
-                            where=", ".join(sig.contexts) + " shaders")
-        if self.ctx.function is not None:
-            self.ctx.function.calls.add(sig.name)
-            if sig.varying == "varying":
-                self.ctx.function.varying_result = True
-            if sig.needs_lights:
-                self.ctx.function.uses_lights = True
-        elif self.ctx.shader is not None:
-            self.ctx.shader.calls.add(sig.name)
-            if sig.needs_lights:
-                self.ctx.shader.uses_lights = True
 
 
-
-
-#: (name, argument types..., expected type) -> the built-in signature chosen for it
+#: ``_choice_key(name, argument types, expected type)`` -> the built-in signature chosen
 _BUILTIN_CHOICE: dict[tuple, object] = {}
+
+
+def _choice_key(name: str, arg_types: list[Type], expected: Type | None) -> tuple:
+    """(name, expected, argument types...), each type as its base name where it is a
+    scalar (a ``str`` hashes without a Python call; no ``str`` equals a Type, so the key
+    still tells every two lists of types apart), else as itself (an array)."""
+    key = [name, expected if expected is None or expected.array is not None
+           else expected.base]
+    for t in arg_types:
+        key.append(t.base if t.array is None else t)
+    return tuple(key)
+
+
+def _runs_in(kinds: set[str], contexts: tuple[str, ...]) -> bool:
+    """``kinds & set(contexts)`` is not empty (without making the set)."""
+    for kind in kinds:
+        if kind in contexts:
+            return True
+    return False
 
 
 def _takes_channel(name: str) -> bool:
@@ -195,7 +248,7 @@ def _match_cost(params, variadic: bool, arg_types: list[Type], any_length: bool)
             return None
     cost = 0
     for (pty, out), aty in zip(params, arg_types, strict=False):
-        if aty == ERROR:
+        if aty.base == "<error>" and aty.array is None:  # aty == ERROR (no __eq__ call)
             continue
         if out:
             if aty == pty:

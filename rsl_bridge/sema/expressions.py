@@ -19,6 +19,7 @@ from .types import (
     MATRIX,
     POINT,
     STRING,
+    TRIPLES,
     VECTOR,
     Type,
     binary_result,
@@ -30,10 +31,20 @@ POINT_SPACES = ("current", "object", "shader", "world", "camera", "screen", "ras
 COLOR_SPACES = ("rgb", "hsv", "hsl", "YIQ", "xyz", "XYZ", "xyY")
 _FLT_MAX = 3.4028234663852886e38  # float32's largest finite value
 _FLT_TRUE_MIN = 1.401298464324817e-45  # its smallest denormal
+_FLT_TINY = _FLT_TRUE_MIN / 2  # a literal nearer 0 than this rounds to 0 (W3014)
+_NAME, _FLOAT = A.Name, A.FloatLit
+_ARITH = frozenset(("+", "-", "*", "/"))
+#: the types T for which ``binary_result(op, T, T)`` is T for the four arithmetic ops
+_SAME_ARITH = frozenset(("float", "point", "vector", "normal", "color"))
+#: the operators for which ``binary_result(op, FLOAT, FLOAT)`` is FLOAT
+_FLOAT_OPS = _ARITH | {"&&", "||", "==", "!=", "<", ">", "<=", ">="}
 LIGHT_LOOPS = {"illuminance": "an illuminance loop", "illuminate": "illuminate or solar"}
 
-#: (checker class, expression class) -> its expr_ function (records.method_of)
+#: (checker class, expression class) -> its expr_ function (records.method_of); each
+#: checker also keeps its class's own table, expression class -> function (``expr_fns``)
 _EXPR_FNS: dict = {}
+#: checker class -> its ``expr_fns`` table (shared by the checkers of one class)
+_CLASS_EXPR_FNS: dict[type, dict] = {}
 
 
 class ExpressionsMixin:
@@ -43,17 +54,56 @@ class ExpressionsMixin:
         if e is None:
             return
         got = self.check_expr(e, ty)
-        self.require_convertible(e, got, ty)
+        if got is not ty:  # (require_convertible's first test)
+            self.require_convertible(e, got, ty)
 
     def require_convertible(self, e: A.Expr, got: Type, want: Type) -> None:
         if got is want:  # (the usual case: one of the shared types; saves 5 __eq__)
             return
-        if got != ERROR and want != ERROR and not can_convert(got, want):
+        # (got != ERROR and want != ERROR, on the fields: Type's __eq__ uncalled)
+        if (got.base != "<error>" or got.array is not None) \
+                and (want.base != "<error>" or want.array is not None) \
+                and not can_convert(got, want):
             self.rep.report("E3005", e.span, src=str(got), dst=str(want))
 
     def check_expr(self, e: A.Expr, expected: Type | None) -> Type:
-        fn = _EXPR_FNS.get((type(self), type(e)))
-        ty = (fn or method_of(self, "expr_", e, _EXPR_FNS))(self, e, expected)
+        cls = e.__class__
+        if cls is _NAME:  # the commonest leaves, typed here (no dispatch, no calls)
+            # (the name's symbol where finding it has nothing to
+            # report, else None and expr_Name decides)
+            name = e.name
+            ctx = self.ctx
+            fn = ctx.function
+            scope = self.scope
+            while scope is not None:  # (Scope.lookup, inlined)
+                sym = scope.names.get(name)
+                if sym is None and scope.lazy:
+                    sym = scope._make_lazy(name)
+                if sym is not None:
+                    break
+                if fn is not None and scope.kind == "function":
+                    break
+                scope = scope.parent
+            if sym is not None and sym.only_in is None:
+                if fn is not None and sym.varying and sym.owner is not fn:
+                    fn.varying_result = True
+                if sym.kind == "global" and ctx.shader is not None:
+                    ctx.shader.globals_read.add(name)
+                e.sym = sym
+                e.varying = sym.varying
+                ty = e.ty = sym.type
+                return ty
+        elif cls is _FLOAT:
+            v = e.value
+            # (finite in float32 and not rounding to 0: expr_FloatLit has nothing to say)
+            if -_FLT_MAX <= v <= _FLT_MAX and (v >= _FLT_TINY or v == 0 or v <= -_FLT_TINY):
+                e.varying = False
+                e.ty = FLOAT
+                return FLOAT
+        fn = self.expr_fns.get(cls)
+        if fn is None:
+            fn = self.expr_fns[cls] = method_of(self, "expr_", e, _EXPR_FNS)
+        ty = fn(self, e, expected)
         e.ty = ty
         return ty
 
@@ -139,11 +189,25 @@ class ExpressionsMixin:
         return ERROR
 
     def expr_Binary(self, e: A.Binary, expected: Type | None) -> Type:
-        hint = expected if e.op in ("+", "-", "*", "/") else None
-        lt = self.check_expr(e.left, hint)
-        rt = self.check_expr(e.right, hint)
-        e.varying = e.left.varying or e.right.varying
-        res = binary_result(e.op, lt, rt)
+        op = e.op
+        arith = op in _ARITH
+        hint = expected if arith else None
+        left, right = e.left, e.right
+        lt = self.check_expr(left, hint)
+        rt = self.check_expr(right, hint)
+        e.varying = left.varying or right.varying
+        # binary_result's answers for the commonest operands, without calling it
+        if lt is rt:
+            if lt is FLOAT and op in _FLOAT_OPS:
+                return FLOAT
+            if arith and lt.array is None and lt.base in _SAME_ARITH:
+                return VECTOR if op == "-" and lt.base == "point" else lt
+        elif arith:  # a float and a triple: the triple
+            if lt is FLOAT and rt.array is None and rt.base in TRIPLES:
+                return rt
+            if rt is FLOAT and lt.array is None and lt.base in TRIPLES:
+                return lt
+        res = binary_result(op, lt, rt)
         if res is None:
             self.rep.report("E3006", e.span, op=e.op, left=str(lt), right=str(rt))
             return ERROR
@@ -167,10 +231,23 @@ class ExpressionsMixin:
         return ERROR
 
     def expr_Assign(self, e: A.Assign, expected: Type | None) -> Type:
-        tt = self.check_lvalue(e.target)
-        vt = self.check_expr(e.value, tt if tt != ERROR else None)
-        e.varying = e.value.varying or e.target.varying
-        if tt == ERROR or vt == ERROR:
+        target = e.target
+        if target.__class__ is _NAME:  # (check_lvalue of a name, inlined)
+            tt = self.check_expr(target, None)
+            sym = target.sym
+            if sym is not None:
+                if not sym.writable and not self.writable_global(sym, target.span):
+                    self.rep.report("E3010", target.span, name=sym.name)
+                if sym.kind == "global" and self.ctx.shader is not None:  # note_global
+                    self.ctx.shader.globals_written.add(sym.name)
+        else:
+            tt = self.check_lvalue(target)
+        # (t == ERROR is t.base == "<error>" and t.array is None: Type's __eq__ uncalled)
+        tt_error = tt.base == "<error>" and tt.array is None
+        value = e.value
+        vt = self.check_expr(value, None if tt_error else tt)
+        e.varying = value.varying or target.varying
+        if tt_error or (vt.base == "<error>" and vt.array is None):
             return tt
         if e.op != "=":
             res = binary_result(e.op[0], tt, vt)
@@ -178,8 +255,11 @@ class ExpressionsMixin:
                 self.rep.report("E3006", e.span, op=e.op, left=str(tt), right=str(vt))
                 return ERROR
             vt = res
-        self.require_convertible(e.value, vt, tt)
-        self.check_uniform_store(e.target, e.value.varying)
+        if vt is not tt:  # (require_convertible's first test)
+            self.require_convertible(value, vt, tt)
+        if target.__class__ is not _NAME or (target.sym is not None
+                                              and not target.sym.varying):
+            self.check_uniform_store(target, value.varying)  # (a varying name: nothing)
         return tt
 
     def check_lvalue(self, target: A.Expr) -> Type:
@@ -213,9 +293,13 @@ class ExpressionsMixin:
             self.rep.report("E3009", target.span, help=help, name=sym.name)
 
     def expr_Tuple(self, e: A.Tuple, expected: Type | None) -> Type:
-        for item in e.items:
-            self.expect_type(item, FLOAT)
-        e.varying = any(i.varying for i in e.items)
+        varying = False
+        for item in e.items:  # (expect_type, inlined)
+            got = self.check_expr(item, FLOAT)
+            if got is not FLOAT:
+                self.require_convertible(item, got, FLOAT)
+            varying = varying or item.varying
+        e.varying = varying
         n = len(e.items)
         if n == 16:
             return MATRIX
@@ -244,6 +328,8 @@ class ExpressionsMixin:
         op = e.operand
         got = self.check_expr(op, target)
         e.varying = op.varying or (e.space is not None and e.space.varying)
+        if got is target:  # (what the tests below answer for it, without __eq__)
+            return target
         if got == ERROR:
             return target
         if got == target or can_convert(got, target):

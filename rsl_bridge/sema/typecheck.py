@@ -56,7 +56,7 @@ from . import builtins as B
 from .calls import CallsMixin
 from .classrun import SETUP, formal_global, run_order
 from .coshaders import CoShader, CoshaderChecks
-from .expressions import ExpressionsMixin
+from .expressions import _CLASS_EXPR_FNS, ExpressionsMixin
 from .lenient import Leniency, LenientMixin, check_with_leniency
 from .scopes import FunctionSym, Scope, Symbol
 from .types import (
@@ -73,6 +73,8 @@ from .types import (
 _UIDS = itertools.count(1)
 #: (checker class, statement class) -> its stmt_ function (records.method_of)
 _STMT_FNS: dict = {}
+#: checker class -> its ``stmt_fns`` table (statement class -> function)
+_CLASS_STMT_FNS: dict[type, dict] = {}
 _GLOBAL_PROTOS: dict[str, list[tuple[str, dict[str, object]]]] = {}
 
 
@@ -95,13 +97,21 @@ def _lazy_constants() -> dict[str, tuple[dict[str, object], int]]:
     (``Scope.declare_lazy_all``'s argument, uid 0), made once for its current contents
     and never changed."""
     key = tuple(B.CONSTANTS.items())
+    last_key, last = _LAST_CONSTANTS[0]
+    if key == last_key:  # (the same items: compared by identity first, no Type hash)
+        return last
     got = _LAZY_CONSTANTS.get(key)
     if got is None:
         got = _LAZY_CONSTANTS[key] = {
             name: (dict(Symbol(name, "constant", value_type, varying=False,
                                writable=False).__dict__), 0)
             for name, value_type in B.CONSTANTS.items()}
+    _LAST_CONSTANTS[0] = (key, got)
     return got
+
+
+#: the key and table ``_lazy_constants`` answered last (one entry)
+_LAST_CONSTANTS: list[tuple[tuple, dict]] = [((None,), {})]
 
 
 _LAZY_GLOBALS: dict[str, dict[str, tuple[dict[str, object], int]]] = {}
@@ -193,11 +203,16 @@ class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
     def __init__(self, reporter: Reporter, lenient: Leniency | None = None,
                  coshaders: list[CoShader] | None = None) -> None:
         self.rep = reporter
+        # this class's dispatch tables, node class -> its expr_/stmt_ function
+        self.expr_fns = _CLASS_EXPR_FNS.setdefault(type(self), {})
+        self.stmt_fns = _CLASS_STMT_FNS.setdefault(type(self), {})
         self.init_leniency(lenient)
         self.init_coshaders(coshaders)
         self.globals_scope = Scope(kind="global")
         self.structs: dict[str, A.StructDef] = {}
         self.functions: list[FunctionSym] = []
+        #: every name a user function of any scope has (``Scope.declare_function``)
+        self.function_names: set[str] = set()
         self.shaders: list[ShaderInfo] = []
         self.ctx = _Ctx("surface")
         self.scope = self.globals_scope
@@ -231,9 +246,8 @@ class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
                 self.check_shader(item)
             elif isinstance(item, A.ClassDef):
                 self.check_class(item)
-        return Checked(prog, self.shaders, self.functions, self.structs,
-                       named_spaces=self.space_uses, coshaders=self.coshaders,
-                       fetched=self.fetched)
+        return Checked(prog, self.shaders, self.functions, self.structs,  # (positional)
+                       self.space_uses, self.coshaders, self.fetched)
 
     def kind_of(self, node: A.ShaderDef | A.ClassDef) -> str:
         if isinstance(node, A.ShaderDef):
@@ -267,15 +281,15 @@ class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
         info = ShaderInfo(node, node.kind, node.name)
         self.shaders.append(info)
         self.ctx = _Ctx(node.kind, None, info)
-        self.push("shader")
+        saved = self.scope
+        self.scope = Scope(saved, "shader")  # (push)
         self.declare_globals(node.kind)
         # parameters and body share a scope (C rules) inside the globals' scope, so a
         # local or parameter may shadow a global (`vector v`, `float u`)
-        self.push("shader")
+        self.scope = Scope(self.scope, "shader")  # (push)
         info.params = self.declare_params(node.params, "param")
         self.check_block_in_scope(node.body)
-        self.pop()
-        self.pop()
+        self.scope = saved  # (pop, pop)
         self.finish_info(info)
 
     def check_class(self, node: A.ClassDef) -> None:
@@ -354,13 +368,14 @@ class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
         and uses a few: each is made when first looked up (``Scope.declare_lazy``),
         with the uid it would have had had it been made here."""
         global _UIDS
-        protos = _global_protos(kind)
+        table = _LAZY_GLOBALS.get(kind) or _lazy_globals(kind)  # (one entry a global)
         first = next(_UIDS)
-        _UIDS = itertools.count(first + len(protos))
+        _UIDS = itertools.count(first + len(table))
         scope = self.scope
         if scope.lazy is None and not scope.names:  # a new scope (always, so far)
-            scope.declare_lazy_all(_lazy_globals(kind), first)
+            scope.lazy, scope.lazy_base = table, first  # (declare_lazy_all, inlined)
             return
+        protos = _global_protos(kind)  # pragma: no cover - see above
         for k, (name, proto) in enumerate(protos):  # pragma: no cover - see above
             scope.declare_lazy(name, proto, first + k)
 
@@ -387,7 +402,7 @@ class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
         self._post_order(info.functions, ordered, seen_ids)
         info.functions = ordered
         for name in info.calls:
-            for sig in B.overloads(name):
+            for sig in B.signatures(name):
                 if sig.needs_derivs:
                     info.uses_derivs = True
                 if sig.needs_lights:
@@ -423,6 +438,7 @@ class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
                 self.rep.report("E3002", node.name_span or node.span, name=node.name)
                 break
         self.scope.declare_function(fn)
+        self.function_names.add(node.name)
         self.functions.append(fn)
         self.node_fn[id(node)] = fn
         return fn
@@ -452,19 +468,24 @@ class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
     # ----------------------------------------------------------------- statements
     def check_block_in_scope(self, block: A.Block | None) -> None:
         if block is not None:
-            for stmt in block.stmts:
-                self.check_stmt(stmt)
+            fns = self.stmt_fns
+            for stmt in block.stmts:  # (check_stmt's dispatch, inlined)
+                fn = fns.get(stmt.__class__)
+                if fn is None:
+                    self.check_stmt(stmt)
+                else:
+                    fn(self, stmt)
 
     def check_stmt(self, s: A.Stmt) -> None:
-        fn = _STMT_FNS.get((type(self), type(s)))
+        fn = self.stmt_fns.get(s.__class__)
         if fn is None:
             if getattr(self, "stmt_" + type(s).__name__, None) is None:  # pragma: no cover
                 raise TypeError(f"no checker for {type(s).__name__}")  # (every class has one)
-            fn = method_of(self, "stmt_", s, _STMT_FNS)
+            fn = self.stmt_fns[s.__class__] = method_of(self, "stmt_", s, _STMT_FNS)
         fn(self, s)
 
     def stmt_Block(self, s: A.Block) -> None:
-        self.push()
+        self.scope = Scope(self.scope, "block")  # (push)
         self.check_block_in_scope(s)
         self.pop()
 
@@ -472,13 +493,17 @@ class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
         pass
 
     def stmt_ExprStmt(self, s: A.ExprStmt) -> None:
-        if self.light_L_outside(s):
+        e = s.expr
+        if e.__class__ is A.Assign and e.target.__class__ is A.Name \
+                and e.target.name == "L" and self.light_L_outside(s):  # (its first tests)
             return
         self.check_expr(s.expr, None)
         e = s.expr
         if isinstance(e, A.Call) and isinstance(e.target, B.Signature):
             sig = e.target
-            if sig.ret != VOID and not any(p.output for p in sig.params):
+            ret = sig.ret  # (ret != VOID, without Type's __eq__)
+            if (ret.base != "void" or ret.array is not None) \
+                    and not any(p.output for p in sig.params):
                 # a built-in without outputs whose value is dropped does nothing
                 self.rep.report("W3003", e.span, name=e.name)
 
@@ -497,8 +522,15 @@ class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
         self.ctx.varying_control -= varying
 
     def check_branch(self, s: A.Stmt) -> None:
-        self.push()
-        self.check_stmt(s)
+        if s.__class__ is A.Block:  # its own scope is the branch's (one would stay empty)
+            self.stmt_Block(s)
+            return
+        self.scope = Scope(self.scope, "block")  # (push, check_stmt and pop, inlined)
+        fn = self.stmt_fns.get(s.__class__)
+        if fn is None:
+            self.check_stmt(s)
+        else:
+            fn(self, s)
         self.pop()
 
     def stmt_While(self, s: A.While) -> None:
@@ -524,7 +556,7 @@ class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
 
     def check_condition(self, cond: A.Expr) -> bool:
         ty = self.check_expr(cond, FLOAT)
-        if ty != ERROR and not ty.is_float:
+        if ty is not FLOAT and ty != ERROR and not ty.is_float:
             self.rep.report("E3015", cond.span, type=str(ty))
         return cond.varying
 
@@ -644,8 +676,12 @@ class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
         out: list[Symbol] = []
         if ts.base == "void":
             self.rep.report("E3024", ts.span, name=s.declarators[0].name, type="void")
+        shared = BY_NAME.get(ts.base)  # (typespec_type's answer for a scalar declarator)
+        owner = self.ctx.function or self.ctx.shader
         for d in s.declarators:
-            ty = self.typespec_type(ts, d.array)
+            init = d.init
+            ty = shared if shared is not None and d.array is None \
+                else self.typespec_type(ts, d.array)
             if ts.extern:
                 out.append(self.declare_extern(d, ty))
                 continue
@@ -656,19 +692,30 @@ class Checker(LenientMixin, CoshaderChecks, CallsMixin, ExpressionsMixin):
             # (new_symbol's Symbol, made here, with positional arguments in the fields'
             # order: keywords cost a dict per call, more than the rest of the Symbol)
             sym = Symbol(d.name, kind, ty, varying, ts.output, True, d.name_span, d, None,
-                         False, d.init, self.ctx.function or self.ctx.shader, next(_UIDS))
-            if d.init is not None:
-                init_ty = self.check_init(d.init, ty, d.name)
-                if not varying and d.init.varying and init_ty != ERROR \
+                         False, init, owner, next(_UIDS))
+            if init is not None:
+                if init.__class__ is A.ArrayLit:
+                    init_ty = self.check_init(init, ty, d.name)
+                else:  # (check_init of any other expression, inlined)
+                    init_ty = self.check_expr(init, ty)
+                    if init_ty is not ty:
+                        self.require_convertible(init, init_ty, ty)
+                if not varying and init.varying and init_ty != ERROR \
                         and not self.promote_init(sym, d, kind):
-                    self.rep.report("E3009", d.init.span, name=d.name)
-            self.declare(sym, d.name_span)
+                    self.rep.report("E3009", init.span, name=d.name)
+            scope = self.scope  # (declare, inlined where the name is new in its scope)
+            if d.name in scope.names or scope.lazy:
+                self.declare(sym, d.name_span)
+            else:
+                scope.names[d.name] = sym
             d.sym = sym
             out.append(sym)
         return out
 
     def check_init(self, init: A.Expr, ty: Type, name: str) -> Type:
         got = self.check_expr(init, ty)
+        if got is ty:  # (the usual case: no conversion, and no ArrayLit, whose type is new)
+            return got
         if isinstance(init, A.ArrayLit) and ty.is_array and ty.array and got != ERROR:
             if len(init.items) != ty.array and not self.truncate_init(init, ty, name):
                 self.rep.report("E3022", init.span, name=name, got=len(init.items),
