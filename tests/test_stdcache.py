@@ -149,3 +149,20 @@ def _refs(st: N.Stmt) -> list[N.Ref]:
 
     return [x for s in walk_stmts(st) for e in exprs_of(s) for x in walk_expr(e)
             if isinstance(x, N.Ref)]
+
+
+def test_the_first_copy_is_walked_and_later_ones_built_alike() -> None:
+    """A template's first copy is made by walking it (``walk.copy_tree``: compiling its
+    builder costs more than a one-translation process gains), the later ones by its
+    builder (``ir/stencil.py``); the translations are the same text."""
+    saved = dict(stdcache._TEMPLATES)
+    stdcache._TEMPLATES.clear()
+    try:
+        texts = [translate_text(LIT, "lit.sl").osl for _ in range(3)]
+        templates = [t for t in stdcache._TEMPLATES.values() if t.usable]
+        assert {t.fsym.name for t in templates} >= {"diffuse", "specular", "phong"}
+        assert all(t.body is not None and t.copies == 2 for t in templates)
+    finally:
+        stdcache._TEMPLATES.clear()
+        stdcache._TEMPLATES.update(saved)
+    assert texts[0] is not None and texts[0] == texts[1] == texts[2]

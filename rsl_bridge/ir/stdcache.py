@@ -35,7 +35,7 @@ from ..records import record
 from ..sema.scopes import FunctionSym
 from . import nodes as N
 from .stencil import Stencil, stencil
-from .walk import facts
+from .walk import copy_tree, copy_var, facts
 
 if TYPE_CHECKING:
     from ..syntax import ast as A
@@ -53,9 +53,11 @@ class Template:
     fn: N.Function
     globals: dict[str, N.Var]
     usable: bool
-    #: the builder of ``fn.body``'s copies, its parameters first (stencil.py); None when
-    #: not ``usable``
+    #: the builder of ``fn.body``'s copies, its parameters first (stencil.py), made at
+    #: the second copy (the first is walked: compiling a builder costs about 1 ms, more
+    #: than a one-translation process such as rsl2osl gains); None until then
     body: Stencil | None = None
+    copies: int = 0
 
 
 #: False: every definition is lowered afresh (the tests compare both ways)
@@ -96,9 +98,7 @@ def _make(lw: Lowerer, fsym: FunctionSym, at: A.Node, kind: str) -> Template:
         return Template(fsym, fn or N.Function(fsym.name, fsym.ret), dict(alone.globals),
                         False)
     facts(fn.body)  # read once here: each copy keeps them (the block's facts are shared)
-    made = dict(alone.globals)
-    body = stencil(fn.body, fn.params, frozenset(id(v) for v in made.values()))
-    return Template(fsym, fn, made, True, body)
+    return Template(fsym, fn, dict(alone.globals), True)
 
 
 def _fits(t: Template, have: dict[str, N.Var]) -> bool:
@@ -121,8 +121,19 @@ def instantiate(t: Template, have: dict[str, N.Var]) -> N.Function:
                                       var.uid)
         bound[id(var)] = mine
     fn, body = t.fn, t.body
-    assert body is not None  # (a usable template has its stencil)
+    if body is None:
+        t.copies += 1
+        if t.copies == 1:  # the first copy walks the tree (the same copy: stencil.py)
+            params = [copy_var(p, bound) for p in fn.params]
+            return _function(fn, params, copy_tree(fn.body, bound))
+        body = t.body = stencil(fn.body, fn.params,
+                                frozenset(id(v) for v in t.globals.values()))
     block, used = body.build([bound[id(v)] for v in body.given])  # (its parameters first)
-    return N.Function(fn.name, fn.ret, used[:len(fn.params)], block,
-                      set(fn.globals_read), set(fn.globals_written), fn.uses_lights, [],
-                      fn.line, fn.file, fn.stdlib)
+    return _function(fn, used[:len(fn.params)], block)
+
+
+def _function(fn: N.Function, params: list[N.Var], body: N.Block) -> N.Function:
+    """A copy of ``fn`` with ``params`` and ``body``, its other fields as ``fn``'s."""
+    return N.Function(fn.name, fn.ret, params, body, set(fn.globals_read),
+                      set(fn.globals_written), fn.uses_lights, [], fn.line, fn.file,
+                      fn.stdlib)
