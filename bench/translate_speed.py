@@ -3,11 +3,12 @@ compile of the result, how fast ``rsl2osl`` starts, and how long the add-on's re
 changed shader takes, for this checkout ("after") and, in the same run, for an older
 revision ("before", default: where this branch left main).
 
-- ratios: in one bpy process per checkout, ``api.translate_file`` (median of 5, after a
-  first untimed call) against ``_cycles.osl_compile`` of its output (median of 5), for
-  every test shader (tests/seed, tests/shaders, tests/compat); the median ratio, of wall
-  times and of CPU times (``time.process_time``, less moved by other work on the
-  machine);
+- ratios: in one bpy process per checkout and round, ``api.translate_file`` (median of
+  5, after a first untimed call) against ``_cycles.osl_compile`` of its output (median
+  of 5), for every test shader (tests/seed, tests/shaders, tests/compat); the checkouts
+  take turns for ``--ratio-rounds`` rounds, and per shader each time is its fastest
+  round's; the median ratio, of wall times and of CPU times (``time.process_time``, less
+  moved by other work on the machine);
 - cold start: ``rsl2osl tests/seed/plastic.sl -o OUT`` as the console script runs it,
   wall time, median of 10 (and the median CPU time of the process, user + system), the
   two checkouts taking turns; bytecode compiled (as an
@@ -18,7 +19,7 @@ revision ("before", default: where this branch left main).
   ``bpy.ops.rsl_bridge.reload_shader`` run (translate + compile + socket update) followed
   by a depsgraph update; median of 5.
 
-    python bench/translate_speed.py [--before REV|none] [--rounds N]
+    python bench/translate_speed.py [--before REV|none] [--rounds N] [--ratio-rounds N]
     # writes bench/results/translate_speed.json and .md
 
 Absolute times depend on the machine's load (the load average is recorded); compare the
@@ -78,12 +79,25 @@ def child_ratios(tree: Path) -> dict:
                 ccpu.append(time.process_time() - c0)
             if not ok:
                 continue
-            t, c = statistics.median(tt), statistics.median(ct)
-            rows[f"{folder}/{path.name}"] = {"translate_ms": round(t * 1e3, 3),
-                                             "compile_ms": round(c * 1e3, 3),
-                                             "ratio": round(t / c, 3),
-                                             "ratio_cpu": round(statistics.median(tcpu)
-                                                                / statistics.median(ccpu), 3)}
+            rows[f"{folder}/{path.name}"] = {
+                "translate_ms": statistics.median(tt) * 1e3,
+                "compile_ms": statistics.median(ct) * 1e3,
+                "translate_cpu_ms": statistics.median(tcpu) * 1e3,
+                "compile_cpu_ms": statistics.median(ccpu) * 1e3}
+    return rows
+
+
+def best_rows(rounds: list[dict]) -> dict:
+    """Per shader, the fastest round's median of each time (a burst of other work on the
+    machine slows one round, not all) and the ratios of those."""
+    rows = {}
+    for name in rounds[0]:
+        got = [r[name] for r in rounds if name in r]
+        best = {k: min(g[k] for g in got) for k in got[0]}
+        rows[name] = {"translate_ms": round(best["translate_ms"], 3),
+                      "compile_ms": round(best["compile_ms"], 3),
+                      "ratio": round(best["translate_ms"] / best["compile_ms"], 3),
+                      "ratio_cpu": round(best["translate_cpu_ms"] / best["compile_cpu_ms"], 3)}
     return rows
 
 
@@ -241,7 +255,9 @@ def markdown(result: dict) -> str:
     lines = [f"# Translation speed (issue 16)\n\nOne run, {result['when']}, load average "
              f"{result['load_average_before']} before and {result['load_average_after']} "
              f"after; {result['machine']}. Checkouts: "
-             + ", ".join(f"{k} = {v}" for k, v in result["checkouts"].items()) + ".\n",
+             + ", ".join(f"{k} = {v}" for k, v in result["checkouts"].items())
+             + f". Translate and compile times: per shader the fastest of "
+             f"{result.get('ratio_rounds', 1)} rounds (the checkouts taking turns).\n",
              "| measure | target | " + " | ".join(labels) + " |",
              "|---|---|" + "---|" * len(labels)]
     rows = [("translate / compile, median over the test shaders", "<= 0.10",
@@ -290,6 +306,9 @@ def main(argv: list[str] | None = None) -> dict:
                     "(default: merge-base of HEAD and main unless that is HEAD; 'none' for "
                     "no comparison)")
     ap.add_argument("--rounds", type=int, default=10)
+    ap.add_argument("--ratio-rounds", type=int, default=3,
+                    help="rounds of the translate/compile children, the checkouts taking "
+                    "turns; per shader the fastest round counts (default 3)")
     args = ap.parse_args(argv)
     rev = default_before() if args.before is None else args.before
     load0 = os.getloadavg()
@@ -303,7 +322,11 @@ def main(argv: list[str] | None = None) -> dict:
                 print(f"no 'before' checkout ({rev}): {exc}", file=sys.stderr)
         trees["after"] = ROOT
         cold = cold_start(trees, args.rounds, work)
-        ratios = {k: run_child("ratios", t) for k, t in trees.items()}
+        rounds: dict[str, list[dict]] = {k: [] for k in trees}
+        for _ in range(args.ratio_rounds):  # the checkouts taking turns
+            for k, t in trees.items():
+                rounds[k].append(run_child("ratios", t))
+        ratios = {k: best_rows(rs) for k, rs in rounds.items()}
         reload = {k: run_child("reload", t) for k, t in trees.items()}
     head = _git("rev-parse", "--short", "HEAD") or "this checkout"
     dirty = _git("status", "--porcelain", "--untracked-files=no", "--", ".",
@@ -316,7 +339,7 @@ def main(argv: list[str] | None = None) -> dict:
         "load_average_after": [round(x, 2) for x in os.getloadavg()],
         "checkouts": {**({"before": rev[:10]} if "before" in trees else {}),
                       "after": head + (" (with uncommitted changes)" if dirty else "")},
-        "targets": TARGETS,
+        "targets": TARGETS, "ratio_rounds": args.ratio_rounds,
         "summary": {k: summarise(ratios[k], reload[k]) for k in trees},
         "cold_start": cold, "ratios": ratios, "reload": reload,
     }
