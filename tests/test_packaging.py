@@ -5,6 +5,7 @@ version the README and the manifest state agree; every subpackage is in the whee
 from __future__ import annotations
 
 import importlib.util
+import os
 import re
 import subprocess
 import sys
@@ -49,21 +50,25 @@ def test_wheel_in_a_fresh_venv_translates_and_compiles(tmp_path: Path) -> None:
     venv = tmp_path / "fresh"
     subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
     python = venv / "bin" / "python"
+    # the fresh venv's own: a PYTHONPATH naming a checkout (a developer's worktree) would
+    # put that copy before the wheel's
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
     subprocess.run([str(python), "-m", "pip", "install", "-q", "--no-deps", "--no-index",
-                    str(wheel)], check=True, capture_output=True)
+                    str(wheel)], check=True, capture_output=True, env=env)
     # numpy and bpy come from this environment's site-packages, appended after the
     # fresh one's (a path line in a .pth file: its own .pth files, among them the
     # editable install's finder, are not processed)
     fresh_site = subprocess.run([str(python), "-c", "import sysconfig; "
                                  "print(sysconfig.get_paths()['purelib'])"],
-                                check=True, capture_output=True, text=True).stdout.strip()
+                                check=True, capture_output=True, text=True,
+                                env=env).stdout.strip()
     Path(fresh_site, "outer_site.pth").write_text(sysconfig.get_paths()["purelib"] + "\n")
     shader = ROOT / "tests" / "seed" / "plastic.sl"
     code = ("import sys, rsl_bridge; from rsl_bridge.api import translate_file, compile_osl; "
             f"tr = translate_file({str(shader)!r}); res = compile_osl(tr); "
             "print(rsl_bridge.__file__); print(tr.ok, res.ok, len(tr.osl or ''))")
     out = subprocess.run([str(python), "-c", code], cwd=tmp_path, capture_output=True,
-                         text=True, timeout=300)
+                         text=True, timeout=300, env=env)
     assert out.returncode == 0, out.stderr[-2000:]
     where, status = out.stdout.strip().splitlines()[-2:]
     assert where.startswith(fresh_site), where  # the wheel's copy, not the checkout
