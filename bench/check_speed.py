@@ -16,12 +16,9 @@ the checker keeps per process (built-in overload choices, the globals' tables).
 
 from __future__ import annotations
 
-import argparse
-import json
-import os
-import subprocess
-import sys
 from pathlib import Path
+
+from ab import arguments, child_json, rounds  # (bench/ab.py: this folder is on the path)
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -65,26 +62,9 @@ print(json.dumps({"us": statistics.median(per), "calls": calls, "shaders": len(p
 """
 
 
-def measure(tree: Path, repeat: int) -> dict:
-    env = {**os.environ, "PYTHONPATH": str(tree)}
-    proc = subprocess.run([sys.executable, "-c", CHILD, str(repeat)], cwd=tree, env=env,
-                          capture_output=True, text=True, check=False)
-    if proc.returncode:
-        sys.exit(proc.stderr[-3000:])
-    return json.loads(proc.stdout.strip().splitlines()[-1])
-
-
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--before", type=Path, help="a checkout to compare with")
-    ap.add_argument("--rounds", type=int, default=3)
-    ap.add_argument("--repeat", type=int, default=30)
-    args = ap.parse_args()
-    trees = [t for t in (args.before, ROOT) if t is not None]
-    got: dict[Path, list[dict]] = {t: [] for t in trees}
-    for _ in range(args.rounds):
-        for tree in trees:
-            got[tree].append(measure(tree, args.repeat))
+    args, trees = arguments(__doc__, rounds=3, repeat=30)
+    got = rounds(trees, args.rounds, lambda tree: child_json(CHILD, tree, str(args.repeat)))
     print(f"load average {open('/proc/loadavg').read().split()[:3]}, "
           f"{got[ROOT][0]['shaders']} shaders, check CPU us (median over the shaders, "
           f"the fastest of {args.rounds} rounds), Python calls per check")

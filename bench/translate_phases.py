@@ -19,12 +19,10 @@ Compare the two checkouts within one run: absolute times move with the load (pri
 
 from __future__ import annotations
 
-import argparse
 import json
-import os
-import subprocess
-import sys
 from pathlib import Path
+
+from ab import arguments, child_json, rounds  # (bench/ab.py: this folder is on the path)
 
 ROOT = Path(__file__).resolve().parents[1]
 STEPS = ("front_end", "lower_front", "with_atmosphere", "named_spaces",
@@ -81,27 +79,10 @@ print(json.dumps({"ms": {k: statistics.median(v) for k, v in per.items()},
 """
 
 
-def measure(tree: Path, repeat: int) -> dict:
-    env = {**os.environ, "PYTHONPATH": str(tree)}
-    proc = subprocess.run([sys.executable, "-c", CHILD, json.dumps(STEPS), str(repeat),
-                           json.dumps(IR_PART)],
-                          cwd=tree, env=env, capture_output=True, text=True, check=False)
-    if proc.returncode:
-        sys.exit(proc.stderr[-3000:])
-    return json.loads(proc.stdout.strip().splitlines()[-1])
-
-
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--before", type=Path, help="a checkout to compare with")
-    ap.add_argument("--rounds", type=int, default=2)
-    ap.add_argument("--repeat", type=int, default=9)
-    args = ap.parse_args()
-    trees = [t for t in (args.before, ROOT) if t is not None]
-    got: dict[Path, list[dict]] = {t: [] for t in trees}
-    for _ in range(args.rounds):
-        for tree in trees:
-            got[tree].append(measure(tree, args.repeat))
+    args, trees = arguments(__doc__, rounds=2, repeat=9)
+    got = rounds(trees, args.rounds, lambda tree: child_json(
+        CHILD, tree, json.dumps(STEPS), str(args.repeat), json.dumps(IR_PART)))
     best = {t: {k: min(r["ms"][k] for r in rs) for k in rs[0]["ms"]} for t, rs in got.items()}
     lines = [f"load average {open('/proc/loadavg').read().split()[:3]}, "
              f"{got[ROOT][0]['shaders']} shaders, CPU ms (median over the shaders; the "
